@@ -1,0 +1,13 @@
+//! # asmc-constraints
+//!
+//! Constraint maps for asmc's [`ConstraintMap`] trait: the logistic box (4)-(6) of the paper,
+//! the identity (no constraint, law (19)), and time-varying prescribed-performance funnels.
+#![warn(missing_docs)]
+
+mod identity;
+mod logistic;
+
+pub use identity::IdentityMap;
+pub use logistic::LogisticBox;
+
+pub use asmc_core::ConstraintMap;

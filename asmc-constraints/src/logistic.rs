@@ -1,0 +1,139 @@
+use asmc_core::real::to_f64;
+use asmc_core::{ConstraintMap, ControlError, ParamError, Real};
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+/// The logistic box map of the paper, (4)-(6), on the open box `delta1 < x < delta2` with
+/// `delta1 < 0 < delta2`:
+///
+/// `x = delta1 + Lambda psi(zeta)`, `psi(z) = e^z/(1+e^z)`, `Lambda = diag(delta2 - delta1)` (4);
+/// `zeta_k = ln((x_k - delta1_k)/(delta2_k - x_k))` (5); `zeta0 = ln(-delta1/delta2)`;
+/// `dx/dzeta = Lambda Psi_zeta`, `Psi_zeta = diag(psi (1 - psi))`, `g = Psi_zeta^{-1}` (6).
+///
+/// Numerics: (5) is evaluated as `ln(x - delta1) - ln(delta2 - x)` (no ratio that can underflow),
+/// and (4) from the nearer wall (`delta2 - Lambda psi(-zeta)` for `zeta > 0`), so a state a few
+/// ulps from a wall round-trips instead of landing on it. A state on or outside the box is a
+/// [`ControlError::OutsideConstraint`], never a clamp.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LogisticBox<T: Real, const N: usize> {
+    delta1: SVector<T, N>,
+    delta2: SVector<T, N>,
+    lambda: SVector<T, N>,
+    zeta0: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> LogisticBox<T, N> {
+    /// The box `delta1 < x < delta2`; requires `delta1 < 0 < delta2` in every component (the
+    /// origin, the control objective, must be inside).
+    ///
+    /// ```
+    /// use asmc_constraints::LogisticBox;
+    /// use nalgebra::Vector2;
+    /// let b = LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap();
+    /// assert!(LogisticBox::new(Vector2::new(0.1, -0.47), Vector2::new(0.40, 0.11)).is_err());
+    /// # let _ = b;
+    /// ```
+    pub fn new(delta1: SVector<T, N>, delta2: SVector<T, N>) -> Result<Self, ParamError> {
+        for k in 0..N {
+            if !(asmc_core::real::is_finite(delta1[k]) && delta1[k] < T::zero()) {
+                return Err(ParamError::new(
+                    format!("delta1[{k}]"),
+                    to_f64(delta1[k]),
+                    "< 0 (the box must contain the origin)",
+                ));
+            }
+            if !(asmc_core::real::is_finite(delta2[k]) && delta2[k] > T::zero()) {
+                return Err(ParamError::new(
+                    format!("delta2[{k}]"),
+                    to_f64(delta2[k]),
+                    "> 0 (the box must contain the origin)",
+                ));
+            }
+        }
+        let lambda = delta2 - delta1;
+        let zeta0 = delta1.zip_map(&delta2, |a, b| (-a).ln() - b.ln());
+        Ok(Self {
+            delta1,
+            delta2,
+            lambda,
+            zeta0,
+        })
+    }
+    /// Lower corner `delta1`.
+    pub fn delta1(&self) -> SVector<T, N> {
+        self.delta1
+    }
+    /// Upper corner `delta2`.
+    pub fn delta2(&self) -> SVector<T, N> {
+        self.delta2
+    }
+    /// `diag(Lambda) = delta2 - delta1`.
+    pub fn lambda(&self) -> SVector<T, N> {
+        self.lambda
+    }
+}
+
+/// `psi(z) (1 - psi(z)) = e^{-|z|} / (1 + e^{-|z|})^2`, even in `z`, never cancelling.
+#[inline]
+fn psi_dot<T: Real>(z: T) -> T {
+    let e = (-z.abs()).exp();
+    let d = T::one() + e;
+    e / (d * d)
+}
+
+impl<T: Real, const N: usize> ConstraintMap<T, N> for LogisticBox<T, N> {
+    #[inline]
+    fn to_unconstrained(&self, x: &SVector<T, N>, t: T) -> Result<SVector<T, N>, ControlError> {
+        let mut zeta = SVector::zeros();
+        for k in 0..N {
+            let lo = x[k] - self.delta1[k];
+            let hi = self.delta2[k] - x[k];
+            // `!(> 0)` also catches NaN.
+            if !(lo > T::zero() && hi > T::zero()) {
+                return Err(ControlError::OutsideConstraint {
+                    t: to_f64(t),
+                    component: k,
+                    value: to_f64(x[k]),
+                    lower: to_f64(self.delta1[k]),
+                    upper: to_f64(self.delta2[k]),
+                });
+            }
+            zeta[k] = lo.ln() - hi.ln();
+        }
+        Ok(zeta)
+    }
+
+    #[inline]
+    fn to_constrained(&self, zeta: &SVector<T, N>, _t: T) -> SVector<T, N> {
+        SVector::from_fn(|k, _| {
+            let z = zeta[k];
+            if z <= T::zero() {
+                let e = z.exp();
+                self.delta1[k] + self.lambda[k] * (e / (T::one() + e))
+            } else {
+                let e = (-z).exp();
+                self.delta2[k] - self.lambda[k] * (e / (T::one() + e))
+            }
+        })
+    }
+
+    #[inline]
+    fn jacobian(&self, zeta: &SVector<T, N>, _t: T) -> SVector<T, N> {
+        SVector::from_fn(|k, _| self.lambda[k] * psi_dot(zeta[k]))
+    }
+
+    #[inline]
+    fn uncertainty_gain(&self, zeta: &SVector<T, N>, _t: T) -> SVector<T, N> {
+        // g = 1/(psi (1 - psi)) = e^{|z|} (1 + e^{-|z|})^2.
+        zeta.map(|z| {
+            let a = z.abs();
+            let d = T::one() + (-a).exp();
+            a.exp() * d * d
+        })
+    }
+
+    #[inline]
+    fn origin(&self, _t: T) -> SVector<T, N> {
+        self.zeta0
+    }
+}

@@ -1,0 +1,3 @@
+//! Time-base generator (20), (22) and the barrier-function gains of law (21), [12] and [13].
+//!
+//! (Filled by the barrier-family issue.)

@@ -1,0 +1,45 @@
+//! # asmc-core
+//!
+//! The vocabulary of asmc: the model a controller knows ([`Model`]), the plant a simulation
+//! integrates ([`Plant`]), constraint maps ([`ConstraintMap`]), sliding surfaces
+//! ([`SlidingSurface`]), references ([`Reference`]), gain laws ([`GainLaw`]) and switching
+//! functions ([`Switching`]), composed by one generic [`Controller`]; the paper's laws as
+//! compositions ([`laws`]); and a hybrid simulator ([`sim`]).
+//!
+//! Everything is generic over the scalar (`f32`, `f64`) and a static dimension `N`; a control
+//! step ([`FeedbackController::evaluate`]) allocates nothing. Parameters are immutable and
+//! validated at construction; states are explicit values passed in and returned.
+#![warn(missing_docs)]
+
+pub mod controller;
+pub mod error;
+pub mod gain;
+pub mod generator;
+pub mod laws;
+pub mod map;
+pub mod model;
+pub mod plant;
+pub mod real;
+pub mod reference;
+pub mod signals;
+pub mod sim;
+pub mod state;
+pub mod surface;
+pub mod switching;
+pub mod validate;
+
+pub use controller::{
+    BarrierPolicy, Controller, ControllerParams, ControllerState, Evaluation, FeedbackController,
+    InputScaling, Signals,
+};
+pub use error::{ControlError, ParamError};
+pub use gain::{GainContext, GainLaw, LeakageGain};
+pub use laws::{leakage_law, LeakageLaw, LeakageLawParams};
+pub use map::ConstraintMap;
+pub use model::{FnModel, Model};
+pub use plant::{OutputLost, PerfectSensor, Plant, Sensor};
+pub use real::Real;
+pub use reference::{Reference, ZeroReference};
+pub use state::StateSpace;
+pub use surface::{PiSurface, PlainSurface, SlidingSurface};
+pub use switching::{Gain, Saturation, Sign, Switching, UnitVector};

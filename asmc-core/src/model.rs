@@ -1,0 +1,78 @@
+//! What the controller knows about the plant: eq. (1) and Assumption 1.
+
+use crate::real::Real;
+use nalgebra::{SMatrix, SVector};
+
+/// The controller's model of `xdot = alpha(x,t) + beta(x,t) Phi(x) u`, eq. (1):
+/// the known regressor `Phi(x)`, the known shape `alpha0(x)` of the perturbation bound
+/// `||alpha|| <= max(alpha0(x), 1) alpha_bar` (Assumption 1), and the known lower bound
+/// `beta_lo` of the input gain. The truth (`alpha`, `beta`) belongs to a plant, not here.
+pub trait Model<T: Real, const N: usize> {
+    /// The regressor `Phi(x)` of (1); must be invertible where the controller runs.
+    fn regressor(&self, x: &SVector<T, N>) -> SMatrix<T, N, N>;
+    /// The known perturbation shape `alpha0(x) >= 0` of Assumption 1.
+    fn alpha0(&self, x: &SVector<T, N>) -> T;
+    /// The known lower bound `beta_lo > 0` of the input gain.
+    fn beta_lo(&self) -> T;
+}
+
+impl<T: Real, const N: usize, M: Model<T, N> + ?Sized> Model<T, N> for &M {
+    fn regressor(&self, x: &SVector<T, N>) -> SMatrix<T, N, N> {
+        (**self).regressor(x)
+    }
+    fn alpha0(&self, x: &SVector<T, N>) -> T {
+        (**self).alpha0(x)
+    }
+    fn beta_lo(&self) -> T {
+        (**self).beta_lo()
+    }
+}
+
+/// A model built from closures: `Phi(x)`, `alpha0(x)` and `beta_lo`.
+///
+/// ```
+/// use asmc_core::{FnModel, Model};
+/// use nalgebra::{Matrix2, Vector2};
+/// let m = FnModel::new(|_x: &Vector2<f64>| Matrix2::identity(), |x: &Vector2<f64>| x.norm(), 0.5).unwrap();
+/// assert_eq!(m.beta_lo(), 0.5);
+/// ```
+#[derive(Clone, Copy)]
+pub struct FnModel<T, P, A> {
+    phi: P,
+    alpha0: A,
+    beta_lo: T,
+}
+
+impl<T: Real, P, A> FnModel<T, P, A> {
+    /// A model from `Phi`, `alpha0` and `beta_lo > 0`.
+    pub fn new(phi: P, alpha0: A, beta_lo: T) -> Result<Self, crate::ParamError> {
+        let beta_lo = crate::validate::positive("beta_lo", beta_lo)?;
+        Ok(Self {
+            phi,
+            alpha0,
+            beta_lo,
+        })
+    }
+}
+
+impl<T, P, A> core::fmt::Debug for FnModel<T, P, A> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("FnModel").finish_non_exhaustive()
+    }
+}
+
+impl<T: Real, const N: usize, P, A> Model<T, N> for FnModel<T, P, A>
+where
+    P: Fn(&SVector<T, N>) -> SMatrix<T, N, N>,
+    A: Fn(&SVector<T, N>) -> T,
+{
+    fn regressor(&self, x: &SVector<T, N>) -> SMatrix<T, N, N> {
+        (self.phi)(x)
+    }
+    fn alpha0(&self, x: &SVector<T, N>) -> T {
+        (self.alpha0)(x)
+    }
+    fn beta_lo(&self) -> T {
+        self.beta_lo
+    }
+}

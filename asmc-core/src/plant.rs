@@ -1,0 +1,61 @@
+//! Plants: the truth a simulation integrates.
+
+use crate::real::Real;
+use crate::state::StateSpace;
+use nalgebra::SVector;
+
+/// Why a plant's controlled output cannot be produced (the feature left the image, ...).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("output lost: {reason}")]
+pub struct OutputLost {
+    /// Why, in words.
+    pub reason: &'static str,
+}
+
+/// A continuous plant driven by a held command.
+///
+/// The state holds everything the truth needs, including the command currently applied (the
+/// plant latches it in [`Plant::apply_command`]), so [`Plant::derivative`] is a pure function
+/// of time and state. Plants with internal discrete events (an input delay that releases a
+/// queued command) report the next event time, and the simulator splits integration there.
+pub trait Plant<T: Real, const N: usize> {
+    /// The plant's state.
+    type State: StateSpace<T>;
+    /// The state's time derivative under the latched command.
+    fn derivative(&self, t: T, state: &Self::State) -> Self::State;
+    /// Latches a new command `u` at time `t` (zero-order hold).
+    fn apply_command(&self, t: T, state: &Self::State, u: &SVector<T, N>) -> Self::State;
+    /// The controlled state `x` (noise-free), or why it is lost.
+    fn output(&self, t: T, state: &Self::State) -> Result<SVector<T, N>, OutputLost>;
+    /// The next internal event strictly after `t`, if any.
+    fn next_event(&self, t: T, state: &Self::State) -> Option<T> {
+        let _ = (t, state);
+        None
+    }
+    /// Takes the internal event due at `t`.
+    fn on_event(&self, t: T, state: &Self::State) -> Self::State {
+        let _ = t;
+        state.clone()
+    }
+    /// Whether the command acts without memory, so that a continuous-time controller may call
+    /// [`Plant::apply_command`] inside every integrator stage. False for an input delay.
+    fn memoryless_input(&self) -> bool {
+        true
+    }
+}
+
+/// A measurement of the controlled state.
+pub trait Sensor<T: Real, const N: usize> {
+    /// The measured `x` at `t` given the true `x`.
+    fn measure(&mut self, t: T, x: &SVector<T, N>) -> SVector<T, N>;
+}
+
+/// A noise-free sensor.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PerfectSensor;
+
+impl<T: Real, const N: usize> Sensor<T, N> for PerfectSensor {
+    fn measure(&mut self, _t: T, x: &SVector<T, N>) -> SVector<T, N> {
+        *x
+    }
+}

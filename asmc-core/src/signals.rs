@@ -1,0 +1,93 @@
+//! The signal functions of the paper's notation, each written once.
+//!
+//! `[y]^0 = y/||y||`, `[y]^r = ||y||^r [y]^0` (Sec. I, Notation) and the saturation (10).
+//! All are taken as `0` at `y = 0`, where the paper leaves them undefined; each is written so
+//! that no value is ever divided by a norm that underflowed.
+
+use crate::real::{c, Real};
+use nalgebra::SVector;
+
+/// Euclidean norm computed without overflow or underflow of the squares.
+///
+/// nalgebra's `norm()` squares the components, which underflows to `0` for `||y|| < 1e-19` in
+/// `f32`; the scaled form keeps `y / ||y||` finite for every non-zero `y`.
+#[inline]
+pub fn norm<T: Real, const N: usize>(y: &SVector<T, N>) -> T {
+    let m = y.amax();
+    if m == T::zero() || !m.is_finite() {
+        return m;
+    }
+    m * (y / m).norm()
+}
+
+/// The multivariable sign `[y]^0 = y/||y||`, with `[0]^0 = 0`.
+#[inline]
+pub fn unit<T: Real, const N: usize>(y: &SVector<T, N>) -> SVector<T, N> {
+    let m = y.amax();
+    if m == T::zero() {
+        return SVector::zeros();
+    }
+    // Scale first so that the norm of the scaled vector is in [1, sqrt(N)].
+    let s = y / m;
+    let n = s.norm();
+    s / n
+}
+
+/// The signed power `[y]^r = ||y||^r [y]^0` (notation of Sec. I), with `[0]^r = 0`.
+///
+/// For `r = 1` this is `y` itself, returned exactly.
+#[inline]
+pub fn sig_pow<T: Real, const N: usize>(y: &SVector<T, N>, r: T) -> SVector<T, N> {
+    if r == T::one() {
+        return *y;
+    }
+    let n = norm(y);
+    if n == T::zero() {
+        return SVector::zeros();
+    }
+    unit(y) * n.powf(r)
+}
+
+/// The saturation (10): `sat(y/eps) = y/eps` if `||y|| < eps`, else `[y]^0`.
+///
+/// Continuous across `||y|| = eps`, where both branches equal `y/eps`. `eps > 0` is the
+/// caller's invariant (checked when a law is constructed).
+#[inline]
+pub fn sat<T: Real, const N: usize>(y: &SVector<T, N>, eps: T) -> SVector<T, N> {
+    let n = norm(y);
+    if n < eps {
+        y / eps
+    } else {
+        unit(y)
+    }
+}
+
+/// Componentwise sign with `sign(0) = 0`.
+#[inline]
+pub fn sign<T: Real, const N: usize>(y: &SVector<T, N>) -> SVector<T, N> {
+    y.map(|v| {
+        if v > T::zero() {
+            T::one()
+        } else if v < T::zero() {
+            -T::one()
+        } else {
+            T::zero()
+        }
+    })
+}
+
+/// `max(a, 1)`: the `h = max(alpha0, 1)` of Sec. III.A.
+#[inline]
+pub fn max_one<T: Real>(a: T) -> T {
+    if a > T::one() {
+        a
+    } else {
+        T::one()
+    }
+}
+
+/// `0.5 * y^T y`.
+#[inline]
+pub fn half_sq<T: Real, const N: usize>(y: &SVector<T, N>) -> T {
+    c::<T>(0.5) * y.norm_squared()
+}

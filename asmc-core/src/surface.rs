@@ -1,0 +1,96 @@
+//! Sliding surfaces: the variable `sigma` a law drives to a bound.
+
+use crate::error::ParamError;
+use crate::real::Real;
+use crate::signals::sig_pow;
+use crate::state::StateSpace;
+use crate::validate;
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+/// A sliding variable `sigma(chi, state)` with its own state and the drift it adds to
+/// `sigma_dot` beyond `chi_dot`.
+pub trait SlidingSurface<T: Real, const N: usize> {
+    /// The surface's state (an integral, or nothing).
+    type State: StateSpace<T> + Copy;
+    /// The state at the start of a run.
+    fn initial_state(&self) -> Self::State;
+    /// `sigma` from the error `chi` and the state.
+    fn sigma(&self, chi: &SVector<T, N>, state: &Self::State) -> SVector<T, N>;
+    /// `sigma_dot - chi_dot`: the term a law cancels (`Omega [chi]^mu` for (7)).
+    fn drift(&self, chi: &SVector<T, N>) -> SVector<T, N>;
+    /// The state's time derivative.
+    fn state_derivative(&self, chi: &SVector<T, N>, state: &Self::State) -> Self::State;
+}
+
+/// The PI sliding variable (7): `sigma = chi + Omega int_0^t [chi]^mu dt`, `Omega` diagonal
+/// positive definite, `0 < mu <= 1` (`mu = 1`: conventional PI; `mu < 1`: non-singular terminal).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PiSurface<T: Real, const N: usize> {
+    omega: SVector<T, N>,
+    mu: T,
+}
+
+impl<T: Real, const N: usize> PiSurface<T, N> {
+    /// Validates `Omega = diag(omega) > 0` and `mu in (0, 1]`.
+    ///
+    /// ```
+    /// use asmc_core::PiSurface;
+    /// use nalgebra::Vector2;
+    /// let s = PiSurface::new(Vector2::new(0.2, 0.2), 0.75).unwrap();
+    /// assert_eq!(s.mu(), 0.75);
+    /// assert!(PiSurface::new(Vector2::new(0.2, 0.2), 1.5).is_err());
+    /// ```
+    pub fn new(omega: SVector<T, N>, mu: T) -> Result<Self, ParamError> {
+        Ok(Self {
+            omega: validate::positive_diag("Omega", &omega)?,
+            mu: validate::in_half_open("mu", mu, 0.0, 1.0)?,
+        })
+    }
+    /// The diagonal of `Omega`.
+    pub fn omega(&self) -> SVector<T, N> {
+        self.omega
+    }
+    /// The exponent `mu`.
+    pub fn mu(&self) -> T {
+        self.mu
+    }
+}
+
+impl<T: Real, const N: usize> SlidingSurface<T, N> for PiSurface<T, N> {
+    type State = SVector<T, N>;
+    fn initial_state(&self) -> Self::State {
+        SVector::zeros()
+    }
+    #[inline]
+    fn sigma(&self, chi: &SVector<T, N>, integral: &Self::State) -> SVector<T, N> {
+        chi + self.omega.component_mul(integral)
+    }
+    #[inline]
+    fn drift(&self, chi: &SVector<T, N>) -> SVector<T, N> {
+        self.omega.component_mul(&sig_pow(chi, self.mu))
+    }
+    #[inline]
+    fn state_derivative(&self, chi: &SVector<T, N>, _integral: &Self::State) -> Self::State {
+        sig_pow(chi, self.mu)
+    }
+}
+
+/// The plain surface `sigma = chi`, for designs without integral action ([12], [13]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct PlainSurface;
+
+impl<T: Real, const N: usize> SlidingSurface<T, N> for PlainSurface {
+    type State = ();
+    fn initial_state(&self) {}
+    #[inline]
+    fn sigma(&self, chi: &SVector<T, N>, _s: &()) -> SVector<T, N> {
+        *chi
+    }
+    #[inline]
+    fn drift(&self, _chi: &SVector<T, N>) -> SVector<T, N> {
+        SVector::zeros()
+    }
+    #[inline]
+    fn state_derivative(&self, _chi: &SVector<T, N>, _s: &()) {}
+}

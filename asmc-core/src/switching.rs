@@ -1,0 +1,119 @@
+//! Switching functions and how a gain multiplies them.
+
+use crate::error::ParamError;
+use crate::real::Real;
+use crate::signals::{norm, sat, sign, unit};
+use crate::validate;
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+/// A gain as a law computes it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Gain<T: Real, const N: usize> {
+    /// One gain `K` for all channels.
+    Scalar(T),
+    /// A gain per channel, `K_a` ([12]).
+    PerChannel(SVector<T, N>),
+    /// `K = k ||e||`, a gain that vanishes linearly at `e = 0`. With the unit-vector switching
+    /// `K [e]^0 = k e` is then formed without dividing by `||e||` (paper note 8, law (21)).
+    NormProportional(T),
+}
+
+impl<T: Real, const N: usize> Gain<T, N> {
+    /// The gain's size as one number: `K`, `max_a K_a`, or `k ||e||` at the given `e`.
+    pub fn magnitude(&self, e: &SVector<T, N>) -> T {
+        match *self {
+            Gain::Scalar(k) => k,
+            Gain::PerChannel(k) => k.max(),
+            Gain::NormProportional(k) => k * norm(e),
+        }
+    }
+}
+
+/// A switching function `s(e)` and the product `||e|| s(e)`, each computed safely.
+pub trait Switching<T: Real, const N: usize> {
+    /// `s(e)`.
+    fn switch(&self, e: &SVector<T, N>) -> SVector<T, N>;
+    /// `||e|| s(e)`, formed without dividing by `||e||`.
+    fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N>;
+
+    /// `K s(e)` for any form of the gain: the robust term of a law.
+    #[inline]
+    fn apply(&self, gain: &Gain<T, N>, e: &SVector<T, N>) -> SVector<T, N> {
+        match gain {
+            Gain::Scalar(k) => self.switch(e) * *k,
+            Gain::PerChannel(k) => self.switch(e).component_mul(k),
+            Gain::NormProportional(k) => self.norm_times_switch(e) * *k,
+        }
+    }
+}
+
+/// The saturation `sat(e/eps)` of (10).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Saturation<T: Real> {
+    eps: T,
+}
+
+impl<T: Real> Saturation<T> {
+    /// Validates the boundary-layer width `eps > 0`.
+    ///
+    /// ```
+    /// assert!(asmc_core::Saturation::new(0.1).is_ok());
+    /// assert!(asmc_core::Saturation::new(0.0).is_err());
+    /// ```
+    pub fn new(eps: T) -> Result<Self, ParamError> {
+        Ok(Self {
+            eps: validate::positive("eps", eps)?,
+        })
+    }
+    /// The boundary-layer width.
+    pub fn eps(&self) -> T {
+        self.eps
+    }
+}
+
+impl<T: Real, const N: usize> Switching<T, N> for Saturation<T> {
+    #[inline]
+    fn switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        sat(e, self.eps)
+    }
+    #[inline]
+    fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        let n = norm(e);
+        if n < self.eps {
+            e * (n / self.eps)
+        } else {
+            *e
+        }
+    }
+}
+
+/// The unit vector `[e]^0 = e/||e||`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct UnitVector;
+
+impl<T: Real, const N: usize> Switching<T, N> for UnitVector {
+    #[inline]
+    fn switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        unit(e)
+    }
+    #[inline]
+    fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        *e
+    }
+}
+
+/// The componentwise sign ([12]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Sign;
+
+impl<T: Real, const N: usize> Switching<T, N> for Sign {
+    #[inline]
+    fn switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        sign(e)
+    }
+    #[inline]
+    fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        sign(e) * norm(e)
+    }
+}

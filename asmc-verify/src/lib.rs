@@ -1,0 +1,2 @@
+//! (in progress)
+#![warn(missing_docs)]
