@@ -4,6 +4,7 @@
 //! the identity (no constraint, law (19)), and time-varying prescribed-performance funnels.
 #![warn(missing_docs)]
 
+mod funnel;
 mod identity;
 mod logistic;
 

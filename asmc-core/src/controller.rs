@@ -102,6 +102,18 @@ pub enum InputScaling {
     Unit,
 }
 
+/// How the virtual input `v`, defined in `zeta` coordinates, is mapped to `x` coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum InputMap {
+    /// `J v` with `J = dx/dzeta`: then `zeta_dot = (beta/beta_lo) v + ...`, the exact inversion of
+    /// the map used by laws (9) and (21) (`Lambda Psi_zeta v`).
+    #[default]
+    Jacobian,
+    /// `J^{-1} v`: the gradient form of prescribed-performance designs (`Q eps` in [1]), which
+    /// pushes harder near the walls.
+    InverseJacobian,
+}
+
 /// What the controller does when the gain law reports its barrier exceeded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum BarrierPolicy {
@@ -122,6 +134,8 @@ pub struct ControllerParams<T: Real, const N: usize> {
     pub scaling: InputScaling,
     /// Policy at a barrier.
     pub barrier: BarrierPolicy,
+    /// How `v` is mapped to `x` coordinates.
+    pub input_map: InputMap,
     /// Smallest accepted reciprocal condition number of `Phi`.
     pub rcond_min: T,
 }
@@ -133,6 +147,7 @@ impl<T: Real, const N: usize> ControllerParams<T, N> {
             gamma: SMatrix::zeros(),
             scaling: InputScaling::InverseBetaLo,
             barrier: BarrierPolicy::Reject,
+            input_map: InputMap::Jacobian,
             rcond_min: T::default_epsilon().sqrt(),
         }
     }
@@ -144,6 +159,11 @@ impl<T: Real, const N: usize> ControllerParams<T, N> {
     /// Sets the input scaling.
     pub fn with_scaling(mut self, scaling: InputScaling) -> Self {
         self.scaling = scaling;
+        self
+    }
+    /// Sets the input map.
+    pub fn with_input_map(mut self, input_map: InputMap) -> Self {
+        self.input_map = input_map;
         self
     }
     /// Sets the barrier policy.
@@ -372,7 +392,11 @@ where
             InputScaling::InverseBetaLo => T::one() / self.model.beta_lo(),
             InputScaling::Unit => T::one(),
         };
-        let u = phi_inv * jac.component_mul(&v) * scale;
+        let v_x = match self.params.input_map {
+            InputMap::Jacobian => jac.component_mul(&v),
+            InputMap::InverseJacobian => v.component_div(&jac),
+        };
+        let u = phi_inv * v_x * scale;
         check_finite(t, &u, "control u")?;
 
         let derivative = ControllerState {

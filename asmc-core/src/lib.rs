@@ -11,6 +11,8 @@
 //! validated at construction; states are explicit values passed in and returned.
 #![warn(missing_docs)]
 
+pub mod barrier;
+pub mod comparison;
 pub mod controller;
 pub mod error;
 pub mod gain;

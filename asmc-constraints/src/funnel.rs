@@ -1,0 +1,1 @@
+//! Time-varying prescribed-performance funnels. (Filled by the Table 1 issue.)
