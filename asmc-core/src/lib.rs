@@ -32,7 +32,7 @@ pub mod validate;
 
 pub use controller::{
     BarrierPolicy, Controller, ControllerParams, ControllerState, Evaluation, FeedbackController,
-    InputScaling, Signals,
+    InputMap, InputScaling, Signals,
 };
 pub use error::{ControlError, ParamError};
 pub use gain::{GainContext, GainLaw, LeakageGain};
