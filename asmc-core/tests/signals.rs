@@ -1,0 +1,67 @@
+//! The notation's signal functions: `[y]^mu`, `[y]^0`, `sat` (10), at 0 and across boundaries.
+
+use asmc_core::signals::{norm, sat, sig_pow, sign, unit};
+use nalgebra::{Vector2, Vector3};
+use proptest::prelude::*;
+
+#[test]
+fn all_vanish_at_zero() {
+    let z = Vector3::<f64>::zeros();
+    assert_eq!(unit(&z), z);
+    assert_eq!(sig_pow(&z, 0.75), z);
+    assert_eq!(sig_pow(&z, 1.0), z);
+    assert_eq!(sat(&z, 0.1), z);
+    assert_eq!(sign(&z), z);
+}
+
+#[test]
+fn tiny_vectors_do_not_underflow_in_f32() {
+    // ||y||^2 underflows to 0 in f32 here; the scaled forms must stay exact unit vectors.
+    let y = Vector2::<f32>::new(3e-30, -4e-30);
+    let u = unit(&y);
+    assert!((u - Vector2::new(0.6, -0.8)).norm() < 1e-6, "{u}");
+    assert!((norm(&y) - 5e-30).abs() < 1e-35);
+    let s = sig_pow(&y, 0.5);
+    assert!(s.iter().all(|v| v.is_finite()));
+    assert!((s.norm() - (5e-30f32).sqrt()).abs() < 1e-20);
+}
+
+proptest! {
+    #[test]
+    fn signed_power_has_norm_power_and_direction(y in prop::array::uniform3(-1e3f64..1e3), r in 0.05f64..1.0) {
+        let y = Vector3::from(y);
+        prop_assume!(y.norm() > 1e-12);
+        let p = sig_pow(&y, r);
+        prop_assert!((p.norm() - y.norm().powf(r)).abs() <= 1e-9 * (1.0 + y.norm().powf(r)));
+        prop_assert!((unit(&p) - unit(&y)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn signed_power_one_is_identity(y in prop::array::uniform3(-1e3f64..1e3)) {
+        let y = Vector3::from(y);
+        prop_assert_eq!(sig_pow(&y, 1.0), y);
+    }
+
+    #[test]
+    fn sat_is_linear_inside_unit_outside_and_bounded(y in prop::array::uniform2(-2f64..2.0), eps in 0.01f64..1.0) {
+        let y = Vector2::from(y);
+        let s = sat(&y, eps);
+        prop_assert!(s.norm() <= 1.0 + 1e-12);
+        if y.norm() < eps {
+            prop_assert!((s - y / eps).norm() < 1e-12);
+        } else if y.norm() > 0.0 {
+            prop_assert!((s.norm() - 1.0).abs() < 1e-12);
+            prop_assert!((s - unit(&y)).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn sat_is_continuous_across_the_layer(dir in prop::array::uniform2(-1f64..1.0), eps in 0.01f64..1.0) {
+        let d = Vector2::from(dir);
+        prop_assume!(d.norm() > 1e-3);
+        let d = d / d.norm();
+        let inside = sat(&(d * eps * (1.0 - 1e-9)), eps);
+        let outside = sat(&(d * eps * (1.0 + 1e-9)), eps);
+        prop_assert!((inside - outside).norm() < 1e-8);
+    }
+}
