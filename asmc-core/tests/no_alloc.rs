@@ -1,0 +1,75 @@
+//! The control step allocates nothing: a counting global allocator watches law (9)'s
+//! `evaluate`/`step` (and a whole sampled run without observers) on the paper's box.
+
+// A counting allocator needs `unsafe impl GlobalAlloc`; the library itself forbids unsafe.
+#![allow(unsafe_code)]
+
+mod common;
+use asmc_constraints::LogisticBox;
+use asmc_core::sim::{run_sampled, SampledConfig};
+use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageLawParams, PerfectSensor};
+use nalgebra::{Matrix2, Vector2};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+thread_local! {
+    // Per thread, so that tests running in parallel do not count each other's allocations.
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocs() -> usize {
+    ALLOCS.with(|c| c.get())
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn formation_like_phi(x: &Vector2<f64>) -> Matrix2<f64> {
+    let (u, v, z) = (x[0] - 0.016, x[1] + 0.17, 0.25);
+    Matrix2::new(u * v / z, -u * u - 1.0, v * v / z, -u * v)
+}
+
+#[test]
+fn law9_control_step_allocates_nothing() {
+    let model = FnModel::new(formation_like_phi, |x: &Vector2<f64>| (x[1] + 0.17).abs(), 0.5).unwrap();
+    let bx = LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap();
+    let law = leakage_law(model, bx, &LeakageLawParams::paper().with_mu(0.75)).unwrap();
+    let mut st = law.initial_state(0.0, &Vector2::new(0.18, 0.04)).unwrap();
+    let before = allocs();
+    let mut acc = 0.0;
+    for k in 0..10_000 {
+        let t = k as f64 / 30.0;
+        let x = Vector2::new(0.18 * (-t / 10.0).exp(), 0.04 * (0.1 * t).cos());
+        let (ev, next) = law.step(t, &x, &st, 1.0 / 30.0).unwrap();
+        acc += ev.u[0];
+        st = next;
+    }
+    let after = allocs();
+    assert!(acc.is_finite());
+    assert_eq!(after - before, 0, "the control step allocated {} times", after - before);
+}
+
+#[test]
+fn a_sampled_run_without_observers_allocates_nothing() {
+    let model = FnModel::new(|_x: &Vector2<f64>| Matrix2::identity(), |_x: &Vector2<f64>| 0.0, 0.5).unwrap();
+    let bx = LogisticBox::new(Vector2::new(-1.0, -1.0), Vector2::new(1.0, 1.0)).unwrap();
+    let law = leakage_law(model, bx, &LeakageLawParams::paper()).unwrap();
+    let plant = common::TestPlant { amp: 0.2, beta_min: 0.5 };
+    let cfg = SampledConfig::new(10.0, 30.0);
+    let before = allocs();
+    let out = run_sampled(&plant, &law, &mut PerfectSensor, &mut (), (Vector2::new(0.5, -0.5), Vector2::zeros()), &cfg).unwrap();
+    let after = allocs();
+    assert_eq!(out.samples, 301);
+    assert_eq!(after - before, 0);
+}
