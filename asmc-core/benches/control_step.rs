@@ -1,1 +1,31 @@
-fn main() {}
+//! One control step of law (9), N = 2, f64, on the paper's box with a formation-like regressor.
+
+use asmc_constraints::LogisticBox;
+use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageLawParams};
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{Matrix2, Vector2};
+use std::hint::black_box;
+
+fn phi(x: &Vector2<f64>) -> Matrix2<f64> {
+    let (u, v, z) = (x[0] - 0.016, x[1] + 0.17, 0.25);
+    Matrix2::new(u * v / z, -u * u - 1.0, v * v / z, -u * v)
+}
+
+fn alpha0(x: &Vector2<f64>) -> f64 {
+    let (u, v) = (x[0] - 0.016, x[1] + 0.17);
+    v.abs() * (1.0 + u * u + v * v).sqrt()
+}
+
+fn bench(c: &mut Criterion) {
+    let model = FnModel::new(phi, alpha0, 0.5).unwrap();
+    let bx = LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap();
+    for (name, mu) in [("law9_step_mu1", 1.0), ("law9_step_mu075", 0.75)] {
+        let law = leakage_law(model, bx, &LeakageLawParams::paper().with_mu(mu)).unwrap();
+        let st = law.initial_state(0.0, &Vector2::new(0.18, 0.04)).unwrap();
+        let x = Vector2::new(0.05, -0.02);
+        c.bench_function(name, |b| b.iter(|| law.step(black_box(1.0), black_box(&x), black_box(&st), 1.0 / 30.0).unwrap()));
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
