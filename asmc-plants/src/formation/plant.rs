@@ -1,0 +1,254 @@
+//! The leader-follower formation as an [`asmc_core::Plant`]: two unicycles integrated in
+//! configuration space, observed by the follower's pinhole camera (Sec. V.A).
+
+use super::feasibility::{feasibility, Feasibility};
+use super::kinematics::{Pose, RelativePose};
+use super::model::FormationModel;
+use super::params::{ActuatorMode, FormationParams, Scenario};
+use super::state::{CommandQueue, FormationState};
+use asmc_core::{OutputLost, ParamError, Plant, Real};
+use nalgebra::Vector2;
+
+/// The visual leader-follower formation of Sec. V.
+///
+/// Truth: the leader and the follower are unicycles `x' = b cos th, y' = b sin th, th' = w`;
+/// the follower's actual `[b_j, w_j]` follow its commands through the actuator
+/// ([`ActuatorMode`]). Output: `x = pi - pi_d` with `pi = [y_ij/x_ij, z_i/x_ij]` from the
+/// relative pose (28); lost when the feature is behind the camera (`x_ij <= 0`) or, by
+/// default, when `x` leaves the open box `delta1 < x < delta2`.
+///
+/// Discrete events (the simulator splits integration there): the release of each delayed
+/// command at `t_apply + delay`, and the leader's velocity step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FormationPlant<T: Real> {
+    params: FormationParams<T>,
+}
+
+impl<T: Real> FormationPlant<T> {
+    /// A plant from validated parameters.
+    ///
+    /// ```
+    /// use asmc_plants::{ActuatorMode, FormationParams, FormationPlant, Scenario};
+    /// let mut p = FormationParams::<f64>::paper(Scenario::Constant, ActuatorMode::Lag);
+    /// assert!(FormationPlant::new(p).is_ok());
+    /// p.camera.z_i = -0.25;
+    /// assert_eq!(FormationPlant::new(p).unwrap_err().name, "z_i");
+    /// ```
+    pub fn new(params: FormationParams<T>) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(Self { params })
+    }
+
+    /// The experiment of Sec. V for `scenario` and actuator `mode` ([`FormationParams::paper`]).
+    ///
+    /// ```
+    /// use asmc_core::Plant;
+    /// use asmc_plants::{ActuatorMode, FormationPlant, Scenario};
+    /// let plant = FormationPlant::<f64>::paper(Scenario::Varying, ActuatorMode::LagBeta);
+    /// let s0 = plant.initial_state();
+    /// let x0 = plant.output(0.0, &s0).unwrap(); // pi(0) - pi_d
+    /// assert!((x0[1] - (0.25 / 1.2 - 0.17)).abs() < 1e-12);
+    /// assert!(!plant.memoryless_input()); // input delay
+    /// ```
+    pub fn paper(scenario: Scenario, mode: ActuatorMode) -> Self {
+        Self::new(FormationParams::paper(scenario, mode)).expect("the paper's parameters are valid")
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &FormationParams<T> {
+        &self.params
+    }
+
+    /// The initial state: leader at `leader_start`, follower at the initial relative pose, at
+    /// rest, nothing queued.
+    pub fn initial_state(&self) -> FormationState<T> {
+        let p = &self.params;
+        FormationState {
+            leader: p.leader_start,
+            follower: p.initial.follower_pose(&p.leader_start),
+            velocity: Vector2::zeros(),
+            active: Vector2::zeros(),
+            last_command: Vector2::zeros(),
+            queue: CommandQueue::new(),
+            leader_stepped: false,
+        }
+    }
+
+    /// The controller's model of this plant with `beta_lo = 0.5` (the paper's calibration).
+    pub fn model(&self) -> FormationModel<T> {
+        FormationModel::from_camera(&self.params.camera, asmc_core::real::c(0.5))
+            .expect("a validated camera and beta_lo = 0.5 are valid")
+    }
+
+    /// The lower corner `delta1` of the image box (for the constraint map).
+    pub fn box_lower(&self) -> Vector2<T> {
+        self.params.camera.delta1
+    }
+
+    /// The upper corner `delta2` of the image box (for the constraint map).
+    pub fn box_upper(&self) -> Vector2<T> {
+        self.params.camera.delta2
+    }
+
+    /// The desired relative position `r_d = (x_d, y_d)`, `x_d = z_i / v_d`, `y_d = u_d x_d`.
+    pub fn desired_position(&self) -> Vector2<T> {
+        self.params.camera.desired_position()
+    }
+
+    /// The leader's pose relative to the follower, (28).
+    pub fn relative_pose(&self, s: &FormationState<T>) -> RelativePose<T> {
+        RelativePose::between(&s.leader, &s.follower)
+    }
+
+    /// The configuration-space formation error `r_ij - r_d` (m), the quantity of Table 1.
+    pub fn formation_error(&self, s: &FormationState<T>) -> Vector2<T> {
+        self.relative_pose(s).position() - self.desired_position()
+    }
+
+    /// The image coordinates `pi`, or `None` when the feature is behind the camera.
+    pub fn image_point(&self, s: &FormationState<T>) -> Option<Vector2<T>> {
+        self.relative_pose(s).image_point(self.params.camera.z_i)
+    }
+
+    /// Whether the leader's step is in effect at `t`: taken as an event, or `t` past it.
+    fn stepped(&self, t: T, s: &FormationState<T>) -> bool {
+        s.leader_stepped || self.params.leader.step_time().is_some_and(|ts| t > ts)
+    }
+
+    /// The leader's `[b_i, w_i]` at `t`.
+    pub fn leader_velocity(&self, t: T, s: &FormationState<T>) -> Vector2<T> {
+        self.params.leader.velocity(self.stepped(t, s))
+    }
+
+    /// `beta(t)` of the actuator (1 in [`ActuatorMode::Lag`]).
+    pub fn beta(&self, t: T) -> T {
+        match self.params.actuator.mode {
+            ActuatorMode::Lag => T::one(),
+            ActuatorMode::Gain | ActuatorMode::LagBeta => self.params.actuator.beta.value(t),
+        }
+    }
+
+    /// The follower's actual `[b_j, w_j]` at `t`.
+    pub fn actual_velocity(&self, t: T, s: &FormationState<T>) -> Vector2<T> {
+        match self.params.actuator.mode {
+            ActuatorMode::Gain => s.active * self.beta(t),
+            ActuatorMode::Lag | ActuatorMode::LagBeta => s.velocity,
+        }
+    }
+
+    /// The command in effect at the actuator's input at `t` (after the delay, before the lag).
+    pub fn command_in_effect(&self, t: T, s: &FormationState<T>) -> Vector2<T> {
+        s.queue.in_effect(t, s.active)
+    }
+
+    /// The steady-state feasibility of each leader phase for this plant's `r_d`.
+    pub fn feasibility(&self) -> Feasibility {
+        let r_d = self.desired_position();
+        feasibility(&self.params.leader, r_d[0], r_d[1])
+    }
+
+    /// Takes every discrete transition due at or before `t`.
+    fn catch_up(&self, t: T, s: &FormationState<T>) -> FormationState<T> {
+        let mut n = *s;
+        if let Some(u) = n.queue.release_due(t) {
+            n.active = u;
+        }
+        if !n.leader_stepped && self.params.leader.step_time().is_some_and(|ts| t >= ts) {
+            n.leader_stepped = true;
+        }
+        n
+    }
+}
+
+impl<T: Real> Plant<T, 2> for FormationPlant<T> {
+    type State = FormationState<T>;
+
+    fn derivative(&self, t: T, s: &FormationState<T>) -> FormationState<T> {
+        let vi = self.leader_velocity(t, s);
+        let vj = self.actual_velocity(t, s);
+        let a = &self.params.actuator;
+        let velocity = match a.mode {
+            ActuatorMode::Gain => Vector2::zeros(),
+            ActuatorMode::Lag => (self.command_in_effect(t, s) - s.velocity) / a.tau,
+            ActuatorMode::LagBeta => {
+                (self.command_in_effect(t, s) * self.beta(t) - s.velocity) / a.tau
+            }
+        };
+        FormationState {
+            leader: s.leader.rate(vi[0], vi[1]),
+            follower: s.follower.rate(vj[0], vj[1]),
+            velocity,
+            ..*s
+        }
+    }
+
+    fn apply_command(&self, t: T, s: &FormationState<T>, u: &Vector2<T>) -> FormationState<T> {
+        let mut n = self.catch_up(t, s);
+        n.last_command = *u;
+        let delay = self.params.actuator.effective_delay();
+        if delay > T::zero() {
+            n.queue.push(t + delay, *u);
+        } else {
+            n.active = *u;
+        }
+        n
+    }
+
+    fn output(&self, _t: T, s: &FormationState<T>) -> Result<Vector2<T>, OutputLost> {
+        let rel = self.relative_pose(s);
+        if !(asmc_core::real::is_finite(rel.x) && asmc_core::real::is_finite(rel.y)) {
+            return Err(OutputLost {
+                reason: "relative pose is not finite",
+            });
+        }
+        let pi = rel.image_point(self.params.camera.z_i).ok_or(OutputLost {
+            reason: "feature behind the camera (x_ij <= 0)",
+        })?;
+        let x = pi - self.params.camera.pi_d;
+        if self.params.lose_outside_box && self.params.camera.box_violation(&x).is_some() {
+            return Err(OutputLost {
+                reason: "feature left the usable image (x = pi - pi_d outside delta1 < x < delta2)",
+            });
+        }
+        Ok(x)
+    }
+
+    fn next_event(&self, t: T, s: &FormationState<T>) -> Option<T> {
+        let release = s.queue.next_release_after(t);
+        let step = if s.leader_stepped {
+            None
+        } else {
+            self.params.leader.step_time().filter(|&ts| ts > t)
+        };
+        match (release, step) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    fn on_event(&self, t: T, s: &FormationState<T>) -> FormationState<T> {
+        self.catch_up(t, s)
+    }
+
+    fn memoryless_input(&self) -> bool {
+        // The delay is validated finite and non-negative.
+        self.params.actuator.effective_delay() <= T::zero()
+    }
+}
+
+impl<T: Real> FormationPlant<T> {
+    /// The leader's pose.
+    pub fn leader_pose(&self, s: &FormationState<T>) -> Pose<T> {
+        s.leader
+    }
+
+    /// The follower's pose.
+    pub fn follower_pose(&self, s: &FormationState<T>) -> Pose<T> {
+        s.follower
+    }
+
+    /// The most recent command `[b_cmd, w_cmd]` applied (before the delay).
+    pub fn last_command(&self, s: &FormationState<T>) -> Vector2<T> {
+        s.last_command
+    }
+}

@@ -1,0 +1,186 @@
+//! The formation plant's state: unicycle poses and actuator velocities (continuous), the input
+//! delay line and the leader's phase (discrete). `Copy`, heap-free.
+
+use super::kinematics::Pose;
+use asmc_core::real::is_finite;
+use asmc_core::{Real, StateSpace};
+use nalgebra::Vector2;
+
+/// Capacity of the input-delay line: the number of commands that can be in flight at once.
+/// At the experiment's 30 Hz and 0.05 s delay at most two are; a controller faster than
+/// `QUEUE_CAPACITY / delay` (640 Hz at 0.05 s) overflows it (see [`CommandQueue::overflows`]).
+pub const QUEUE_CAPACITY: usize = 32;
+
+/// A fixed-size ring buffer of commands waiting for their release time `t_apply + delay`.
+///
+/// Release times are kept in insertion order, which is time order for commands applied at
+/// non-decreasing times.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandQueue<T: Real> {
+    release: [T; QUEUE_CAPACITY],
+    command: [Vector2<T>; QUEUE_CAPACITY],
+    head: usize,
+    len: usize,
+    overflows: u32,
+}
+
+impl<T: Real> Default for CommandQueue<T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real> CommandQueue<T> {
+    /// An empty queue.
+    pub fn new() -> Self {
+        Self {
+            release: [T::zero(); QUEUE_CAPACITY],
+            command: [Vector2::zeros(); QUEUE_CAPACITY],
+            head: 0,
+            len: 0,
+            overflows: 0,
+        }
+    }
+
+    /// Number of commands waiting.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether no command is waiting.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// How many pending commands were discarded because the queue was full.
+    pub fn overflows(&self) -> u32 {
+        self.overflows
+    }
+
+    /// The `i`-th waiting command (0 = next to be released): `(release time, command)`.
+    pub fn get(&self, i: usize) -> Option<(T, Vector2<T>)> {
+        (i < self.len).then(|| {
+            let k = (self.head + i) % QUEUE_CAPACITY;
+            (self.release[k], self.command[k])
+        })
+    }
+
+    /// Queues `command` for release at `release`. When full, the oldest pending command is
+    /// discarded (it never takes effect) and the overflow counter is incremented.
+    pub fn push(&mut self, release: T, command: Vector2<T>) {
+        if self.len == QUEUE_CAPACITY {
+            self.head = (self.head + 1) % QUEUE_CAPACITY;
+            self.len -= 1;
+            self.overflows = self.overflows.saturating_add(1);
+        }
+        let k = (self.head + self.len) % QUEUE_CAPACITY;
+        self.release[k] = release;
+        self.command[k] = command;
+        self.len += 1;
+    }
+
+    /// Removes every command due at or before `t` and returns the last of them.
+    pub fn release_due(&mut self, t: T) -> Option<Vector2<T>> {
+        let mut last = None;
+        while let Some((r, u)) = self.get(0) {
+            if r > t {
+                break;
+            }
+            last = Some(u);
+            self.head = (self.head + 1) % QUEUE_CAPACITY;
+            self.len -= 1;
+        }
+        last
+    }
+
+    /// The command in effect at `t` given the active one: the last queued command released
+    /// strictly before `t`, else `active`. (Strict, so that a segment ending at a release time
+    /// sees the old command up to its end; the plant's event then makes the new one active.)
+    pub fn in_effect(&self, t: T, active: Vector2<T>) -> Vector2<T> {
+        let mut u = active;
+        for i in 0..self.len {
+            let (r, c) = self.get(i).expect("index in range");
+            if r < t {
+                u = c;
+            } else {
+                break;
+            }
+        }
+        u
+    }
+
+    /// The first release time strictly after `t`.
+    pub fn next_release_after(&self, t: T) -> Option<T> {
+        (0..self.len)
+            .map(|i| self.get(i).expect("index in range").0)
+            .find(|&r| r > t)
+    }
+}
+
+/// The state of a [`FormationPlant`](super::FormationPlant).
+///
+/// Continuous (integrated): `leader`, `follower`, `velocity`. Discrete (carried unchanged by
+/// integrators, changed only by [`Plant::apply_command`](asmc_core::Plant::apply_command) and
+/// [`Plant::on_event`](asmc_core::Plant::on_event)): `active`, `last_command`, `queue`,
+/// `leader_stepped`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FormationState<T: Real> {
+    /// Leader pose `(x_i, y_i, theta_i)`.
+    pub leader: Pose<T>,
+    /// Follower pose `(x_j, y_j, theta_j)`.
+    pub follower: Pose<T>,
+    /// Output of the actuator lag: the follower's actual `[b_j, w_j]` in the lag modes
+    /// (unused, and zero, in [`ActuatorMode::Gain`](super::ActuatorMode::Gain)).
+    pub velocity: Vector2<T>,
+    /// The command released from the delay line (entering the lag, or scaled by `beta(t)` in
+    /// the gain mode).
+    pub active: Vector2<T>,
+    /// The most recently applied command `[b_cmd, w_cmd]`, before the delay.
+    pub last_command: Vector2<T>,
+    /// Commands waiting for release.
+    pub queue: CommandQueue<T>,
+    /// Whether the leader's velocity step has been taken.
+    pub leader_stepped: bool,
+}
+
+impl<T: Real> StateSpace<T> for FormationState<T> {
+    fn axpy(&self, h: T, d: &Self) -> Self {
+        Self {
+            leader: self.leader.axpy(h, &d.leader),
+            follower: self.follower.axpy(h, &d.follower),
+            velocity: self.velocity + d.velocity * h,
+            ..*self
+        }
+    }
+
+    fn accumulate_error(&self, err: &Self, other: &Self, atol: T, rtol: T, acc: &mut (T, usize)) {
+        let parts = |s: &Self| {
+            [
+                s.leader.x,
+                s.leader.y,
+                s.leader.theta,
+                s.follower.x,
+                s.follower.y,
+                s.follower.theta,
+                s.velocity[0],
+                s.velocity[1],
+            ]
+        };
+        parts(self).accumulate_error(&parts(err), &parts(other), atol, rtol, acc);
+    }
+
+    fn is_finite(&self) -> bool {
+        [
+            self.leader.x,
+            self.leader.y,
+            self.leader.theta,
+            self.follower.x,
+            self.follower.y,
+            self.follower.theta,
+            self.velocity[0],
+            self.velocity[1],
+        ]
+        .iter()
+        .all(|v| is_finite(*v))
+    }
+}
