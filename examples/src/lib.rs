@@ -1,1 +1,10 @@
-//! Shared code of the example programs.
+//! Shared code of the example programs: running any controller on the visual leader-follower
+//! formation (Sec. V), the Table 1 metrics, the designs by name, and argument parsing.
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod designs;
+pub mod run;
+
+pub use designs::{Design, GainOverrides};
+pub use run::{simulate, Metrics, RunResult, RunSpec, TraceRow};

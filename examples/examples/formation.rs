@@ -1,0 +1,200 @@
+//! One formation run (Sec. V): `cargo run --release --example formation -- ARGS`.
+//!
+//! ```text
+//! --law 9|19            controller (default 9)
+//! --scenario constant|varying   leader profile (default constant)
+//! --mu X                surface exponent, 0 < mu <= 1 (default 1)
+//! --seed N              noise seed (default 1)
+//! --noise on|off        measurement noise (default on)
+//! --actuator lag|gain|lag+beta  actuator model (default lag)
+//! --gain NAME=VALUE     override a gain (repeatable), e.g. --gain rho=100
+//! --t-end S, --fs HZ    run length and controller rate (default 120, 30)
+//! --csv FILE            write the trace
+//! --format json|text    output (default text)
+//! ```
+
+use asmc_examples::cli::Args;
+use asmc_examples::designs::run_design;
+use asmc_examples::{Design, GainOverrides, RunResult, RunSpec};
+use asmc_plants::formation::{ActuatorMode, Scenario};
+use std::io::Write;
+use std::process::ExitCode;
+
+const USAGE: &str = "usage: formation [--law 9|19] [--scenario constant|varying] [--mu X] [--seed N] [--noise on|off] \
+[--actuator lag|gain|lag+beta] [--gain NAME=VALUE]... [--t-end S] [--fs HZ] [--csv FILE] [--format json|text]";
+
+fn parse_scenario(s: &str) -> Result<Scenario, String> {
+    match s {
+        "constant" => Ok(Scenario::Constant),
+        "varying" => Ok(Scenario::Varying),
+        _ => Err(format!(
+            "--scenario: expected constant or varying, got `{s}`"
+        )),
+    }
+}
+
+fn parse_actuator(s: &str) -> Result<ActuatorMode, String> {
+    match s {
+        "lag" => Ok(ActuatorMode::Lag),
+        "gain" => Ok(ActuatorMode::Gain),
+        "lag+beta" => Ok(ActuatorMode::LagBeta),
+        _ => Err(format!(
+            "--actuator: expected lag, gain or lag+beta, got `{s}`"
+        )),
+    }
+}
+
+struct Options {
+    design: Design,
+    gains: GainOverrides,
+    spec: RunSpec,
+    csv: Option<String>,
+    json: bool,
+}
+
+fn options() -> Result<Options, String> {
+    let a = Args::parse(std::env::args().skip(1), &[])?;
+    a.only(&[
+        "law", "scenario", "mu", "seed", "noise", "actuator", "gain", "t-end", "fs", "csv",
+        "format",
+    ])?;
+    let mu: f64 = a.parse_or("mu", 1.0)?;
+    let design = Design::parse(a.get("law").unwrap_or("9"), mu)?;
+    let mut gains = GainOverrides::default();
+    for g in a.all("gain") {
+        gains.push_arg(g)?;
+    }
+    let scenario = parse_scenario(a.get("scenario").unwrap_or("constant"))?;
+    let actuator = parse_actuator(a.get("actuator").unwrap_or("lag"))?;
+    let mut spec = RunSpec::paper(scenario, actuator, a.parse_or("seed", 1u64)?);
+    spec.noise = match a.get("noise").unwrap_or("on") {
+        "on" => true,
+        "off" => false,
+        s => return Err(format!("--noise: expected on or off, got `{s}`")),
+    };
+    spec.t_end = a.parse_or("t-end", spec.t_end)?;
+    spec.fs = a.parse_or("fs", spec.fs)?;
+    if !(spec.t_end > spec.window) {
+        return Err(format!(
+            "--t-end must exceed the {} s metrics window",
+            spec.window
+        ));
+    }
+    if !(spec.fs > 0.0 && spec.fs.is_finite()) {
+        return Err("--fs must be a positive rate".into());
+    }
+    let json = match a.get("format").unwrap_or("text") {
+        "json" => true,
+        "text" => false,
+        s => return Err(format!("--format: expected json or text, got `{s}`")),
+    };
+    Ok(Options {
+        design,
+        gains,
+        spec,
+        csv: a.get("csv").map(String::from),
+        json,
+    })
+}
+
+fn write_csv(path: &str, r: &RunResult) -> std::io::Result<()> {
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(f, "t,leader_x,leader_y,leader_theta,follower_x,follower_y,follower_theta,x_u,x_v,meas_u,meas_v,err_x,err_y,b_cmd,w_cmd,sigma_u,sigma_v,e_u,e_v,gain")?;
+    for s in &r.trace {
+        writeln!(
+            f,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            s.t,
+            s.leader[0],
+            s.leader[1],
+            s.leader[2],
+            s.follower[0],
+            s.follower[1],
+            s.follower[2],
+            s.x[0],
+            s.x[1],
+            s.measured[0],
+            s.measured[1],
+            s.r_err[0],
+            s.r_err[1],
+            s.u[0],
+            s.u[1],
+            s.sigma[0],
+            s.sigma[1],
+            s.e[0],
+            s.e[1],
+            s.gain
+        )?;
+    }
+    f.flush()
+}
+
+fn main() -> ExitCode {
+    let o = match options() {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    let r = match run_design::<f64>(&o.design, &o.gains, &o.spec) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Some(path) = &o.csv {
+        if let Err(e) = write_csv(path, &r) {
+            eprintln!("error: cannot write {path}: {e}");
+            return ExitCode::from(1);
+        }
+    }
+    if o.json {
+        let m = r.metrics;
+        let v = serde_json::json!({
+            "design": r.design,
+            "scenario": format!("{:?}", o.spec.scenario).to_lowercase(),
+            "actuator": o.spec.actuator.name(),
+            "seed": o.spec.seed,
+            "noise": o.spec.noise,
+            "rmse_mm": m.map(|m| m.rmse_mm),
+            "mape_pct": m.map(|m| m.mape_pct),
+            "effort_b": m.map(|m| m.effort_b),
+            "effort_w": m.map(|m| m.effort_w),
+            "constraint_violated": r.constraint_violated,
+            "feature_lost_at": r.feature_lost_at,
+            "stop_reason": r.stop_reason,
+            "stop_detail": r.stop_detail,
+            "feasibility_ratios": r.feasibility_ratios,
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "{} | {:?} leader | actuator {} | noise {} (seed {})",
+            r.design,
+            o.spec.scenario,
+            o.spec.actuator.name(),
+            if o.spec.noise { "on" } else { "off" },
+            o.spec.seed
+        );
+        println!("stop: {}", r.stop_detail);
+        match r.metrics {
+            Some(m) => println!(
+                "last {} s: RMSE {:.2} mm, MAPE {:.2} %, ||b_cmd|| {:.3}, ||w_cmd|| {:.3} ({} samples)",
+                o.spec.window, m.rmse_mm, m.mape_pct, m.effort_b, m.effort_w, m.samples
+            ),
+            None => println!("formation lost at t = {:.2} s: no steady-state metrics", r.feature_lost_at.unwrap_or(f64::NAN)),
+        }
+        let ratios: Vec<String> = r
+            .feasibility_ratios
+            .iter()
+            .map(|x| format!("{x:.3}"))
+            .collect();
+        println!(
+            "feasibility |w_i x_d / b_i| per leader phase: {} (a steady state needs <= 1)",
+            ratios.join(", ")
+        );
+    }
+    ExitCode::SUCCESS
+}

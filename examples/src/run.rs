@@ -1,0 +1,225 @@
+//! One formation run of any controller, with its trace and the Table 1 metrics.
+
+use asmc_core::real::{c, to_f64};
+use asmc_core::sim::{run_sampled, BoxMonitor, Integrator, Sample, SampledConfig, Stop};
+use asmc_core::{ControlError, FeedbackController, PerfectSensor, Real, Sensor};
+use asmc_plants::formation::{ActuatorMode, FormationPlant, FormationState, Scenario};
+use asmc_plants::GaussianSensor;
+use nalgebra::Vector2;
+use serde::Serialize;
+
+/// What to run: scenario, actuator, noise, seed and timing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RunSpec {
+    /// Leader profile.
+    pub scenario: Scenario,
+    /// Actuator model.
+    pub actuator: ActuatorMode,
+    /// Measurement noise on or off.
+    pub noise: bool,
+    /// Noise seed.
+    pub seed: u64,
+    /// Run length (s).
+    pub t_end: f64,
+    /// Controller rate (Hz).
+    pub fs: f64,
+    /// Metrics window at the end of the run (s).
+    pub window: f64,
+}
+
+impl RunSpec {
+    /// The paper's experiment: 120 s at 30 Hz, metrics over the last 20 s, noise on.
+    pub fn paper(scenario: Scenario, actuator: ActuatorMode, seed: u64) -> Self {
+        Self {
+            scenario,
+            actuator,
+            noise: true,
+            seed,
+            t_end: 120.0,
+            fs: 30.0,
+            window: 20.0,
+        }
+    }
+}
+
+/// One recorded sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TraceRow {
+    /// Time (s).
+    pub t: f64,
+    /// Leader pose `(x, y, theta)`.
+    pub leader: [f64; 3],
+    /// Follower pose `(x, y, theta)`.
+    pub follower: [f64; 3],
+    /// True image-plane error `x = pi - pi_d`.
+    pub x: [f64; 2],
+    /// Measured `x`.
+    pub measured: [f64; 2],
+    /// Configuration-space formation error `r_ij - r_d` (m).
+    pub r_err: [f64; 2],
+    /// Commands `(b_cmd, w_cmd)`.
+    pub u: [f64; 2],
+    /// Sliding variable.
+    pub sigma: [f64; 2],
+    /// `e = sigma - kappa`.
+    pub e: [f64; 2],
+    /// Gain magnitude.
+    pub gain: f64,
+    /// Whether the reference was restarted at this sample.
+    pub restarted: bool,
+}
+
+/// Table 1's metrics over the final window, at the controller's samples.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Metrics {
+    /// RMSE (mm) of `r_ij - r_d`.
+    pub rmse_mm: f64,
+    /// Mean of `||r_ij - r_d|| / ||r_d||` (%).
+    pub mape_pct: f64,
+    /// Euclidean norm of the sequence of `b_cmd` samples.
+    pub effort_b: f64,
+    /// Euclidean norm of the sequence of `w_cmd` samples.
+    pub effort_w: f64,
+    /// Samples in the window.
+    pub samples: usize,
+}
+
+/// How a run went.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunResult {
+    /// Design label.
+    pub design: String,
+    /// The run's settings.
+    pub spec: RunSpec,
+    /// Metrics over the last `window` seconds; `None` if the run stopped before its end.
+    pub metrics: Option<Metrics>,
+    /// Whether the image-plane constraint was violated.
+    pub constraint_violated: bool,
+    /// When tracking ended early (any stop before `t_end`), in seconds.
+    pub feature_lost_at: Option<f64>,
+    /// Why the run ended (machine-readable).
+    pub stop_reason: String,
+    /// Why the run ended (in words).
+    pub stop_detail: String,
+    /// `|w_i x_d / b_i|` per leader phase: a steady state exists only where it is `<= 1`.
+    pub feasibility_ratios: Vec<f64>,
+    /// The recorded samples.
+    #[serde(skip)]
+    pub trace: Vec<TraceRow>,
+}
+
+impl RunResult {
+    /// Whether the formation was held for the whole run.
+    pub fn held(&self) -> bool {
+        self.feature_lost_at.is_none()
+    }
+}
+
+/// The sensor of a run: noise-free, or the camera's Gaussian pixel noise.
+enum CameraSensor<T: Real> {
+    Perfect,
+    Noisy(GaussianSensor<T, 2>),
+}
+
+impl<T: Real> Sensor<T, 2> for CameraSensor<T> {
+    fn measure(&mut self, t: T, x: &Vector2<T>) -> Vector2<T> {
+        match self {
+            CameraSensor::Perfect => PerfectSensor.measure(t, x),
+            CameraSensor::Noisy(s) => s.measure(t, x),
+        }
+    }
+}
+
+fn v2<T: Real>(v: &Vector2<T>) -> [f64; 2] {
+    [to_f64(v[0]), to_f64(v[1])]
+}
+
+/// Runs `ctrl` on `plant` as the spec says, with a sampled (ZOH) loop, RK4 with 4 steps per
+/// hold, controller states advanced by forward Euler, and the image box monitored after every
+/// integrator step.
+pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
+    design: &str,
+    ctrl: &C,
+    plant: &FormationPlant<T>,
+    spec: &RunSpec,
+) -> RunResult {
+    let mut cfg = SampledConfig::<T, 2>::new(c(spec.t_end), c(spec.fs));
+    cfg.integrator = Integrator::Rk4 {
+        max_step: c(1.0 / (4.0 * spec.fs)),
+    };
+    cfg.monitor = BoxMonitor::new(plant.box_lower(), plant.box_upper()).ok();
+    let mut sensor = if spec.noise {
+        CameraSensor::Noisy(GaussianSensor::paper(spec.seed))
+    } else {
+        CameraSensor::Perfect
+    };
+    let mut trace = Vec::with_capacity((spec.t_end * spec.fs) as usize + 2);
+    let mut observe = |s: &Sample<'_, T, 2, FormationState<T>, C::State>| {
+        let lp = plant.leader_pose(s.plant);
+        let fp = plant.follower_pose(s.plant);
+        let g = &s.eval.signals;
+        trace.push(TraceRow {
+            t: to_f64(s.t),
+            leader: [to_f64(lp.x), to_f64(lp.y), to_f64(lp.theta)],
+            follower: [to_f64(fp.x), to_f64(fp.y), to_f64(fp.theta)],
+            x: v2(&s.x),
+            measured: v2(&s.measured),
+            r_err: v2(&plant.formation_error(s.plant)),
+            u: v2(&s.eval.u),
+            sigma: v2(&g.sigma),
+            e: v2(&g.e),
+            gain: to_f64(g.gain.magnitude(&g.e)),
+            restarted: g.restarted,
+        });
+    };
+    let outcome = run_sampled(
+        plant,
+        ctrl,
+        &mut sensor,
+        &mut observe,
+        plant.initial_state(),
+        &cfg,
+    )
+    .expect("the run's settings are valid by construction");
+    let stop = outcome.stop;
+    let completed = matches!(stop, Stop::Completed);
+    let constraint_violated = matches!(
+        stop,
+        Stop::ConstraintViolated { .. } | Stop::Controller(ControlError::OutsideConstraint { .. })
+    ) || matches!(stop, Stop::OutputLost { reason, .. } if reason.contains("box"));
+    let r_d = plant.desired_position();
+    let r_d_norm = to_f64(r_d.norm());
+    let metrics = completed.then(|| metrics(&trace, spec.t_end - spec.window, r_d_norm));
+    RunResult {
+        design: design.to_string(),
+        spec: *spec,
+        metrics,
+        constraint_violated,
+        feature_lost_at: stop.time(),
+        stop_reason: stop.name().to_string(),
+        stop_detail: stop.to_string(),
+        feasibility_ratios: plant.feasibility().phases.iter().map(|p| p.ratio).collect(),
+        trace,
+    }
+}
+
+/// RMSE, MAPE and efforts over the samples with `t >= t_from`.
+pub fn metrics(trace: &[TraceRow], t_from: f64, r_d_norm: f64) -> Metrics {
+    let w: Vec<&TraceRow> = trace.iter().filter(|r| r.t >= t_from - 1e-9).collect();
+    let n = w.len().max(1) as f64;
+    let sq: f64 = w
+        .iter()
+        .map(|r| r.r_err[0].powi(2) + r.r_err[1].powi(2))
+        .sum();
+    let ape: f64 = w
+        .iter()
+        .map(|r| (r.r_err[0].powi(2) + r.r_err[1].powi(2)).sqrt() / r_d_norm)
+        .sum();
+    Metrics {
+        rmse_mm: 1000.0 * (sq / n).sqrt(),
+        mape_pct: 100.0 * ape / n,
+        effort_b: w.iter().map(|r| r.u[0].powi(2)).sum::<f64>().sqrt(),
+        effort_w: w.iter().map(|r| r.u[1].powi(2)).sum::<f64>().sqrt(),
+        samples: w.len(),
+    }
+}
