@@ -11,7 +11,11 @@ fn paper_box() -> LogisticBox<f64, 2> {
 }
 
 fn boxes() -> impl Strategy<Value = (Vector3<f64>, Vector3<f64>)> {
-    (prop::array::uniform3(0.01f64..10.0), prop::array::uniform3(0.01f64..10.0)).prop_map(|(a, b)| (-Vector3::from(a), Vector3::from(b)))
+    (
+        prop::array::uniform3(0.01f64..10.0),
+        prop::array::uniform3(0.01f64..10.0),
+    )
+        .prop_map(|(a, b)| (-Vector3::from(a), Vector3::from(b)))
 }
 
 proptest! {
@@ -97,12 +101,18 @@ fn origin_maps_to_zeta0() {
 fn near_the_walls_round_trip_and_stay_inside() {
     let m = paper_box();
     for &gap in &[1e-3, 1e-8, 1e-12, 1e-15] {
-        for x in [Vector2::new(0.40 - gap, 0.11 - gap), Vector2::new(-0.38 + gap, -0.47 + gap)] {
+        for x in [
+            Vector2::new(0.40 - gap, 0.11 - gap),
+            Vector2::new(-0.38 + gap, -0.47 + gap),
+        ] {
             let z = m.to_unconstrained(&x, 0.0).unwrap();
             assert!(z.iter().all(|v| v.is_finite()));
             let back = m.to_constrained(&z, 0.0);
             assert!(m.contains(&back, 0.0), "gap {gap}: {back} left the box");
-            assert!((back - x).amax() <= 4.0 * f64::EPSILON, "gap {gap}: {x} -> {back}");
+            assert!(
+                (back - x).amax() <= 4.0 * f64::EPSILON,
+                "gap {gap}: {x} -> {back}"
+            );
         }
     }
     // One ulp below the upper wall still maps to a finite, large zeta.
@@ -116,17 +126,39 @@ fn walls_and_nan_are_rejected() {
     let m = paper_box();
     assert!(m.to_unconstrained(&Vector2::new(0.40, 0.0), 0.0).is_err());
     assert!(m.to_unconstrained(&Vector2::new(-0.38, 0.0), 0.0).is_err());
-    assert!(m.to_unconstrained(&Vector2::new(f64::NAN, 0.0), 0.0).is_err());
+    assert!(m
+        .to_unconstrained(&Vector2::new(f64::NAN, 0.0), 0.0)
+        .is_err());
 }
 
 #[test]
 fn boxes_not_containing_the_origin_are_rejected_by_name() {
     let cases = [
-        (Vector2::new(0.0, -0.47), Vector2::new(0.40, 0.11), "delta1[0]"),
-        (Vector2::new(-0.38, 0.2), Vector2::new(0.40, 0.11), "delta1[1]"),
-        (Vector2::new(-0.38, -0.47), Vector2::new(-0.1, 0.11), "delta2[0]"),
-        (Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.0), "delta2[1]"),
-        (Vector2::new(f64::NAN, -0.47), Vector2::new(0.40, 0.11), "delta1[0]"),
+        (
+            Vector2::new(0.0, -0.47),
+            Vector2::new(0.40, 0.11),
+            "delta1[0]",
+        ),
+        (
+            Vector2::new(-0.38, 0.2),
+            Vector2::new(0.40, 0.11),
+            "delta1[1]",
+        ),
+        (
+            Vector2::new(-0.38, -0.47),
+            Vector2::new(-0.1, 0.11),
+            "delta2[0]",
+        ),
+        (
+            Vector2::new(-0.38, -0.47),
+            Vector2::new(0.40, 0.0),
+            "delta2[1]",
+        ),
+        (
+            Vector2::new(f64::NAN, -0.47),
+            Vector2::new(0.40, 0.11),
+            "delta1[0]",
+        ),
     ];
     for (d1, d2, name) in cases {
         let e = LogisticBox::new(d1, d2).unwrap_err();
@@ -137,7 +169,8 @@ fn boxes_not_containing_the_origin_are_rejected_by_name() {
 
 #[test]
 fn f32_box_works() {
-    let m = LogisticBox::<f32, 2>::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap();
+    let m =
+        LogisticBox::<f32, 2>::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap();
     let x = Vector2::new(0.3f32, -0.2);
     let back = m.to_constrained(&m.to_unconstrained(&x, 0.0).unwrap(), 0.0);
     assert!((back - x).amax() < 1e-6);
@@ -147,7 +180,13 @@ fn f32_box_works() {
 fn identity_map_is_the_identity() {
     let x = Vector2::new(3.0, -7.0);
     let m = IdentityMap;
-    assert_eq!(ConstraintMap::<f64, 2>::to_unconstrained(&m, &x, 0.0).unwrap(), x);
-    assert_eq!(ConstraintMap::<f64, 2>::jacobian(&m, &x, 0.0), Vector2::repeat(1.0));
+    assert_eq!(
+        ConstraintMap::<f64, 2>::to_unconstrained(&m, &x, 0.0).unwrap(),
+        x
+    );
+    assert_eq!(
+        ConstraintMap::<f64, 2>::jacobian(&m, &x, 0.0),
+        Vector2::repeat(1.0)
+    );
     assert_eq!(ConstraintMap::<f64, 2>::origin(&m, 0.0), Vector2::zeros());
 }

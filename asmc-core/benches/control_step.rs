@@ -23,7 +23,12 @@ fn bench(c: &mut Criterion) {
         let law = leakage_law(model, bx, &LeakageLawParams::paper().with_mu(mu)).unwrap();
         let st = law.initial_state(0.0, &Vector2::new(0.18, 0.04)).unwrap();
         let x = Vector2::new(0.05, -0.02);
-        c.bench_function(name, |b| b.iter(|| law.step(black_box(1.0), black_box(&x), black_box(&st), 1.0 / 30.0).unwrap()));
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                law.step(black_box(1.0), black_box(&x), black_box(&st), 1.0 / 30.0)
+                    .unwrap()
+            })
+        });
     }
 }
 

@@ -42,7 +42,12 @@ fn formation_like_phi(x: &Vector2<f64>) -> Matrix2<f64> {
 
 #[test]
 fn law9_control_step_allocates_nothing() {
-    let model = FnModel::new(formation_like_phi, |x: &Vector2<f64>| (x[1] + 0.17).abs(), 0.5).unwrap();
+    let model = FnModel::new(
+        formation_like_phi,
+        |x: &Vector2<f64>| (x[1] + 0.17).abs(),
+        0.5,
+    )
+    .unwrap();
     let bx = LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap();
     let law = leakage_law(model, bx, &LeakageLawParams::paper().with_mu(0.75)).unwrap();
     let mut st = law.initial_state(0.0, &Vector2::new(0.18, 0.04)).unwrap();
@@ -57,18 +62,39 @@ fn law9_control_step_allocates_nothing() {
     }
     let after = allocs();
     assert!(acc.is_finite());
-    assert_eq!(after - before, 0, "the control step allocated {} times", after - before);
+    assert_eq!(
+        after - before,
+        0,
+        "the control step allocated {} times",
+        after - before
+    );
 }
 
 #[test]
 fn a_sampled_run_without_observers_allocates_nothing() {
-    let model = FnModel::new(|_x: &Vector2<f64>| Matrix2::identity(), |_x: &Vector2<f64>| 0.0, 0.5).unwrap();
+    let model = FnModel::new(
+        |_x: &Vector2<f64>| Matrix2::identity(),
+        |_x: &Vector2<f64>| 0.0,
+        0.5,
+    )
+    .unwrap();
     let bx = LogisticBox::new(Vector2::new(-1.0, -1.0), Vector2::new(1.0, 1.0)).unwrap();
     let law = leakage_law(model, bx, &LeakageLawParams::paper()).unwrap();
-    let plant = common::TestPlant { amp: 0.2, beta_min: 0.5 };
+    let plant = common::TestPlant {
+        amp: 0.2,
+        beta_min: 0.5,
+    };
     let cfg = SampledConfig::new(10.0, 30.0);
     let before = allocs();
-    let out = run_sampled(&plant, &law, &mut PerfectSensor, &mut (), (Vector2::new(0.5, -0.5), Vector2::zeros()), &cfg).unwrap();
+    let out = run_sampled(
+        &plant,
+        &law,
+        &mut PerfectSensor,
+        &mut (),
+        (Vector2::new(0.5, -0.5), Vector2::zeros()),
+        &cfg,
+    )
+    .unwrap();
     let after = allocs();
     assert_eq!(out.samples, 301);
     assert_eq!(after - before, 0);

@@ -3,11 +3,18 @@
 
 mod common;
 use asmc_constraints::{IdentityMap, LogisticBox};
-use asmc_core::{leakage_law, ControlError, FeedbackController, FnModel, LeakageLawParams, ParamError};
+use asmc_core::{
+    leakage_law, ControlError, FeedbackController, FnModel, LeakageLawParams, ParamError,
+};
 use nalgebra::{Matrix2, Vector2};
 
 fn model() -> impl asmc_core::Model<f64, 2> {
-    FnModel::new(|x: &Vector2<f64>| Matrix2::new(1.0, 0.0, 0.0, 1.0 + x[0]), |_x: &Vector2<f64>| 0.0, 0.5).unwrap()
+    FnModel::new(
+        |x: &Vector2<f64>| Matrix2::new(1.0, 0.0, 0.0, 1.0 + x[0]),
+        |_x: &Vector2<f64>| 0.0,
+        0.5,
+    )
+    .unwrap()
 }
 
 fn paper_box() -> LogisticBox<f64, 2> {
@@ -17,13 +24,20 @@ fn paper_box() -> LogisticBox<f64, 2> {
 fn reject(edit: impl Fn(&mut LeakageLawParams<f64, 2>)) -> ParamError {
     let mut p = LeakageLawParams::paper();
     edit(&mut p);
-    leakage_law(model(), paper_box(), &p).err().expect("must be rejected")
+    leakage_law(model(), paper_box(), &p)
+        .err()
+        .expect("must be rejected")
 }
 
 #[test]
 fn paper_gains_are_accepted() {
     assert!(leakage_law(model(), paper_box(), &LeakageLawParams::paper()).is_ok());
-    assert!(leakage_law(model(), paper_box(), &LeakageLawParams::paper().with_mu(0.75)).is_ok());
+    assert!(leakage_law(
+        model(),
+        paper_box(),
+        &LeakageLawParams::paper().with_mu(0.75)
+    )
+    .is_ok());
 }
 
 #[test]
@@ -37,10 +51,26 @@ fn each_gain_rule_names_parameter_value_and_range() {
         (reject(|p| p.rho = 0.0), "rho", "> 0"),
         (reject(|p| p.eta = -1.0), "eta", "> 0"),
         (reject(|p| p.kbar0 = 0.0), "Kbar(0)", "> 0"),
-        (reject(|p| p.omega = Vector2::new(0.2, 0.0)), "Omega[1]", "> 0"),
-        (reject(|p| p.gamma = Matrix2::new(1.0, 0.0, 0.0, -1.0)), "Gamma", "positive definite"),
-        (reject(|p| p.gamma = Matrix2::new(1.0, 2.0, 0.0, 1.0)), "Gamma", "symmetric"),
-        (reject(|p| p.gamma = Matrix2::zeros()), "Gamma", "positive definite"),
+        (
+            reject(|p| p.omega = Vector2::new(0.2, 0.0)),
+            "Omega[1]",
+            "> 0",
+        ),
+        (
+            reject(|p| p.gamma = Matrix2::new(1.0, 0.0, 0.0, -1.0)),
+            "Gamma",
+            "positive definite",
+        ),
+        (
+            reject(|p| p.gamma = Matrix2::new(1.0, 2.0, 0.0, 1.0)),
+            "Gamma",
+            "symmetric",
+        ),
+        (
+            reject(|p| p.gamma = Matrix2::zeros()),
+            "Gamma",
+            "positive definite",
+        ),
     ];
     for (e, name, allowed) in cases {
         assert_eq!(e.name, name, "{e}");
@@ -54,7 +84,12 @@ fn each_gain_rule_names_parameter_value_and_range() {
 
 #[test]
 fn beta_lo_must_be_positive() {
-    let e = FnModel::new(|_x: &Vector2<f64>| Matrix2::<f64>::identity(), |_x: &Vector2<f64>| 0.0, 0.0).unwrap_err();
+    let e = FnModel::new(
+        |_x: &Vector2<f64>| Matrix2::<f64>::identity(),
+        |_x: &Vector2<f64>| 0.0,
+        0.0,
+    )
+    .unwrap_err();
     assert_eq!(e.name, "beta_lo");
     assert!(e.allowed.contains("> 0"));
 }
@@ -64,12 +99,24 @@ fn state_outside_the_box_is_a_typed_error() {
     let law = leakage_law(model(), paper_box(), &LeakageLawParams::paper()).unwrap();
     let st = law.initial_state(0.0, &Vector2::new(0.1, 0.0)).unwrap();
     match law.evaluate(2.0, &Vector2::new(0.1, 0.11), &st) {
-        Err(ControlError::OutsideConstraint { t, component, value, lower, upper }) => {
-            assert_eq!((t, component, value, lower, upper), (2.0, 1, 0.11, -0.47, 0.11));
+        Err(ControlError::OutsideConstraint {
+            t,
+            component,
+            value,
+            lower,
+            upper,
+        }) => {
+            assert_eq!(
+                (t, component, value, lower, upper),
+                (2.0, 1, 0.11, -0.47, 0.11)
+            );
         }
         other => panic!("{other:?}"),
     }
-    assert!(matches!(law.initial_state(0.0, &Vector2::new(-0.5, 0.0)), Err(ControlError::OutsideConstraint { component: 0, .. })));
+    assert!(matches!(
+        law.initial_state(0.0, &Vector2::new(-0.5, 0.0)),
+        Err(ControlError::OutsideConstraint { component: 0, .. })
+    ));
 }
 
 #[test]
@@ -86,7 +133,9 @@ fn singular_regressor_is_a_typed_error() {
     }
     // Nearly singular: rcond ~ 1e-12 < sqrt(eps) ~ 1.5e-8.
     match law.evaluate(1.0, &Vector2::new(-1.0 + 1e-12, 0.1), &st) {
-        Err(ControlError::SingularRegressor { rcond, rcond_min, .. }) => assert!(rcond < rcond_min),
+        Err(ControlError::SingularRegressor {
+            rcond, rcond_min, ..
+        }) => assert!(rcond < rcond_min),
         other => panic!("{other:?}"),
     }
 }
@@ -104,5 +153,8 @@ fn non_finite_measurement_is_a_typed_error() {
             other => panic!("{other:?}"),
         }
     }
-    assert!(matches!(law.initial_state(0.0, &Vector2::new(0.0, f64::NAN)), Err(ControlError::NonFinite { .. })));
+    assert!(matches!(
+        law.initial_state(0.0, &Vector2::new(0.0, f64::NAN)),
+        Err(ControlError::NonFinite { .. })
+    ));
 }

@@ -3,15 +3,30 @@
 
 mod common;
 use asmc_constraints::LogisticBox;
-use asmc_core::sim::{integrate, run_continuous, run_sampled, BoxMonitor, ContinuousConfig, ControllerUpdate, Integrator, Recorder, SampledConfig, StepStats, Stop};
-use asmc_core::{leakage_law, ControlError, FnModel, LeakageLawParams, OutputLost, PerfectSensor, Plant};
+use asmc_core::sim::{
+    integrate, run_continuous, run_sampled, BoxMonitor, ContinuousConfig, ControllerUpdate,
+    Integrator, Recorder, SampledConfig, StepStats, Stop,
+};
+use asmc_core::{
+    leakage_law, ControlError, FnModel, LeakageLawParams, OutputLost, PerfectSensor, Plant,
+};
 use nalgebra::{Matrix2, Vector2};
 use proptest::prelude::*;
 
 fn harmonic(method: Integrator<f64>, t1: f64) -> (Vector2<f64>, StepStats) {
     let mut h = 0.0;
     let mut stats = StepStats::default();
-    let y = integrate::<f64, _, (), _, _>(&method, 0.0, t1, Vector2::new(1.0, 0.0), &mut h, &mut stats, |_t, y| Ok(Vector2::new(y[1], -y[0])), |_t, _y| Ok(false)).unwrap();
+    let y = integrate::<f64, _, (), _, _>(
+        &method,
+        0.0,
+        t1,
+        Vector2::new(1.0, 0.0),
+        &mut h,
+        &mut stats,
+        |_t, y| Ok(Vector2::new(y[1], -y[0])),
+        |_t, _y| Ok(false),
+    )
+    .unwrap();
     (y, stats)
 }
 
@@ -21,22 +36,51 @@ fn rk4_converges_at_fourth_order() {
     let e1 = (harmonic(Integrator::Rk4 { max_step: 0.1 }, 10.0).0 - exact).norm();
     let e2 = (harmonic(Integrator::Rk4 { max_step: 0.05 }, 10.0).0 - exact).norm();
     let order = (e1 / e2).log2();
-    assert!((order - 4.0).abs() < 0.2, "observed order {order} (errors {e1:e}, {e2:e})");
+    assert!(
+        (order - 4.0).abs() < 0.2,
+        "observed order {order} (errors {e1:e}, {e2:e})"
+    );
 }
 
 #[test]
 fn dopri5_meets_its_tolerance_and_adapts() {
     let exact = Vector2::new(10f64.cos(), -10f64.sin());
     for rtol in [1e-6, 1e-9] {
-        let (y, stats) = harmonic(Integrator::Dopri5 { rtol, atol: rtol, max_step: 1.0 }, 10.0);
+        let (y, stats) = harmonic(
+            Integrator::Dopri5 {
+                rtol,
+                atol: rtol,
+                max_step: 1.0,
+            },
+            10.0,
+        );
         let err = (y - exact).norm();
         // Global error stays within a small multiple of the local tolerance over ~1.6 periods.
         assert!(err < 50.0 * rtol, "rtol {rtol}: error {err:e}");
         assert!(stats.accepted < 2000, "{stats:?}");
     }
-    let loose = harmonic(Integrator::Dopri5 { rtol: 1e-4, atol: 1e-4, max_step: 1.0 }, 10.0).1;
-    let tight = harmonic(Integrator::Dopri5 { rtol: 1e-10, atol: 1e-10, max_step: 1.0 }, 10.0).1;
-    assert!(tight.accepted > 5 * loose.accepted, "{loose:?} vs {tight:?}");
+    let loose = harmonic(
+        Integrator::Dopri5 {
+            rtol: 1e-4,
+            atol: 1e-4,
+            max_step: 1.0,
+        },
+        10.0,
+    )
+    .1;
+    let tight = harmonic(
+        Integrator::Dopri5 {
+            rtol: 1e-10,
+            atol: 1e-10,
+            max_step: 1.0,
+        },
+        10.0,
+    )
+    .1;
+    assert!(
+        tight.accepted > 5 * loose.accepted,
+        "{loose:?} vs {tight:?}"
+    );
 }
 
 proptest! {
@@ -82,23 +126,54 @@ fn hold_intervals_and_events_are_integrated_exactly() {
     struct Constant;
     impl asmc_core::FeedbackController<f64, 1> for Constant {
         type State = ();
-        fn initial_state(&self, _t0: f64, _x0: &nalgebra::Vector1<f64>) -> Result<(), ControlError> {
+        fn initial_state(
+            &self,
+            _t0: f64,
+            _x0: &nalgebra::Vector1<f64>,
+        ) -> Result<(), ControlError> {
             Ok(())
         }
-        fn evaluate(&self, _t: f64, x: &nalgebra::Vector1<f64>, _s: &()) -> Result<asmc_core::Evaluation<f64, 1, ()>, ControlError> {
+        fn evaluate(
+            &self,
+            _t: f64,
+            x: &nalgebra::Vector1<f64>,
+            _s: &(),
+        ) -> Result<asmc_core::Evaluation<f64, 1, ()>, ControlError> {
             let z = nalgebra::Vector1::zeros();
             Ok(asmc_core::Evaluation {
                 u: nalgebra::Vector1::new(1.0),
                 state: (),
                 derivative: (),
-                signals: asmc_core::Signals { zeta: *x, chi: *x, sigma: *x, kappa: z, e: *x, gain: asmc_core::Gain::Scalar(0.0), h: 1.0, f_norm: 1.0, v: z, restarted: false },
+                signals: asmc_core::Signals {
+                    zeta: *x,
+                    chi: *x,
+                    sigma: *x,
+                    kappa: z,
+                    e: *x,
+                    gain: asmc_core::Gain::Scalar(0.0),
+                    h: 1.0,
+                    f_norm: 1.0,
+                    v: z,
+                    restarted: false,
+                },
             })
         }
     }
     let plant = Integrator1 { t_event: 0.55 };
     let mut rec = Recorder::default();
     let cfg = SampledConfig::new(1.0, 10.0);
-    let out = run_sampled(&plant, &Constant, &mut PerfectSensor, &mut rec, (nalgebra::Vector1::new(0.0), (nalgebra::Vector1::zeros(), 0.0)), &cfg).unwrap();
+    let out = run_sampled(
+        &plant,
+        &Constant,
+        &mut PerfectSensor,
+        &mut rec,
+        (
+            nalgebra::Vector1::new(0.0),
+            (nalgebra::Vector1::zeros(), 0.0),
+        ),
+        &cfg,
+    )
+    .unwrap();
     assert_eq!(out.stop, Stop::Completed);
     assert_eq!(rec.rows.len(), 11);
     // x(t) = t before 0.55, then 2 * 0.55 + (t - 0.55).
@@ -110,8 +185,14 @@ fn hold_intervals_and_events_are_integrated_exactly() {
     assert!((at(0.6) - 1.15).abs() < 1e-12);
 }
 
-fn law() -> asmc_core::LeakageLaw<f64, 2, impl asmc_core::Model<f64, 2> + Copy, LogisticBox<f64, 2>> {
-    let model = FnModel::new(|_x: &Vector2<f64>| Matrix2::identity(), |_x: &Vector2<f64>| 0.0, 0.5).unwrap();
+fn law() -> asmc_core::LeakageLaw<f64, 2, impl asmc_core::Model<f64, 2> + Copy, LogisticBox<f64, 2>>
+{
+    let model = FnModel::new(
+        |_x: &Vector2<f64>| Matrix2::identity(),
+        |_x: &Vector2<f64>| 0.0,
+        0.5,
+    )
+    .unwrap();
     let bx = LogisticBox::new(Vector2::new(-1.0, -1.0), Vector2::new(1.0, 1.0)).unwrap();
     let mut p = LeakageLawParams::paper();
     p.gamma = Matrix2::identity();
@@ -122,7 +203,10 @@ fn law() -> asmc_core::LeakageLaw<f64, 2, impl asmc_core::Model<f64, 2> + Copy, 
 
 #[test]
 fn forward_euler_and_integrated_hold_agree_to_first_order_in_the_period() {
-    let plant = common::TestPlant { amp: 0.3, beta_min: 0.5 };
+    let plant = common::TestPlant {
+        amp: 0.3,
+        beta_min: 0.5,
+    };
     let x0 = (Vector2::new(0.6, -0.4), Vector2::zeros());
     let diff = |fs: f64| {
         let mut a = Recorder::default();
@@ -131,23 +215,48 @@ fn forward_euler_and_integrated_hold_agree_to_first_order_in_the_period() {
         run_sampled(&plant, &law(), &mut PerfectSensor, &mut a, x0, &cfg).unwrap();
         cfg.update = ControllerUpdate::IntegratedOverHold;
         run_sampled(&plant, &law(), &mut PerfectSensor, &mut b, x0, &cfg).unwrap();
-        a.rows.iter().zip(&b.rows).map(|(p, q)| (p.sigma - q.sigma).norm()).fold(0.0, f64::max)
+        a.rows
+            .iter()
+            .zip(&b.rows)
+            .map(|(p, q)| (p.sigma - q.sigma).norm())
+            .fold(0.0, f64::max)
     };
     let (d1, d2) = (diff(200.0), diff(400.0));
     println!("max |sigma_euler - sigma_hold|: {d1:e} at 200 Hz, {d2:e} at 400 Hz");
     assert!(d1 > 0.0, "the two modes must differ");
     let ratio = d1 / d2;
-    assert!((1.6..2.5).contains(&ratio), "difference should halve with the period: {d1:e} -> {d2:e}");
+    assert!(
+        (1.6..2.5).contains(&ratio),
+        "difference should halve with the period: {d1:e} -> {d2:e}"
+    );
 }
 
 #[test]
 fn continuous_mode_matches_fine_sampling() {
-    let plant = common::TestPlant { amp: 0.3, beta_min: 0.5 };
+    let plant = common::TestPlant {
+        amp: 0.3,
+        beta_min: 0.5,
+    };
     let x0 = (Vector2::new(0.6, -0.4), Vector2::zeros());
     let mut c = Recorder::default();
-    run_continuous(&plant, &law(), &mut c, x0, &ContinuousConfig::new(5.0, 0.01)).unwrap();
+    run_continuous(
+        &plant,
+        &law(),
+        &mut c,
+        x0,
+        &ContinuousConfig::new(5.0, 0.01),
+    )
+    .unwrap();
     let mut s = Recorder::default();
-    run_sampled(&plant, &law(), &mut PerfectSensor, &mut s, x0, &SampledConfig::new(5.0, 2000.0)).unwrap();
+    run_sampled(
+        &plant,
+        &law(),
+        &mut PerfectSensor,
+        &mut s,
+        x0,
+        &SampledConfig::new(5.0, 2000.0),
+    )
+    .unwrap();
     let xc = c.rows.last().unwrap().x;
     let xs = s.rows.last().unwrap().x;
     assert!((xc - xs).norm() < 2e-3, "{xc} vs {xs}");
@@ -156,44 +265,118 @@ fn continuous_mode_matches_fine_sampling() {
 #[test]
 fn monitor_and_controller_errors_stop_with_time() {
     // Law with a tiny box that the perturbation pushes x out of between samples at a low rate.
-    let model = FnModel::new(|_x: &Vector2<f64>| Matrix2::identity(), |_x: &Vector2<f64>| 0.0, 0.5).unwrap();
+    let model = FnModel::new(
+        |_x: &Vector2<f64>| Matrix2::identity(),
+        |_x: &Vector2<f64>| 0.0,
+        0.5,
+    )
+    .unwrap();
     let bx = LogisticBox::new(Vector2::new(-0.05, -0.05), Vector2::new(0.05, 0.05)).unwrap();
     let l = leakage_law(model, bx, &LeakageLawParams::paper()).unwrap();
-    let plant = common::TestPlant { amp: 2.0, beta_min: 0.5 };
+    let plant = common::TestPlant {
+        amp: 2.0,
+        beta_min: 0.5,
+    };
     let mut cfg = SampledConfig::new(10.0, 2.0);
-    cfg.monitor = Some(BoxMonitor::new(Vector2::new(-0.05, -0.05), Vector2::new(0.05, 0.05)).unwrap());
-    let out = run_sampled(&plant, &l, &mut PerfectSensor, &mut (), (Vector2::new(0.0, 0.0), Vector2::zeros()), &cfg).unwrap();
+    cfg.monitor =
+        Some(BoxMonitor::new(Vector2::new(-0.05, -0.05), Vector2::new(0.05, 0.05)).unwrap());
+    let out = run_sampled(
+        &plant,
+        &l,
+        &mut PerfectSensor,
+        &mut (),
+        (Vector2::new(0.0, 0.0), Vector2::zeros()),
+        &cfg,
+    )
+    .unwrap();
     match out.stop {
         Stop::ConstraintViolated { t, .. } => assert!(t > 0.0 && t <= 10.0),
         other => panic!("{other:?}"),
     }
     cfg.monitor = None;
-    let out = run_sampled(&plant, &l, &mut PerfectSensor, &mut (), (Vector2::new(0.0, 0.0), Vector2::zeros()), &cfg).unwrap();
-    assert!(matches!(out.stop, Stop::Controller(ControlError::OutsideConstraint { .. })), "{:?}", out.stop);
+    let out = run_sampled(
+        &plant,
+        &l,
+        &mut PerfectSensor,
+        &mut (),
+        (Vector2::new(0.0, 0.0), Vector2::zeros()),
+        &cfg,
+    )
+    .unwrap();
+    assert!(
+        matches!(
+            out.stop,
+            Stop::Controller(ControlError::OutsideConstraint { .. })
+        ),
+        "{:?}",
+        out.stop
+    );
     assert_eq!(out.stop.name(), "outside_constraint");
 }
 
 #[test]
 fn invalid_settings_are_rejected() {
-    let plant = common::TestPlant { amp: 0.3, beta_min: 0.5 };
+    let plant = common::TestPlant {
+        amp: 0.3,
+        beta_min: 0.5,
+    };
     let x0 = (Vector2::new(0.1, 0.1), Vector2::zeros());
-    let e = run_sampled(&plant, &law(), &mut PerfectSensor, &mut (), x0, &SampledConfig::new(5.0, 0.0)).unwrap_err();
+    let e = run_sampled(
+        &plant,
+        &law(),
+        &mut PerfectSensor,
+        &mut (),
+        x0,
+        &SampledConfig::new(5.0, 0.0),
+    )
+    .unwrap_err();
     assert_eq!(e.name, "fs");
-    let e = run_sampled(&plant, &law(), &mut PerfectSensor, &mut (), x0, &SampledConfig::new(-1.0, 30.0)).unwrap_err();
+    let e = run_sampled(
+        &plant,
+        &law(),
+        &mut PerfectSensor,
+        &mut (),
+        x0,
+        &SampledConfig::new(-1.0, 30.0),
+    )
+    .unwrap_err();
     assert_eq!(e.name, "t_end");
     let mut cfg = ContinuousConfig::new(1.0, 0.1);
-    cfg.integrator = Integrator::Dopri5 { rtol: 0.0, atol: 1e-9, max_step: 0.1 };
-    assert_eq!(run_continuous(&plant, &law(), &mut (), x0, &cfg).unwrap_err().name, "rtol");
+    cfg.integrator = Integrator::Dopri5 {
+        rtol: 0.0,
+        atol: 1e-9,
+        max_step: 0.1,
+    };
+    assert_eq!(
+        run_continuous(&plant, &law(), &mut (), x0, &cfg)
+            .unwrap_err()
+            .name,
+        "rtol"
+    );
 }
 
 #[test]
 fn runs_are_deterministic_bit_for_bit() {
-    let plant = common::TestPlant { amp: 0.3, beta_min: 0.5 };
+    let plant = common::TestPlant {
+        amp: 0.3,
+        beta_min: 0.5,
+    };
     let x0 = (Vector2::new(0.6, -0.4), Vector2::zeros());
     let run = move || {
         let mut r = Recorder::default();
-        run_sampled(&plant, &law(), &mut PerfectSensor, &mut r, x0, &SampledConfig::new(5.0, 30.0)).unwrap();
-        r.rows.iter().map(|r| (r.x[0].to_bits(), r.u[1].to_bits())).collect::<Vec<_>>()
+        run_sampled(
+            &plant,
+            &law(),
+            &mut PerfectSensor,
+            &mut r,
+            x0,
+            &SampledConfig::new(5.0, 30.0),
+        )
+        .unwrap();
+        r.rows
+            .iter()
+            .map(|r| (r.x[0].to_bits(), r.u[1].to_bits()))
+            .collect::<Vec<_>>()
     };
     let a = run();
     let b = std::thread::spawn(run).join().unwrap();
