@@ -396,8 +396,8 @@ impl<T: Real> FormationParams<T> {
         }
     }
 
-    /// Checks every part, `x_ij(0) > 0`, and that the initial `x = pi(0) - pi_d` is inside the
-    /// open box.
+    /// Checks every part, `x_ij(0) > 0`, and (when the output is lost outside the box) that
+    /// the initial `x = pi(0) - pi_d` is inside the open box.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.camera.validate()?;
         self.leader.validate()?;
@@ -413,7 +413,11 @@ impl<T: Real> FormationParams<T> {
             .image_point(self.camera.z_i)
             .ok_or_else(|| ParamError::new("x_ij(0)", to_f64(self.initial.x), "> 0"))?;
         let x = pi - self.camera.pi_d;
-        if let Some(k) = self.camera.box_violation(&x) {
+        if let Some(k) = self
+            .camera
+            .box_violation(&x)
+            .filter(|_| self.lose_outside_box)
+        {
             return Err(ParamError::new(
                 format!("x(0)[{k}] = pi(0)[{k}] - pi_d[{k}]"),
                 to_f64(x[k]),
