@@ -8,9 +8,22 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let gains = GainOverrides::default();
-    for (name, scenario) in [("formation_120s_law9_constant", Scenario::Constant), ("formation_120s_law9_varying", Scenario::Varying)] {
+    for (name, scenario) in [
+        ("formation_120s_law9_constant", Scenario::Constant),
+        ("formation_120s_law9_varying", Scenario::Varying),
+    ] {
         let spec = RunSpec::paper(scenario, ActuatorMode::Lag, 1);
-        c.bench_function(name, |b| b.iter(|| run_design::<f64>(black_box(&Design::Law9 { mu: 1.0 }), &gains, black_box(&spec)).unwrap().metrics));
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                run_design::<f64>(
+                    black_box(&Design::Law9 { mu: 1.0 }),
+                    &gains,
+                    black_box(&spec),
+                )
+                .unwrap()
+                .metrics
+            })
+        });
     }
 }
 

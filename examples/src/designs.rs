@@ -45,14 +45,36 @@ impl Design {
             Design::Law19 { mu } => format!("(19) mu={mu}"),
         }
     }
-    /// The paper's Table 1 values `(rmse_mm, mape_pct)` for (constant, varying), where reported.
-    pub fn paper_values(&self) -> [Option<(f64, f64)>; 2] {
+    /// What the paper reports (Table 1, Figs. 3-15) for (constant, varying).
+    pub fn paper_values(&self) -> [PaperEntry; 2] {
+        use PaperEntry::{Lost, NotReported, Value};
         match self {
-            Design::Law9 { mu } if *mu == 1.0 => [Some((13.13, 0.65)), Some((13.00, 0.69))],
-            Design::Law9 { mu } if *mu == 0.75 => [Some((15.80, 0.82)), Some((16.82, 0.78))],
-            _ => [None, None],
+            Design::Law9 { mu } if *mu == 1.0 => [Value(13.13, 0.65), Value(13.00, 0.69)],
+            Design::Law9 { mu } if *mu == 0.75 => [Value(15.80, 0.82), Value(16.82, 0.78)],
+            // Fig. 7: (19) loses the feature in the constant case; the varying case is not shown.
+            Design::Law19 { .. } => [Lost, NotReported],
+            _ => [NotReported, NotReported],
         }
     }
+    /// The ten configurations of Table 1 and Fig. 7 available in this build.
+    pub fn all() -> Vec<Design> {
+        vec![
+            Design::Law9 { mu: 1.0 },
+            Design::Law9 { mu: 0.75 },
+            Design::Law19 { mu: 1.0 },
+        ]
+    }
+}
+
+/// A value of the paper's Table 1 (measured on robots).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum PaperEntry {
+    /// `(RMSE mm, MAPE %)`.
+    Value(f64, f64),
+    /// The formation was lost.
+    Lost,
+    /// Not in the paper.
+    NotReported,
 }
 
 /// Gain overrides `NAME=VALUE`; every name must be used by the design.

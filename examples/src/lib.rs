@@ -5,6 +5,7 @@
 pub mod cli;
 pub mod designs;
 pub mod run;
+pub mod table;
 
 pub use designs::{Design, GainOverrides};
 pub use run::{simulate, Metrics, RunResult, RunSpec, TraceRow};
