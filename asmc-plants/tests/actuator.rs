@@ -43,7 +43,10 @@ fn command_takes_effect_exactly_after_the_delay() {
     // Up to the release the actuator has not moved at all.
     let before = advance(&plant, s, t0, t0 + DELAY, &dopri());
     assert_eq!(before.velocity, Vector2::zeros());
-    assert_eq!(plant.command_in_effect(t0 + DELAY, &before), Vector2::zeros());
+    assert_eq!(
+        plant.command_in_effect(t0 + DELAY, &before),
+        Vector2::zeros()
+    );
     assert!(plant.command_in_effect(t0 + DELAY + 1e-12, &before) == u);
     // The event makes it active; nothing else is pending.
     let released = plant.on_event(t0 + DELAY, &before);
@@ -173,7 +176,9 @@ fn lag_beta_scales_the_delayed_command_entering_the_lag() {
     let s = plant.apply_command(t0, &plant.initial_state(), &u);
     // v(t) = int_t1^t e^{-(t-s)/tau}/tau beta(s) ds * u, in closed form.
     let k = 1.0 / TAU;
-    let f = |t: f64, s: f64| (-(t - s) * k).exp() * (k * (w * s).sin() - w * (w * s).cos()) / (k * k + w * w);
+    let f = |t: f64, s: f64| {
+        (-(t - s) * k).exp() * (k * (w * s).sin() - w * (w * s).cos()) / (k * k + w * w)
+    };
     let closed = |t: f64| m * (1.0 - (-(t - t1) * k).exp()) + a * k * (f(t, t) - f(t, t1));
     for i in 1..=30 {
         let t = t0 + 0.1 * i as f64;

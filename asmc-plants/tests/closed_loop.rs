@@ -30,7 +30,10 @@ fn run<T: Real>(scenario: Scenario, mode: ActuatorMode, t_end: f64, seed: u64) -
     let mut obs = |s: &Sample<'_, T, 2, FormationState<T>, _>| {
         let t = asmc_core::real::to_f64(s.t);
         if (t - 10.0).abs() < 1e-4 {
-            x_at_10s = [asmc_core::real::to_f64(s.x[0]), asmc_core::real::to_f64(s.x[1])];
+            x_at_10s = [
+                asmc_core::real::to_f64(s.x[0]),
+                asmc_core::real::to_f64(s.x[1]),
+            ];
         }
         if t >= t_end - 20.0 {
             let e = plant.formation_error(s.plant);
@@ -40,7 +43,15 @@ fn run<T: Real>(scenario: Scenario, mode: ActuatorMode, t_end: f64, seed: u64) -
     };
     let cfg = SampledConfig::new(c(t_end), c(CONTROL_RATE_HZ));
     assert!(!plant.memoryless_input() || mode == ActuatorMode::Gain);
-    let out = run_sampled(&plant, &ctrl, &mut sensor, &mut obs, plant.initial_state(), &cfg).unwrap();
+    let out = run_sampled(
+        &plant,
+        &ctrl,
+        &mut sensor,
+        &mut obs,
+        plant.initial_state(),
+        &cfg,
+    )
+    .unwrap();
     Summary {
         stop: out.stop,
         samples: out.samples,
@@ -61,6 +72,10 @@ fn law9_holds_the_formation_in_f64_for_every_scenario_and_actuator() {
             );
             assert_eq!(s.stop, Stop::Completed, "{scenario:?}/{mode:?}: {}", s.stop);
             assert_eq!(s.samples, 3601);
+            if mode == ActuatorMode::Lag {
+                // Unit-gain lag: the formation is held to about a centimetre.
+                assert!(s.tail_error < 0.05, "{scenario:?}: {}", s.tail_error);
+            }
         }
     }
 }
@@ -69,10 +84,20 @@ fn law9_holds_the_formation_in_f64_for_every_scenario_and_actuator() {
 fn f32_smoke_run_tracks_f64() {
     let a = run::<f32>(Scenario::Varying, ActuatorMode::LagBeta, 60.0, 3);
     let b = run::<f64>(Scenario::Varying, ActuatorMode::LagBeta, 60.0, 3);
-    eprintln!("f32: {} tail {:.4}; f64: {} tail {:.4}", a.stop, a.tail_error, b.stop, b.tail_error);
+    eprintln!(
+        "f32: {} tail {:.4}; f64: {} tail {:.4}",
+        a.stop, a.tail_error, b.stop, b.tail_error
+    );
     assert_eq!(a.stop, Stop::Completed, "{}", a.stop);
-    assert_eq!(a.samples, 1801);
+    // In f32, `1800 * (1/30)` rounds above 60 by more than the simulator's end tolerance, so
+    // the f32 run may stop one sample early.
+    assert!(a.samples == 1800 || a.samples == 1801, "{}", a.samples);
     for k in 0..2 {
-        assert!((a.x_at_10s[k] - b.x_at_10s[k]).abs() < 1e-3, "{:?} vs {:?}", a.x_at_10s, b.x_at_10s);
+        assert!(
+            (a.x_at_10s[k] - b.x_at_10s[k]).abs() < 1e-3,
+            "{:?} vs {:?}",
+            a.x_at_10s,
+            b.x_at_10s
+        );
     }
 }

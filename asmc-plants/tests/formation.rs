@@ -3,8 +3,8 @@
 use asmc_core::{Plant, StateSpace};
 use asmc_plants::formation::{phase_feasibility, steady_state_ratio};
 use asmc_plants::{
-    feasibility, ActuatorMode, FormationParams, FormationPlant, LeaderProfile, Pose,
-    RelativePose, Scenario, SteadyState,
+    feasibility, ActuatorMode, FormationParams, FormationPlant, LeaderProfile, Pose, RelativePose,
+    Scenario, SteadyState,
 };
 use nalgebra::Vector2;
 
@@ -12,7 +12,10 @@ fn paper() -> FormationParams<f64> {
     FormationParams::paper(Scenario::Constant, ActuatorMode::Lag)
 }
 
-fn with_relative(plant: &FormationPlant<f64>, rel: RelativePose<f64>) -> asmc_plants::FormationState<f64> {
+fn with_relative(
+    plant: &FormationPlant<f64>,
+    rel: RelativePose<f64>,
+) -> asmc_plants::FormationState<f64> {
     let mut s = plant.initial_state();
     s.follower = rel.follower_pose(&s.leader);
     s
@@ -36,7 +39,10 @@ fn initial_state_and_accessors() {
     assert_eq!(plant.leader_velocity(0.0, &s), Vector2::new(0.1, 0.07));
     let x = plant.output(0.0, &s).unwrap();
     assert!((x - Vector2::new(0.2 / 1.2 + 0.016, 0.25 / 1.2 - 0.17)).amax() < 1e-15);
-    assert_eq!(plant.image_point(&s).unwrap(), x + Vector2::new(-0.016, 0.17));
+    assert_eq!(
+        plant.image_point(&s).unwrap(),
+        x + Vector2::new(-0.016, 0.17)
+    );
     assert_eq!(plant.box_lower(), Vector2::new(-0.38, -0.47));
     assert_eq!(plant.box_upper(), Vector2::new(0.40, 0.11));
     // At r_ij = r_d the output and the formation error vanish together.
@@ -59,7 +65,11 @@ fn output_is_lost_behind_the_camera() {
     assert!(plant.output(0.0, &s).is_ok()); // far outside the box, but the box is off
     let mut s = plant.initial_state();
     s.follower.x = f64::NAN;
-    assert!(plant.output(0.0, &s).unwrap_err().reason.contains("not finite"));
+    assert!(plant
+        .output(0.0, &s)
+        .unwrap_err()
+        .reason
+        .contains("not finite"));
 }
 
 #[test]
@@ -90,9 +100,14 @@ fn output_is_lost_outside_the_box() {
     }
     // The lower v face (v = 0.17 - 0.47 < 0) is unreachable: the feature is behind the camera
     // first, at v = 0 (paper note 10).
-    assert!(0.17 - 0.47 < 0.0);
+    let cam = plant.params().camera;
+    assert!(cam.pi_d[1] + cam.delta1[1] < 0.0);
     let s = with_relative(&plant, RelativePose::new(-1.0, 0.0, 0.0));
-    assert!(plant.output(0.0, &s).unwrap_err().reason.contains("behind the camera"));
+    assert!(plant
+        .output(0.0, &s)
+        .unwrap_err()
+        .reason
+        .contains("behind the camera"));
 }
 
 #[test]
@@ -131,7 +146,10 @@ fn paper_constant_case_has_no_steady_state() {
     // theta_ij' = w_i - (b_i/x_d) sin(theta_ij) > 0: one revolution takes
     // 2 pi / sqrt(0.07^2 - 0.068^2) = 378 s.
     let period = p.rotation_period.unwrap();
-    assert!((period - 2.0 * std::f64::consts::PI / (0.07f64.powi(2) - 0.068f64.powi(2)).sqrt()).abs() < 1e-9);
+    assert!(
+        (period - 2.0 * std::f64::consts::PI / (0.07f64.powi(2) - 0.068f64.powi(2)).sqrt()).abs()
+            < 1e-9
+    );
     assert!((period - 378.2).abs() < 0.1, "{period}");
 }
 
@@ -229,10 +247,19 @@ fn invalid_parameters_are_rejected_with_their_names() {
     p.camera.delta2[1] = -0.1;
     rejected(p, "delta2[1]");
     let mut p = paper();
-    p.leader = LeaderProfile::Constant { b: f64::NAN, w: 0.07 };
+    p.leader = LeaderProfile::Constant {
+        b: f64::NAN,
+        w: 0.07,
+    };
     rejected(p, "b_i");
     let mut p = FormationParams::paper(Scenario::Varying, ActuatorMode::Lag);
-    p.leader = LeaderProfile::Step { b0: 0.1, w0: 0.07, t_step: -1.0, b1: 0.2, w1: 0.1 };
+    p.leader = LeaderProfile::Step {
+        b0: 0.1,
+        w0: 0.07,
+        t_step: -1.0,
+        b1: 0.2,
+        w1: 0.1,
+    };
     rejected(p, "t_step");
     let mut p = paper();
     p.leader_start.theta = f64::INFINITY;
@@ -255,12 +282,26 @@ fn invalid_parameters_are_rejected_with_their_names() {
 fn model_rejects_invalid_parameters() {
     use asmc_plants::FormationModel;
     let pi_d = Vector2::new(-0.016, 0.17);
-    assert_eq!(FormationModel::new(0.25, pi_d, 0.0).unwrap_err().name, "beta_lo");
-    assert_eq!(FormationModel::new(0.25, pi_d, -0.5).unwrap_err().name, "beta_lo");
-    assert_eq!(FormationModel::new(0.25, pi_d, f64::NAN).unwrap_err().name, "beta_lo");
-    assert_eq!(FormationModel::new(-0.25, pi_d, 0.5).unwrap_err().name, "z_i");
     assert_eq!(
-        FormationModel::new(0.25, Vector2::new(f64::NAN, 0.17), 0.5).unwrap_err().name,
+        FormationModel::new(0.25, pi_d, 0.0).unwrap_err().name,
+        "beta_lo"
+    );
+    assert_eq!(
+        FormationModel::new(0.25, pi_d, -0.5).unwrap_err().name,
+        "beta_lo"
+    );
+    assert_eq!(
+        FormationModel::new(0.25, pi_d, f64::NAN).unwrap_err().name,
+        "beta_lo"
+    );
+    assert_eq!(
+        FormationModel::new(-0.25, pi_d, 0.5).unwrap_err().name,
+        "z_i"
+    );
+    assert_eq!(
+        FormationModel::new(0.25, Vector2::new(f64::NAN, 0.17), 0.5)
+            .unwrap_err()
+            .name,
         "pi_d[0]"
     );
     let m = FormationPlant::<f64>::paper(Scenario::Constant, ActuatorMode::Lag).model();
@@ -274,9 +315,15 @@ fn names_parse() {
     assert!("circle".parse::<Scenario>().is_err());
     assert_eq!("lag".parse::<ActuatorMode>().unwrap(), ActuatorMode::Lag);
     assert_eq!("gain".parse::<ActuatorMode>().unwrap(), ActuatorMode::Gain);
-    assert_eq!("lag+beta".parse::<ActuatorMode>().unwrap(), ActuatorMode::LagBeta);
+    assert_eq!(
+        "lag+beta".parse::<ActuatorMode>().unwrap(),
+        ActuatorMode::LagBeta
+    );
     let e = "delay".parse::<ActuatorMode>().unwrap_err();
-    assert_eq!(e.to_string(), "unknown actuator mode `delay`: expected one of lag, gain, lag+beta");
+    assert_eq!(
+        e.to_string(),
+        "unknown actuator mode `delay`: expected one of lag, gain, lag+beta"
+    );
     for m in [ActuatorMode::Lag, ActuatorMode::Gain, ActuatorMode::LagBeta] {
         assert_eq!(m.name().parse::<ActuatorMode>().unwrap(), m);
     }

@@ -16,9 +16,23 @@ fn closed_form_scalar_like_response() {
     assert!(plant.memoryless_input());
     let u = Vector2::new(1.0, -2.0);
     let s = plant.apply_command(0.0, &PerturbedState::new(Vector2::zeros()), &u);
-    let m = Integrator::Dopri5 { rtol: 1e-11, atol: 1e-13, max_step: 0.1 };
+    let m = Integrator::Dopri5 {
+        rtol: 1e-11,
+        atol: 1e-13,
+        max_step: 0.1,
+    };
     let (mut h, mut st) = (0.0, StepStats::default());
-    let end = integrate(&m, 0.0, 2.0, s, &mut h, &mut st, |t, s| Ok::<_, ()>(plant.derivative(t, s)), |_, _| Ok(false)).unwrap();
+    let end = integrate(
+        &m,
+        0.0,
+        2.0,
+        s,
+        &mut h,
+        &mut st,
+        |t, s| Ok::<_, ()>(plant.derivative(t, s)),
+        |_, _| Ok(false),
+    )
+    .unwrap();
     let want = u * (1.0 - (-2.0f64).exp());
     assert!((end.x - want).amax() < 1e-9);
     assert_eq!(end.u, u);
@@ -32,7 +46,11 @@ fn state_dependent_gain_and_time_varying_drift() {
         |x: &Vector2<f64>, t: f64| 1.0 + 0.5 * (x[1] * t).sin(),
         |x: &Vector2<f64>| Matrix2::new(1.0, x[0], 0.0, 1.0),
     );
-    let s = plant.apply_command(0.0, &PerturbedState::new(Vector2::new(0.3, 0.7)), &Vector2::new(1.0, 2.0));
+    let s = plant.apply_command(
+        0.0,
+        &PerturbedState::new(Vector2::new(0.3, 0.7)),
+        &Vector2::new(1.0, 2.0),
+    );
     let t = 1.3;
     let d = plant.derivative(t, &s);
     let beta = 1.0 + 0.5 * (0.7f64 * t).sin();
@@ -42,7 +60,13 @@ fn state_dependent_gain_and_time_varying_drift() {
     assert_eq!(plant.beta(&s.x, t), beta);
     assert_eq!(plant.phi(&s.x), Matrix2::new(1.0, 0.3, 0.0, 1.0));
     // The latched command is discrete: integrators carry it, error norms ignore it.
-    let n = s.axpy(0.1, &PerturbedState { x: d.x, u: Vector2::new(5.0, 5.0) });
+    let n = s.axpy(
+        0.1,
+        &PerturbedState {
+            x: d.x,
+            u: Vector2::new(5.0, 5.0),
+        },
+    );
     assert_eq!(n.u, s.u);
     let mut acc = (0.0, 0);
     s.accumulate_error(&n, &s, 1.0, 0.0, &mut acc);
@@ -59,12 +83,29 @@ fn output_box_loses_the_output_outside() {
     )
     .with_output_box(b);
     assert_eq!(plant.output_box(), Some(&b));
-    assert!(plant.output(0.0, &PerturbedState::new(Vector2::new(0.99, 0.0))).is_ok());
-    for x in [Vector2::new(1.0, 0.0), Vector2::new(0.0, 0.5), Vector2::new(-1.5, 0.0), Vector2::new(f64::NAN, 0.0)] {
+    assert!(plant
+        .output(0.0, &PerturbedState::new(Vector2::new(0.99, 0.0)))
+        .is_ok());
+    for x in [
+        Vector2::new(1.0, 0.0),
+        Vector2::new(0.0, 0.5),
+        Vector2::new(-1.5, 0.0),
+        Vector2::new(f64::NAN, 0.0),
+    ] {
         assert!(plant.output(0.0, &PerturbedState::new(x)).is_err(), "{x:?}");
     }
-    assert_eq!(OpenBox::new(Vector2::new(f64::NAN, 0.0), Vector2::new(1.0, 1.0)).unwrap_err().name, "lower[0]");
-    assert_eq!(OpenBox::new(Vector2::new(0.0, 0.0), Vector2::new(1.0, -1.0)).unwrap_err().name, "upper[1]");
+    assert_eq!(
+        OpenBox::new(Vector2::new(f64::NAN, 0.0), Vector2::new(1.0, 1.0))
+            .unwrap_err()
+            .name,
+        "lower[0]"
+    );
+    assert_eq!(
+        OpenBox::new(Vector2::new(0.0, 0.0), Vector2::new(1.0, -1.0))
+            .unwrap_err()
+            .name,
+        "upper[1]"
+    );
 }
 
 #[test]
@@ -74,7 +115,11 @@ fn works_in_f32_and_other_dimensions() {
         |_x: &nalgebra::Vector3<f32>, _t: f32| 1.0f32,
         |_x: &nalgebra::Vector3<f32>| nalgebra::Matrix3::identity(),
     );
-    let s = plant.apply_command(0.0, &PerturbedState::new(nalgebra::Vector3::new(1.0, 2.0, 3.0)), &nalgebra::Vector3::zeros());
+    let s = plant.apply_command(
+        0.0,
+        &PerturbedState::new(nalgebra::Vector3::new(1.0, 2.0, 3.0)),
+        &nalgebra::Vector3::zeros(),
+    );
     let d = plant.derivative(0.0, &s);
     assert_eq!(d.x, nalgebra::Vector3::new(-1.0, -2.0, -3.0));
 }

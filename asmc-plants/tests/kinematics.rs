@@ -43,7 +43,14 @@ struct Case {
 }
 
 impl Case {
-    fn new(rel: (f64, f64, f64), th_j: f64, r_j: (f64, f64), z: f64, vi: (f64, f64), vj: (f64, f64)) -> Self {
+    fn new(
+        rel: (f64, f64, f64),
+        th_j: f64,
+        r_j: (f64, f64),
+        z: f64,
+        vi: (f64, f64),
+        vj: (f64, f64),
+    ) -> Self {
         // Leader from the follower: r_i = r_j + R(th_j)^T r_ij, th_i = th_j + th_ij.
         let (s, c) = th_j.sin_cos();
         let leader = (
@@ -196,7 +203,14 @@ proptest! {
 /// A wrong sign anywhere in (30) would be caught: the check above is not vacuous.
 #[test]
 fn finite_difference_check_detects_a_sign_error() {
-    let c = Case::new((1.4, 0.3, 0.6), 0.4, (1.0, -2.0), 0.25, (0.1, 0.07), (0.2, -0.1));
+    let c = Case::new(
+        (1.4, 0.3, 0.6),
+        0.4,
+        (1.0, -2.0),
+        0.25,
+        (0.1, 0.07),
+        (0.2, -0.1),
+    );
     let pi = c.pi();
     let vj = Vector2::new(c.vj.0, c.vj.1);
     let good = image_rate(c.z, &pi, c.theta_ij(), c.vi.0, &vj);

@@ -4,7 +4,10 @@ use asmc_core::Sensor;
 use asmc_plants::{GaussianSensor, NOISE_STD};
 use nalgebra::{Vector2, Vector3};
 
-fn draw<const N: usize>(s: &mut GaussianSensor<f64, N>, n: usize) -> Vec<nalgebra::SVector<f64, N>> {
+fn draw<const N: usize>(
+    s: &mut GaussianSensor<f64, N>,
+    n: usize,
+) -> Vec<nalgebra::SVector<f64, N>> {
     let x = nalgebra::SVector::<f64, N>::zeros();
     (0..n).map(|k| s.measure(k as f64 / 30.0, &x)).collect()
 }
@@ -13,7 +16,10 @@ fn draw<const N: usize>(s: &mut GaussianSensor<f64, N>, n: usize) -> Vec<nalgebr
 fn same_seed_same_sequence_bit_for_bit() {
     let a = draw(&mut GaussianSensor::<f64, 2>::paper(1234), 1000);
     let b = draw(&mut GaussianSensor::<f64, 2>::paper(1234), 1000);
-    assert!(a.iter().zip(&b).all(|(p, q)| p[0].to_bits() == q[0].to_bits() && p[1].to_bits() == q[1].to_bits()));
+    assert!(a
+        .iter()
+        .zip(&b)
+        .all(|(p, q)| p[0].to_bits() == q[0].to_bits() && p[1].to_bits() == q[1].to_bits()));
     let c = draw(&mut GaussianSensor::<f64, 2>::paper(1235), 1000);
     assert!(a.iter().zip(&c).filter(|(p, q)| p == q).count() == 0);
     // A clone continues the same stream.
@@ -46,7 +52,10 @@ fn noise_is_additive_zero_mean_with_the_given_std() {
         let mean = ys.iter().map(|y| y[k]).sum::<f64>() / n as f64;
         let var = ys.iter().map(|y| (y[k] - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
         // 5-sigma bounds on the sample mean and the sample std.
-        assert!(mean.abs() < 5.0 * std[k] / (n as f64).sqrt(), "mean[{k}] = {mean}");
+        assert!(
+            mean.abs() < 5.0 * std[k] / (n as f64).sqrt(),
+            "mean[{k}] = {mean}"
+        );
         let rel = (var.sqrt() / std[k] - 1.0).abs();
         assert!(rel < 5.0 / (2.0 * n as f64).sqrt(), "std[{k}] off by {rel}");
     }
@@ -60,7 +69,10 @@ fn noise_is_additive_zero_mean_with_the_given_std() {
 #[test]
 fn half_a_pixel_by_default() {
     assert_eq!(NOISE_STD, 0.5 / 610.5);
-    assert_eq!(GaussianSensor::<f64, 2>::paper(0).std(), Vector2::repeat(0.5 / 610.5));
+    assert_eq!(
+        GaussianSensor::<f64, 2>::paper(0).std(),
+        Vector2::repeat(0.5 / 610.5)
+    );
 }
 
 #[test]

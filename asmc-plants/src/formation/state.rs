@@ -184,3 +184,62 @@ impl<T: Real> StateSpace<T> for FormationState<T> {
         .all(|v| is_finite(*v))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(a: f64) -> Vector2<f64> {
+        Vector2::new(a, -a)
+    }
+
+    #[test]
+    fn queue_releases_in_order_and_reports_the_next_release() {
+        let mut q = CommandQueue::new();
+        assert!(q.is_empty());
+        q.push(1.0, v(1.0));
+        q.push(2.0, v(2.0));
+        q.push(3.0, v(3.0));
+        assert_eq!(q.len(), 3);
+        assert_eq!(q.next_release_after(0.0), Some(1.0));
+        assert_eq!(q.next_release_after(1.0), Some(2.0));
+        assert_eq!(q.next_release_after(3.0), None);
+        // In effect: strictly after the release time.
+        assert_eq!(q.in_effect(1.0, v(0.0)), v(0.0));
+        assert_eq!(q.in_effect(1.5, v(0.0)), v(1.0));
+        assert_eq!(q.in_effect(2.5, v(0.0)), v(2.0));
+        // Release: at or before.
+        assert_eq!(q.release_due(0.5), None);
+        assert_eq!(q.release_due(2.0), Some(v(2.0)));
+        assert_eq!(q.len(), 1);
+        assert_eq!(q.get(0), Some((3.0, v(3.0))));
+        assert_eq!(q.get(1), None);
+        assert_eq!(q.release_due(10.0), Some(v(3.0)));
+        assert!(q.is_empty());
+    }
+
+    #[test]
+    fn queue_wraps_and_counts_overflows() {
+        let mut q = CommandQueue::new();
+        // Wrap the ring a few times with at most two in flight.
+        for k in 0..100 {
+            q.push(k as f64 + 0.5, v(k as f64));
+            if k >= 1 {
+                assert_eq!(q.release_due(k as f64), Some(v((k - 1) as f64)));
+            }
+        }
+        assert_eq!(q.overflows(), 0);
+        let mut q = CommandQueue::new();
+        for k in 0..QUEUE_CAPACITY + 3 {
+            q.push(k as f64, v(k as f64));
+        }
+        assert_eq!(q.len(), QUEUE_CAPACITY);
+        assert_eq!(q.overflows(), 3);
+        // The three oldest were discarded.
+        assert_eq!(q.get(0), Some((3.0, v(3.0))));
+        assert_eq!(
+            q.get(QUEUE_CAPACITY - 1).unwrap().0,
+            (QUEUE_CAPACITY + 2) as f64
+        );
+    }
+}
