@@ -30,12 +30,18 @@ pub mod surface;
 pub mod switching;
 pub mod validate;
 
+pub use barrier::{
+    obeid_law, ptpb_law, BarrierGain, ObeidGain, ObeidLaw, ObeidParams, ObeidState, PtpbLaw,
+    PtpbParams,
+};
 pub use controller::{
     BarrierPolicy, Controller, ControllerParams, ControllerState, Evaluation, FeedbackController,
     InputMap, InputScaling, Signals,
 };
 pub use error::{ControlError, ParamError};
 pub use gain::{GainContext, GainLaw, LeakageGain};
+pub use generator::{GeneratorState, PForm, TimeBaseGenerator};
+pub use laws::{barrier_law, BarrierLaw, BarrierLawParams};
 pub use laws::{leakage_law, LeakageLaw, LeakageLawParams};
 pub use map::ConstraintMap;
 pub use model::{FnModel, Model};
@@ -45,3 +51,9 @@ pub use reference::{Reference, ZeroReference};
 pub use state::StateSpace;
 pub use surface::{PiSurface, PlainSurface, SlidingSurface};
 pub use switching::{Gain, Saturation, Sign, Switching, UnitVector};
+
+// The comparison designs of Table 1 with performance constraints (reconstructions of [1], [31]).
+pub use comparison::{
+    adaptive_pi_law, ppc_law, AdaptivePiGain, AdaptivePiLaw, AdaptivePiParams, ConstantGain,
+    FunnelPi, PpcLaw, PpcParams, ProportionalForm,
+};
