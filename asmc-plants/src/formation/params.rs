@@ -385,6 +385,17 @@ pub struct FormationParams<T: Real> {
 impl<T: Real> FormationParams<T> {
     /// The experiment of Sec. V for a scenario and an actuator: leader at the origin heading
     /// `+x`, follower at rest at `x_ij = 1.2 m`, `y_ij = 0.2 m`, `theta_ij = 0`.
+    ///
+    /// ```
+    /// use asmc_plants::{ActuatorMode, FormationParams, Scenario};
+    /// let mode: ActuatorMode = "lag+beta".parse().unwrap();
+    /// let mut p = FormationParams::<f32>::paper("varying".parse().unwrap(), mode);
+    /// assert_eq!(p.leader.step_time(), Some(39.0));
+    /// assert!(p.validate().is_ok());
+    /// p.actuator.delay = -0.05;
+    /// assert_eq!(p.validate().unwrap_err().name, "delay");
+    /// # let _ = Scenario::Constant;
+    /// ```
     pub fn paper(scenario: Scenario, mode: ActuatorMode) -> Self {
         Self {
             camera: CameraParams::paper(),
