@@ -4,7 +4,7 @@
 use asmc_constraints::{IdentityMap, LogisticBox};
 use asmc_core::real::c;
 use asmc_core::{leakage_law, FeedbackController, LeakageLawParams, ParamError, Real};
-use asmc_plants::formation::FormationPlant;
+use asmc_plants::formation::{FormationParams, FormationPlant};
 use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
 
@@ -196,13 +196,22 @@ impl<T: Real> ControllerVisitor<T> for Simulate<'_, T> {
     }
 }
 
+/// The paper's formation plant for `spec`'s scenario and actuator. The image box is enforced by
+/// the simulator's monitor (after every integrator step, reported as a constraint violation
+/// with the component and value) rather than by the plant's output.
+pub fn formation_plant<T: Real>(spec: &crate::RunSpec) -> Result<FormationPlant<T>, ParamError> {
+    let mut p = FormationParams::paper(spec.scenario, spec.actuator);
+    p.lose_outside_box = false;
+    FormationPlant::new(p)
+}
+
 /// Runs `design` on the formation plant of `spec`'s scenario and actuator.
 pub fn run_design<T: Real>(
     design: &Design,
     gains: &GainOverrides,
     spec: &crate::RunSpec,
 ) -> Result<crate::RunResult, ParamError> {
-    let plant = FormationPlant::<T>::paper(spec.scenario, spec.actuator);
+    let plant = formation_plant::<T>(spec)?;
     with_controller(
         design,
         &plant,

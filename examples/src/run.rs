@@ -186,7 +186,7 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     let constraint_violated = matches!(
         stop,
         Stop::ConstraintViolated { .. } | Stop::Controller(ControlError::OutsideConstraint { .. })
-    ) || matches!(stop, Stop::OutputLost { reason, .. } if reason.contains("box"));
+    );
     let r_d = plant.desired_position();
     let r_d_norm = to_f64(r_d.norm());
     let metrics = completed.then(|| metrics(&trace, spec.t_end - spec.window, r_d_norm));

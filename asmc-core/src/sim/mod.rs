@@ -351,6 +351,13 @@ impl<T: Real, const N: usize> ContinuousConfig<T, N> {
     }
 }
 
+/// The index of the last sample `t0 + k dt <= t_end`, computed in `f64` with a relative
+/// tolerance so that `f32` round-off in `k dt` does not drop the final sample.
+fn last_index<T: Real>(t0: T, t_end: T, dt: T) -> usize {
+    let n = (to_f64(t_end) - to_f64(t0)) / to_f64(dt);
+    (n + 1e-6 * n.max(1.0)).floor() as usize
+}
+
 fn output_checked<T: Real, const N: usize, P: Plant<T, N>>(
     plant: &P,
     monitor: &Option<BoxMonitor<T, N>>,
@@ -458,6 +465,7 @@ where
         Ok(s) => s,
         Err(e) => return Ok(finish(Stop::Controller(e), t, 0, stats)),
     };
+    let last = last_index(cfg.t0, cfg.t_end, period);
     let mut k: usize = 0;
     let mut xm = Some(xm);
     loop {
@@ -485,10 +493,10 @@ where
             eval: &ev,
         });
         samples += 1;
-        let t_next = cfg.t0 + period * c::<T>((k + 1) as f64);
-        if t_next > cfg.t_end + period * c::<T>(1e-6) {
+        if k == last {
             return Ok(finish(Stop::Completed, t, samples, stats));
         }
+        let t_next = cfg.t0 + period * c::<T>((k + 1) as f64);
         ps = plant.apply_command(t, &ps, &ev.u);
         let monitor = &cfg.monitor;
         match cfg.update {
@@ -591,6 +599,7 @@ where
         Err(e) => return Ok(finish(Stop::Controller(e), t, 0, stats)),
     };
     let mut y = (x0, cs);
+    let last = last_index(cfg.t0, cfg.t_end, cfg.record_dt);
     let mut k = 0usize;
     // Evaluate at (t, y) and return the evaluation with the plant's input latched.
     let eval_at = |tt: T,
@@ -614,10 +623,10 @@ where
             eval: &ev,
         });
         samples += 1;
-        let t_next = cfg.t0 + cfg.record_dt * c::<T>((k + 1) as f64);
-        if t_next > cfg.t_end + cfg.record_dt * c::<T>(1e-6) {
+        if k == last {
             return Ok(finish(Stop::Completed, t, samples, stats));
         }
+        let t_next = cfg.t0 + cfg.record_dt * c::<T>((k + 1) as f64);
         let r = integrate(
             &cfg.integrator,
             t,
