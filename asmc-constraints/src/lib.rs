@@ -8,6 +8,7 @@ mod funnel;
 mod identity;
 mod logistic;
 
+pub use funnel::{FunnelMap, FunnelSpec};
 pub use identity::IdentityMap;
 pub use logistic::LogisticBox;
 

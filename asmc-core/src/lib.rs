@@ -51,3 +51,9 @@ pub use reference::{Reference, ZeroReference};
 pub use state::StateSpace;
 pub use surface::{PiSurface, PlainSurface, SlidingSurface};
 pub use switching::{Gain, Saturation, Sign, Switching, UnitVector};
+
+// The comparison designs of Table 1 with performance constraints (reconstructions of [1], [31]).
+pub use comparison::{
+    adaptive_pi_law, ppc_law, AdaptivePiGain, AdaptivePiLaw, AdaptivePiParams, ConstantGain,
+    FunnelPi, PpcLaw, PpcParams, ProportionalForm,
+};
