@@ -1,2 +1,89 @@
-//! (in progress)
+//! # asmc-verify
+//!
+//! Property-based verification of constrained sliding-mode controllers, as a library: a
+//! researcher states a controller's claims (a [`Certificate`]) and gets them tested over random
+//! plants, perturbations and initial conditions that satisfy the stated assumptions, with a
+//! shrunk, replayable (serde) counterexample when a claim fails.
+//!
+//! - [`strategy`]: proptest strategies for boxes `delta1 < 0 < delta2`, interior initial states,
+//!   perturbations satisfying Assumption 1 (`||alpha|| <= max(alpha0, 1) alpha_bar`, sums of
+//!   sinusoids with an abrupt level step), input gains `beta in [beta_lo, beta_hi]`, regressors
+//!   with bounded condition number, and gains in the laws' admissible ranges. They generate
+//!   parameters; objects are built from them ([`plant`]), so shrinking keeps every assumption.
+//! - [`certificate`]: the [`Certificate`] trait (Lyapunov candidate, its exact derivative along
+//!   the closed-loop vector field, and claims), and the paper's: [`Theorem1`] for laws (9)/(19)
+//!   (`V = sigma^T sigma/2 + (Kbar - q*)^2/(2 eta)`), [`Theorem2`] for law (21) (`W = e^T e/2`).
+//! - [`check`]: [`check_trajectory`] runs `asmc_core::sim::run_continuous` and evaluates every
+//!   claim at every record instant, with `xdot` from the plant's vector field under the
+//!   evaluated command (never by differencing samples), plus box invariance, existence on the
+//!   horizon and (optionally) a control bound. Each claim's report has its worst margin, where
+//!   and when, and, for bounds, the tightness (observed worst over guaranteed).
+//! - [`case`]: serializable cases and the paper's laws verified on them ([`verify_law9`],
+//!   [`verify_law19`], [`verify_law21`]); a [`Report`] carries its case, which replays it.
+//! - [`falsify`]: a deterministic budgeted Nelder-Mead search with restarts that minimises a
+//!   claim's margin over the perturbation and the initial state.
+//! - [`sampled`]: the quasi-sliding band of a ZOH controller at rate `fs` and a log-log fit.
+//!
+//! What is checked of Theorem 1, and why not only as printed: the proof's step (16) uses
+//! `sigma^T sat(sigma/eps) = ||sigma||`, true only outside the boundary layer (paper note 4).
+//! [`Theorem1`] therefore states the printed inequality (17), the same restricted to
+//! `||sigma|| >= eps`, the inequality with the layer term `Kbar h ||f|| (||sigma|| - ||sigma||^2/eps)`
+//! (and its bound `Kbar h ||f|| eps/4`) everywhere, and envelopes/ultimate bounds with and
+//! without that term. The crate's tests show which of these the framework falsifies.
+//!
+//! ## Verifying your own controller
+//!
+//! A certificate for the leakage law stating only `d/dt (||sigma||^2/2) <= ||sigma|| (h ||f|| q* - lambda_min(Gamma) ||sigma||)`
+//! (true everywhere for any leakage law):
+//!
+//! ```
+//! use asmc_verify::{certificate::*, check::*, plant::*, strategy::*, case::*};
+//! use proptest::{prelude::*, test_runner::TestRunner};
+//! struct SigmaEnergy<'a>(&'a Leakage<2, KnownModel<2>, asmc_constraints::LogisticBox<f64, 2>>, f64);
+//! const CLAIMS: [ClaimSpec; 1] = [ClaimSpec { name: "energy", statement: "sigma^T sigma_dot <= ||sigma|| (h||f|| q* - lambda ||sigma||)", is_bound: false }];
+//! impl Certificate<2> for SigmaEnergy<'_> {
+//!     type State = asmc_core::ControllerState<nalgebra::Vector2<f64>, (), f64>;
+//!     type Memory = ();
+//!     fn claims(&self) -> &[ClaimSpec] { &CLAIMS }
+//!     fn lyapunov(&self, p: &FlowPoint<'_, 2, Self::State>) -> f64 { 0.5 * p.eval.signals.sigma.norm_squared() }
+//!     fn lyapunov_rate(&self, p: &FlowPoint<'_, 2, Self::State>) -> f64 {
+//!         let g = &p.eval.signals;
+//!         g.sigma.dot(&sigma_rate(&self.0.map, &self.0.surface, p.t, &g.zeta, &g.chi, &p.xdot))
+//!     }
+//!     fn start(&self, _: &FlowPoint<'_, 2, Self::State>) {}
+//!     fn check(&self, p: &FlowPoint<'_, 2, Self::State>, _: &mut (), sink: &mut ClaimSink) {
+//!         let (g, lam) = (&p.eval.signals, lambda_min(&self.0.params.gamma));
+//!         sink.check(0, self.lyapunov_rate(p), g.sigma.norm() * (g.h * g.f_norm * self.1 - lam * g.sigma.norm()));
+//!     }
+//! }
+//! let mut space = CaseSpace::standard();
+//! space.t_end = 5.0;
+//! let mut runner = TestRunner::new(ProptestConfig::with_cases(4));
+//! runner.run(&cases::<2, _>(&space, leakage_gains::<2>(&LeakageGainSpace::informative())), |case| {
+//!     let law = law9(&case).unwrap();
+//!     let cert = SigmaEnergy(&law, case.plant.assumptions().q_star(case.bx.lambda_inv_norm()));
+//!     let plant = case.plant.plant();
+//!     let r = check_trajectory(&plant, &law, &cert, plant.state(case.x0()), &CheckConfig::new(case.t_end, 0.05)).unwrap();
+//!     prop_assert!(r.holds(), "{:?}", r.failed());
+//!     Ok(())
+//! }).unwrap();
+//! ```
 #![warn(missing_docs)]
+// `!(a >= b)` is deliberate: a NaN margin must count as a failure.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod case;
+pub mod certificate;
+pub mod check;
+pub mod falsify;
+pub mod plant;
+pub mod sampled;
+pub mod strategy;
+
+pub use case::{verify_law19, verify_law21, verify_law9, Case, CaseSpace, Report};
+pub use certificate::{
+    Certificate, ClaimReport, ClaimSink, ClaimSpec, FlowPoint, Theorem1, Theorem2,
+};
+pub use check::{check_trajectory, CheckConfig, TrajectoryReport};
+pub use falsify::{minimize, perturbation_search, SearchConfig, SearchResult};
+pub use plant::{Assumptions, OutputRate, PlantParams, RandomPlant};

@@ -1,0 +1,76 @@
+//! Law (19) ignores the constraint: on narrow boxes with strong perturbations it is falsified on
+//! invariance, while law (9) keeps every one of the same cases inside the box.
+mod common;
+
+use asmc_verify::{case::*, strategy::*};
+use proptest::prelude::*;
+use proptest::strategy::ValueTree;
+use proptest::test_runner::{TestError, TestRunner};
+
+fn narrow_space() -> CaseSpace {
+    let mut s = CaseSpace::standard();
+    s.half_width = 0.1..=0.3;
+    s.alpha_bar = 0.3..=1.5;
+    s
+}
+
+fn strat() -> impl Strategy<Value = Case<2, asmc_core::LeakageLawParams<f64, 2>>> {
+    cases::<2, _>(
+        &narrow_space(),
+        leakage_gains::<2>(&LeakageGainSpace::informative()),
+    )
+}
+
+#[test]
+fn law19_leaves_the_box_where_law9_does_not() {
+    let cfg = common::check_config();
+    let mut runner = TestRunner::deterministic();
+    let s = strat();
+    let n = common::case_count(24);
+    let mut exits19 = 0;
+    let mut worst9 = f64::INFINITY;
+    for _ in 0..n {
+        let case = s.new_tree(&mut runner).unwrap().current();
+        let r9 = verify_law9(&case, &cfg).unwrap();
+        let r19 = verify_law19(&case, &cfg).unwrap();
+        let inv9 = r9.trajectory.claim("invariance").unwrap();
+        let inv19 = r19.trajectory.claim("invariance").unwrap();
+        assert!(inv9.holds, "law (9) left the box: {inv9:?}");
+        assert!(inv9.worst_margin > 0.0);
+        worst9 = worst9.min(inv9.worst_margin);
+        if !inv19.holds {
+            exits19 += 1;
+            assert!(inv19.worst_margin <= 0.0);
+        }
+    }
+    println!(
+        "law (19) left the box in {exits19}/{n} cases; law (9)'s smallest wall margin {worst9:.3e}"
+    );
+    assert!(exits19 > 0, "law (19) stayed inside on all {n} cases");
+}
+
+/// proptest shrinks a case on which law (19) leaves the box (kept in
+/// `proptest-regressions/invariance19.txt`); law (9) stays inside on the shrunk case.
+#[test]
+fn shrunk_law19_exit_is_contained_by_law9() {
+    let cfg = common::check_config();
+    let mut runner = TestRunner::new(common::config(32, "proptest-regressions/invariance19.txt"));
+    let result = runner.run(&strat(), |case| {
+        let r = verify_law19(&case, &cfg).unwrap();
+        let c = r.trajectory.claim("invariance").unwrap();
+        prop_assert!(c.holds, "exit at t = {:.3}, x = {:?}", c.worst_t, c.worst_x);
+        Ok(())
+    });
+    match result {
+        Err(TestError::Fail(why, case)) => {
+            println!(
+                "law (19) exit: {why}\n{}",
+                serde_json::to_string(&case).unwrap()
+            );
+            let r9 = verify_law9(&case, &cfg).unwrap();
+            let inv = r9.trajectory.claim("invariance").unwrap();
+            assert!(inv.holds && inv.worst_margin > 0.0, "{inv:?}");
+        }
+        other => panic!("expected law (19) to leave the box, got {other:?}"),
+    }
+}

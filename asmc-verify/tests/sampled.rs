@@ -1,0 +1,85 @@
+//! Sampled-data (ZOH) properties of law (9).
+mod common;
+
+use asmc_verify::sampled::{fit_power, sampled_band};
+use asmc_verify::{case::*, strategy::*};
+use proptest::strategy::{Strategy, ValueTree};
+use proptest::test_runner::TestRunner;
+
+fn case(i: usize) -> Case<2, asmc_core::LeakageLawParams<f64, 2>> {
+    let strat = cases::<2, _>(
+        &CaseSpace::standard(),
+        leakage_gains::<2>(&LeakageGainSpace::informative()),
+    );
+    let mut runner = TestRunner::deterministic();
+    let mut c = strat.new_tree(&mut runner).unwrap().current();
+    for _ in 0..i {
+        c = strat.new_tree(&mut runner).unwrap().current();
+    }
+    c
+}
+
+/// At moderate gains the box stays invariant at every rate tried, and the sampled band
+/// `sup_{t >= 10 s} ||sigma(t_k)||` converges to the continuous-time band with an excess
+/// `|band(fs) - band(12.8 kHz)| ~ C / fs^p` with `p` between 0.9 and 1.6 on 100-1600 Hz
+/// (first-order hold and forward-Euler controller states are both O(1/fs); the measured
+/// slopes are 1.1-1.4).
+#[test]
+fn band_excess_scales_with_sampling_period() {
+    for i in [0usize, 3] {
+        let mut c = case(i);
+        c.gains.eps = 0.01;
+        let law = law9(&c).unwrap();
+        let plant = c.plant.plant();
+        let reference = sampled_band(&plant, &law, &c.bx, c.x0(), 12800.0, 20.0, 10.0).unwrap();
+        let rates = [100.0, 200.0, 400.0, 800.0, 1600.0];
+        let mut periods = vec![];
+        let mut excess = vec![];
+        for fs in rates {
+            let b = sampled_band(&plant, &law, &c.bx, c.x0(), fs, 20.0, 10.0).unwrap();
+            assert!(
+                b.completed && b.min_box_margin > 0.0,
+                "fs = {fs}: {}",
+                b.stop
+            );
+            periods.push(1.0 / fs);
+            excess.push((b.band - reference.band).abs());
+        }
+        let fit = fit_power(&periods, &excess).unwrap();
+        println!(
+            "case {i}: band(12.8 kHz) = {:.4e}, excess {:?} at {rates:?} Hz, fit {fit:?}",
+            reference.band, excess
+        );
+        // Measured slopes 1.1-1.4 (a first-order term plus a higher-order one at the low rates):
+        // at least first order, and not second order.
+        assert!(fit.slope > 0.9 && fit.slope < 1.6, "slope {fit:?}");
+        assert!(fit.r2 > 0.95, "{fit:?}");
+    }
+}
+
+/// With high gains (Gamma = 30 I, eps = 1e-3) invariance does not survive a slow ZOH loop:
+/// at 100 Hz the sampled law (9) leaves the box; at 8 kHz it stays inside and its band is
+/// within 2x of the 64 kHz band.
+#[test]
+fn high_gain_invariance_needs_a_fast_loop() {
+    let mut c = case(0);
+    c.gains.eps = 1e-3;
+    c.gains.gamma = nalgebra::Matrix2::identity() * 30.0;
+    c.gains.rho = 0.05;
+    c.gains.eta = 4.0;
+    let law = law9(&c).unwrap();
+    let plant = c.plant.plant();
+    let slow = sampled_band(&plant, &law, &c.bx, c.x0(), 100.0, 20.0, 10.0).unwrap();
+    assert!(!slow.completed, "100 Hz stayed inside: {slow:?}");
+    let fast = sampled_band(&plant, &law, &c.bx, c.x0(), 8000.0, 20.0, 10.0).unwrap();
+    let reference = sampled_band(&plant, &law, &c.bx, c.x0(), 64000.0, 20.0, 10.0).unwrap();
+    println!(
+        "100 Hz: {}; 8 kHz band {:.3e}, 64 kHz band {:.3e}",
+        slow.stop, fast.band, reference.band
+    );
+    assert!(fast.completed && fast.min_box_margin > 0.0);
+    assert!(
+        fast.band < 2.0 * reference.band,
+        "{fast:?} vs {reference:?}"
+    );
+}

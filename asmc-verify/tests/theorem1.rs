@@ -1,0 +1,171 @@
+//! Theorem 1 for law (9) on random plants: the claims as printed, the counterexamples the
+//! framework finds, and the corrected statements.
+mod common;
+
+use asmc_verify::falsify::{minimize, perturbation_point, perturbation_search, SearchConfig};
+use asmc_verify::{case::*, strategy::*};
+use proptest::prelude::*;
+use proptest::test_runner::{TestError, TestRunner};
+
+/// The claims that must hold on every admissible case (what is actually true).
+const TRUE_CLAIMS: [&str; 7] = [
+    "T1.17.outside_layer",
+    "T1.17.layer_exact",
+    "T1.17.layer_quarter",
+    "T1.envelope.corrected",
+    "T1.ultimate.corrected",
+    "invariance",
+    "horizon",
+];
+
+fn assert_true_claims(
+    r: &Report<2, asmc_core::LeakageLawParams<f64, 2>>,
+) -> Result<(), TestCaseError> {
+    for name in TRUE_CLAIMS {
+        let c = r.trajectory.claim(name).unwrap();
+        prop_assert!(
+            c.holds,
+            "{name} fails: margin {:.3e} at t = {:.3}, x = {:?} (lhs {:.3e}, rhs {:.3e})",
+            c.worst_margin,
+            c.worst_t,
+            c.worst_x,
+            c.worst_lhs,
+            c.worst_rhs
+        );
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(common::config(24, "proptest-regressions/theorem1.txt"))]
+
+    /// Over random plants, perturbations (Assumption 1), initial states and informative gains:
+    /// the corrected inequalities, envelopes and ultimate bound hold, the box is invariant.
+    #[test]
+    fn law9_corrected_theorem1_holds(
+        case in cases::<2, _>(&CaseSpace::standard(), leakage_gains::<2>(&LeakageGainSpace::informative()))
+    ) {
+        let r = verify_law9(&case, &common::check_config()).unwrap();
+        assert_true_claims(&r)?;
+        // Tightness of the corrected ultimate bound: observed over guaranteed, at most 1.
+        let t = r.trajectory.claim("T1.ultimate.corrected").unwrap().tightness.unwrap_or(0.0);
+        prop_assert!(t <= 1.0 + 1e-6, "tightness {t}");
+    }
+}
+
+/// A base case for the boundary-layer counterexample: wide layer, large initial gain, small
+/// perturbation bound, `beta = beta_lo`.
+fn layer_base() -> Case<2, asmc_core::LeakageLawParams<f64, 2>> {
+    let strat = cases::<2, _>(
+        &CaseSpace::standard(),
+        leakage_gains::<2>(&LeakageGainSpace::informative()),
+    );
+    let mut runner = TestRunner::deterministic();
+    let mut base = proptest::strategy::ValueTree::current(&strat.new_tree(&mut runner).unwrap());
+    base.gains.eps = 1.0;
+    base.gains.kbar0 = 3.0;
+    base.plant.perturbation.alpha_bar = 0.05;
+    base.plant.input_gain.beta_hi = base.plant.input_gain.beta_lo;
+    base
+}
+
+/// The falsifier (Nelder-Mead over the perturbation and x(0), 300 runs, seed 7) drives the
+/// printed (17) below zero inside the boundary layer; on the case it finds, the corrected
+/// inequalities hold.
+#[test]
+fn falsifier_breaks_printed_17_inside_the_layer() {
+    let base = layer_base();
+    let cfg = common::check_config();
+    let res = minimize(
+        &perturbation_point(&base, 0.9),
+        |z| {
+            let r = verify_law9(&perturbation_search(&base, z, 0.9), &cfg).unwrap();
+            r.trajectory.claim("T1.17.printed").unwrap().worst_margin
+        },
+        &SearchConfig::new(common::case_count(300).max(300) as usize, 7),
+    );
+    assert!(
+        res.start_value > 0.0,
+        "the base case satisfies (17): {}",
+        res.start_value
+    );
+    assert!(res.best_value < 0.0, "no counterexample found: {res:?}");
+    let found = perturbation_search(&base, &res.best_z, 0.9);
+    let r = verify_law9(&found, &cfg).unwrap();
+    let printed = r.trajectory.claim("T1.17.printed").unwrap();
+    assert!(!printed.holds);
+    let eps = found.gains.eps;
+    let x = nalgebra::Vector2::new(printed.worst_x[0], printed.worst_x[1]);
+    println!(
+        "(17) printed: Vdot = {:.4e} > {:.4e} at t = {:.2}, x = {x:?}, eps = {eps}; start margin {:.3e}, found {:.3e} in {} runs",
+        printed.worst_lhs, printed.worst_rhs, printed.worst_t, res.start_value, res.best_value, res.evaluations
+    );
+    // The violation is inside the layer: outside it (17) holds.
+    assert!(r.trajectory.claim("T1.17.outside_layer").unwrap().holds);
+    assert_true_claims(&r).unwrap();
+    // The report replays: serialize, deserialize, re-run, same margin.
+    let json = serde_json::to_string(&r).unwrap();
+    let back: Report<2, asmc_core::LeakageLawParams<f64, 2>> = serde_json::from_str(&json).unwrap();
+    let again = verify_law9(&back.case, &cfg).unwrap();
+    let replayed = again
+        .trajectory
+        .claim("T1.17.printed")
+        .unwrap()
+        .worst_margin;
+    assert!(
+        (replayed - printed.worst_margin).abs() <= 1e-9 * printed.worst_margin.abs(),
+        "{replayed} vs {}",
+        printed.worst_margin
+    );
+}
+
+/// Random sampling with proptest also finds (and shrinks) a counterexample to the printed (17)
+/// in a space with wide layers and large initial gains; the shrunk case is kept in
+/// `proptest-regressions/theorem1_printed.txt` and replayed first. On it the corrected claims hold.
+#[test]
+fn proptest_shrinks_a_counterexample_to_printed_17() {
+    let mut space = CaseSpace::standard();
+    space.alpha_bar = 0.01..=0.1;
+    space.beta_ratio = 1.0..=1.05;
+    let mut g = LeakageGainSpace::informative();
+    g.eps = 0.5..=1.0;
+    g.kbar0 = 1.0..=3.0;
+    let strat = cases::<2, _>(&space, leakage_gains::<2>(&g));
+    let cfg = common::check_config();
+    let mut runner = TestRunner::new(common::config(
+        64,
+        "proptest-regressions/theorem1_printed.txt",
+    ));
+    let result = runner.run(&strat, |case| {
+        let r = verify_law9(&case, &cfg).unwrap();
+        let c = r.trajectory.claim("T1.17.printed").unwrap();
+        prop_assert!(
+            c.holds,
+            "margin {:.3e} at t = {:.2}",
+            c.worst_margin,
+            c.worst_t
+        );
+        Ok(())
+    });
+    match result {
+        Err(TestError::Fail(why, case)) => {
+            println!(
+                "shrunk counterexample to (17): {why}\n{}",
+                serde_json::to_string(&case).unwrap()
+            );
+            let r = verify_law9(&case, &cfg).unwrap();
+            assert!(!r.trajectory.claim("T1.17.printed").unwrap().holds);
+            assert_true_claims(&r).unwrap();
+        }
+        other => panic!("expected a counterexample to the printed (17), got {other:?}"),
+    }
+}
+
+/// The printed ultimate bound is vacuous at the paper's gains (note 5): omega1 = 2.5e-5 and
+/// varpi / q* = sqrt(rho/(omega1 - omega2)) is in the thousands.
+#[test]
+fn paper_gains_make_the_bound_vacuous() {
+    let k = asmc_verify::certificate::Theorem1Constants::new(0.0005, 0.025, 500.0, 0.1, 1.0, 0.5);
+    assert!((k.omega1 - 2.5e-5).abs() < 1e-12, "{}", k.omega1);
+    assert!(k.varpi > 1000.0, "varpi/q* = {}", k.varpi);
+}

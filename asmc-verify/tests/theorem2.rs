@@ -1,0 +1,76 @@
+//! Theorem 2 for law (21) on random plants.
+mod common;
+
+use asmc_verify::{case::*, strategy::*};
+use proptest::prelude::*;
+use proptest::test_runner::{TestError, TestRunner};
+
+const TRUE_CLAIMS: [&str; 6] = [
+    "T2.barrier",
+    "T2.proof_bound",
+    "T2.27.note2",
+    "T2.26",
+    "invariance",
+    "horizon",
+];
+
+fn strat() -> impl Strategy<Value = Case<2, asmc_core::BarrierLawParams<f64, 2>>> {
+    cases::<2, _>(
+        &CaseSpace::standard(),
+        barrier_gains::<2>(&BarrierGainSpace::moderate()),
+    )
+}
+
+proptest! {
+    #![proptest_config(common::config(24, "proptest-regressions/theorem2.txt"))]
+
+    /// `||e|| < eps_t` always (and below the proof's `eps_t q~/(varrho + q~)`), the note-2
+    /// ultimate bound after `Tc`, `Wdot <= 0` above the threshold, invariance of the box.
+    #[test]
+    fn law21_theorem2_holds(case in strat()) {
+        let r = verify_law21(&case, &common::check_config()).unwrap();
+        for name in TRUE_CLAIMS {
+            let c = r.trajectory.claim(name).unwrap();
+            prop_assert!(c.holds, "{name}: margin {:.3e} at t = {:.3} (lhs {:.3e}, rhs {:.3e}); stop {}",
+                c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, r.trajectory.stop_detail);
+        }
+        let b = r.trajectory.claim("T2.barrier").unwrap();
+        prop_assert!(b.worst_margin > 0.0);
+    }
+}
+
+/// The bound (27) as printed (`varrho/(1+varrho)` for `iota/(1+iota)`) is false: proptest finds
+/// and shrinks a case; on it the note-2 bound holds.
+#[test]
+fn printed_27_is_falsified() {
+    let cfg = common::check_config();
+    let mut runner = TestRunner::new(common::config(
+        32,
+        "proptest-regressions/theorem2_printed.txt",
+    ));
+    let result = runner.run(&strat(), |case| {
+        let r = verify_law21(&case, &cfg).unwrap();
+        let c = r.trajectory.claim("T2.27.printed").unwrap();
+        prop_assert!(
+            c.holds,
+            "||sigma|| = {:.4} > {:.4} at t = {:.2}",
+            c.worst_lhs,
+            c.worst_rhs,
+            c.worst_t
+        );
+        Ok(())
+    });
+    match result {
+        Err(TestError::Fail(why, case)) => {
+            println!(
+                "printed (27): {why}\n{}",
+                serde_json::to_string(&case).unwrap()
+            );
+            let r = verify_law21(&case, &cfg).unwrap();
+            assert!(!r.trajectory.claim("T2.27.printed").unwrap().holds);
+            assert!(r.trajectory.claim("T2.27.note2").unwrap().holds);
+            assert!(r.trajectory.claim("T2.barrier").unwrap().holds);
+        }
+        other => panic!("expected a counterexample to the printed (27), got {other:?}"),
+    }
+}
