@@ -14,7 +14,12 @@ use nalgebra::SVector;
 #[inline]
 pub fn norm<T: Real, const N: usize>(y: &SVector<T, N>) -> T {
     let m = y.amax();
-    if m == T::zero() || !m.is_finite() {
+    // `amax` skips NaN components (comparisons with NaN are false): defer to the plain norm,
+    // which propagates NaN and infinity, whenever a component is not finite.
+    if !y.iter().all(|v| crate::real::is_finite(*v)) {
+        return y.norm();
+    }
+    if m == T::zero() {
         return m;
     }
     m * (y / m).norm()
@@ -24,6 +29,10 @@ pub fn norm<T: Real, const N: usize>(y: &SVector<T, N>) -> T {
 #[inline]
 pub fn unit<T: Real, const N: usize>(y: &SVector<T, N>) -> SVector<T, N> {
     let m = y.amax();
+    if !y.iter().all(|v| crate::real::is_finite(*v)) {
+        // NaN in, NaN out: never a silent zero.
+        return y / y.norm();
+    }
     if m == T::zero() {
         return SVector::zeros();
     }

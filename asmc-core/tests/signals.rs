@@ -26,6 +26,18 @@ fn tiny_vectors_do_not_underflow_in_f32() {
     assert!((s.norm() - (5e-30f32).sqrt()).abs() < 1e-20);
 }
 
+#[test]
+fn non_finite_components_propagate() {
+    for bad in [f64::NAN, f64::INFINITY] {
+        let y = Vector2::new(bad, 0.0);
+        assert!(!norm(&y).is_finite(), "norm of {y} must not be finite");
+        assert!(unit(&y).iter().any(|v| !v.is_finite()));
+        assert!(sat(&y, 0.1).iter().any(|v| !v.is_finite()));
+    }
+    let y = Vector2::new(f64::NAN, 0.0);
+    assert!(sig_pow(&y, 0.5).iter().any(|v| v.is_nan()));
+}
+
 proptest! {
     #[test]
     fn signed_power_has_norm_power_and_direction(y in prop::array::uniform3(-1e3f64..1e3), r in 0.05f64..1.0) {
