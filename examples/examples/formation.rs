@@ -1,7 +1,9 @@
 //! One formation run (Sec. V): `cargo run --release --example formation -- ARGS`.
 //!
 //! ```text
-//! --law 9|19            controller (default 9)
+//! --law 9|19|21|bf12|ptpb13|ppc1|api31   controller (default 9)
+//! --p-form thetadot|printed   generator p(t) of (20) for law (21) (default thetadot, note 1)
+//! --policy reject|restart     at a barrier (default: reject; restart for ptpb13, Remark 8)
 //! --scenario constant|varying   leader profile (default constant)
 //! --mu X                surface exponent, 0 < mu <= 1 (default 1)
 //! --seed N              noise seed (default 1)
@@ -13,6 +15,7 @@
 //! --format json|text    output (default text)
 //! ```
 
+use asmc_core::{BarrierPolicy, PForm};
 use asmc_examples::cli::Args;
 use asmc_examples::designs::run_design;
 use asmc_examples::{Design, GainOverrides, RunResult, RunSpec};
@@ -20,7 +23,7 @@ use asmc_plants::formation::{ActuatorMode, Scenario};
 use std::io::Write;
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: formation [--law 9|19] [--scenario constant|varying] [--mu X] [--seed N] [--noise on|off] \
+const USAGE: &str = "usage: formation [--law 9|19|21|bf12|ptpb13|ppc1|api31] [--p-form thetadot|printed] [--policy reject|restart] [--scenario constant|varying] [--mu X] [--seed N] [--noise on|off] \
 [--actuator lag|gain|lag+beta] [--gain NAME=VALUE]... [--t-end S] [--fs HZ] [--csv FILE] [--format json|text]";
 
 fn parse_scenario(s: &str) -> Result<Scenario, String> {
@@ -59,7 +62,18 @@ fn options() -> Result<Options, String> {
         "format",
     ])?;
     let mu: f64 = a.parse_or("mu", 1.0)?;
-    let design = Design::parse(a.get("law").unwrap_or("9"), mu)?;
+    let p_form = match a.get("p-form").unwrap_or("thetadot") {
+        "thetadot" => PForm::ThetaDot,
+        "printed" => PForm::Printed,
+        s => return Err(format!("--p-form: expected thetadot or printed, got `{s}`")),
+    };
+    let policy = match a.get("policy") {
+        None => None,
+        Some("reject") => Some(BarrierPolicy::Reject),
+        Some("restart") => Some(BarrierPolicy::RestartReference),
+        Some(s) => return Err(format!("--policy: expected reject or restart, got `{s}`")),
+    };
+    let design = Design::parse(a.get("law").unwrap_or("9"), mu, p_form, policy)?;
     let mut gains = GainOverrides::default();
     for g in a.all("gain") {
         gains.push_arg(g)?;

@@ -1,9 +1,14 @@
 //! The controller configurations of Table 1 by name, with the paper's gains as defaults and
 //! every gain overridable by name.
 
-use asmc_constraints::{IdentityMap, LogisticBox};
+use asmc_constraints::{FunnelMap, IdentityMap, LogisticBox};
+use asmc_core::comparison::{adaptive_pi_law, ppc_law, AdaptivePiParams, PpcParams};
 use asmc_core::real::c;
-use asmc_core::{leakage_law, FeedbackController, LeakageLawParams, ParamError, Real};
+use asmc_core::{
+    barrier_law, leakage_law, BarrierLawParams, BarrierPolicy, FeedbackController,
+    LeakageLawParams, ObeidParams, PForm, ParamError, PtpbParams, Real,
+};
+use asmc_core::{obeid_law, ptpb_law};
 use asmc_plants::formation::{FormationParams, FormationPlant};
 use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
@@ -21,14 +26,56 @@ pub enum Design {
         /// Surface exponent.
         mu: f64,
     },
+    /// Law (21): logistic box + PI surface + time-base generator + barrier gain.
+    Law21 {
+        /// Surface exponent.
+        mu: f64,
+        /// Form of the generator's `p(t)`.
+        p_form: PForm,
+        /// What to do at the barrier.
+        policy: BarrierPolicy,
+    },
+    /// [12] Obeid et al. barrier-function ASMC, per image channel.
+    Bf12 {
+        /// What to do at the barrier.
+        policy: BarrierPolicy,
+    },
+    /// [13] prescribed-time prescribed-bound barrier ASMC (reconstruction).
+    Ptpb13 {
+        /// What to do at the barrier.
+        policy: BarrierPolicy,
+    },
+    /// [1] prescribed-performance control (reconstruction): funnel map + gradient law.
+    Ppc1,
+    /// [31] adaptive PI with performance constraints (reconstruction).
+    AdaptivePi31,
 }
 
 impl Design {
-    /// Parses a `--law` value with the given `mu`.
-    pub fn parse(law: &str, mu: f64) -> Result<Self, String> {
+    /// Parses a `--law` value with the given `mu`, generator form (for (21)) and barrier policy
+    /// (`None`: each design's default, reject for (21) and [12], restart for [13] as Remark 8
+    /// credits it).
+    pub fn parse(
+        law: &str,
+        mu: f64,
+        p_form: PForm,
+        policy: Option<BarrierPolicy>,
+    ) -> Result<Self, String> {
+        let reject = policy.unwrap_or(BarrierPolicy::Reject);
         match law {
             "9" => Ok(Design::Law9 { mu }),
+            "21" => Ok(Design::Law21 {
+                mu,
+                p_form,
+                policy: reject,
+            }),
+            "bf12" => Ok(Design::Bf12 { policy: reject }),
+            "ptpb13" => Ok(Design::Ptpb13 {
+                policy: policy.unwrap_or(BarrierPolicy::RestartReference),
+            }),
             "19" => Ok(Design::Law19 { mu }),
+            "ppc1" => Ok(Design::Ppc1),
+            "api31" => Ok(Design::AdaptivePi31),
             other => Err(format!(
                 "unknown law `{other}`: expected one of {}",
                 Self::NAMES.join(", ")
@@ -36,13 +83,42 @@ impl Design {
         }
     }
     /// The accepted `--law` values.
-    pub const NAMES: &'static [&'static str] = &["9", "19"];
+    pub const NAMES: &'static [&'static str] =
+        &["9", "19", "21", "bf12", "ptpb13", "ppc1", "api31"];
 
     /// A short label, as in Table 1.
     pub fn label(&self) -> String {
         match self {
             Design::Law9 { mu } => format!("(9) mu={mu}"),
             Design::Law19 { mu } => format!("(19) mu={mu}"),
+            Design::Law21 { mu, p_form, policy } => {
+                let mut l = format!("(21) mu={mu}");
+                if *p_form == PForm::Printed {
+                    l.push_str(" printed p");
+                }
+                if *policy == BarrierPolicy::RestartReference {
+                    l.push_str(" restart");
+                }
+                l
+            }
+            Design::Bf12 { policy } => format!(
+                "barrier function [12]{}",
+                if *policy == BarrierPolicy::RestartReference {
+                    " restart"
+                } else {
+                    ""
+                }
+            ),
+            Design::Ptpb13 { policy } => format!(
+                "PTPB [13]{}",
+                if *policy == BarrierPolicy::Reject {
+                    " reject"
+                } else {
+                    ""
+                }
+            ),
+            Design::Ppc1 => "PPC [1]".into(),
+            Design::AdaptivePi31 => "adaptive PI [31]".into(),
         }
     }
     /// What the paper reports (Table 1, Figs. 3-15) for (constant, varying).
@@ -53,14 +129,39 @@ impl Design {
             Design::Law9 { mu } if *mu == 0.75 => [Value(15.80, 0.82), Value(16.82, 0.78)],
             // Fig. 7: (19) loses the feature in the constant case; the varying case is not shown.
             Design::Law19 { .. } => [Lost, NotReported],
+            Design::Law21 { mu, .. } if *mu == 1.0 => [Value(17.08, 1.10), Value(22.21, 1.11)],
+            Design::Law21 { mu, .. } if *mu == 0.75 => [Value(21.11, 1.48), Value(20.16, 1.20)],
+            Design::Ptpb13 { .. } => [Value(162.04, 11.68), Value(257.04, 19.79)],
+            Design::Bf12 { .. } => [Value(86.6, 4.6), Lost],
+            Design::Ppc1 => [Value(224.23, 21.07), Lost],
+            Design::AdaptivePi31 => [Value(17.29, 0.93), Lost],
             _ => [NotReported, NotReported],
         }
     }
     /// The ten configurations of Table 1 and Fig. 7 available in this build.
     pub fn all() -> Vec<Design> {
+        let (th, rej, rst) = (
+            PForm::ThetaDot,
+            BarrierPolicy::Reject,
+            BarrierPolicy::RestartReference,
+        );
         vec![
             Design::Law9 { mu: 1.0 },
             Design::Law9 { mu: 0.75 },
+            Design::Law21 {
+                mu: 1.0,
+                p_form: th,
+                policy: rej,
+            },
+            Design::Law21 {
+                mu: 0.75,
+                p_form: th,
+                policy: rej,
+            },
+            Design::Ptpb13 { policy: rst },
+            Design::AdaptivePi31,
+            Design::Bf12 { policy: rej },
+            Design::Ppc1,
             Design::Law19 { mu: 1.0 },
         ]
     }
@@ -178,6 +279,114 @@ pub fn with_controller<T: Real, V: ControllerVisitor<T>>(
         }
         Design::Law19 { mu } => {
             let law = leakage_law(model, IdentityMap, &leakage_params(mu, gains, "law (19)")?)?;
+            Ok(visitor.visit(&law))
+        }
+        Design::Law21 { mu, p_form, policy } => {
+            let mut p = BarrierLawParams::<T, 2>::paper()
+                .with_mu(c(mu))
+                .with_policy(policy);
+            p.p_form = p_form;
+            let mut omega = p.omega[0];
+            gains.apply(
+                &mut [
+                    ("Omega", &mut omega),
+                    ("mu", &mut p.mu),
+                    ("iota", &mut p.iota),
+                    ("Tc", &mut p.tc),
+                    ("eps_t", &mut p.eps_t),
+                    ("varrho", &mut p.varrho),
+                ],
+                "law (21)",
+            )?;
+            p.omega = Vector2::repeat(omega);
+            let map = LogisticBox::new(plant.box_lower(), plant.box_upper())?;
+            let law = barrier_law(model, map, &p)?;
+            Ok(visitor.visit(&law))
+        }
+        Design::Bf12 { policy } => {
+            let mut p = ObeidParams::<T, 2>::paper();
+            let (mut g0u, mut g0v, mut epu, mut epv, mut fu, mut fv) =
+                (p.gamma0[0], p.gamma0[1], p.eps[0], p.eps[1], p.f[0], p.f[1]);
+            gains.apply(
+                &mut [
+                    ("gbar", &mut p.gbar),
+                    ("gamma0_u", &mut g0u),
+                    ("gamma0_v", &mut g0v),
+                    ("eps_u", &mut epu),
+                    ("eps_v", &mut epv),
+                    ("F_u", &mut fu),
+                    ("F_v", &mut fv),
+                ],
+                "barrier function [12]",
+            )?;
+            p.gamma0 = Vector2::new(g0u, g0v);
+            p.eps = Vector2::new(epu, epv);
+            p.f = Vector2::new(fu, fv);
+            let mut law = obeid_law(model, IdentityMap, &p)?;
+            law.params.barrier = policy;
+            Ok(visitor.visit(&law))
+        }
+        Design::Ptpb13 { policy } => {
+            let mut p = PtpbParams::<T>::paper().with_policy(policy);
+            gains.apply(
+                &mut [
+                    ("Tc", &mut p.tc),
+                    ("eps", &mut p.eps),
+                    ("alpha", &mut p.alpha),
+                    ("kappa", &mut p.iota),
+                    ("Theta", &mut p.theta),
+                ],
+                "PTPB [13]",
+            )?;
+            let law = ptpb_law(model, IdentityMap, &p)?;
+            Ok(visitor.visit(&law))
+        }
+        Design::Ppc1 => {
+            let mut p = PpcParams::<T, 2>::paper();
+            let (mut k1u, mut k1v, mut k2u, mut k2v) = (p.k1[0], p.k1[1], p.k2[0], p.k2[1]);
+            gains.apply(
+                &mut [
+                    ("K1_u", &mut k1u),
+                    ("K1_v", &mut k1v),
+                    ("K2_u", &mut k2u),
+                    ("K2_v", &mut k2v),
+                    ("rho0", &mut p.rho0),
+                    ("rho_inf", &mut p.rho_inf),
+                    ("l", &mut p.l),
+                ],
+                "PPC [1]",
+            )?;
+            p.k1 = Vector2::new(k1u, k1v);
+            p.k2 = Vector2::new(k2u, k2v);
+            let map =
+                FunnelMap::from_box(plant.box_lower(), plant.box_upper(), p.rho0, p.rho_inf, p.l)?;
+            let law = ppc_law(model, map, &p)?;
+            Ok(visitor.visit(&law))
+        }
+        Design::AdaptivePi31 => {
+            let mut p = AdaptivePiParams::<T>::paper();
+            gains.apply(
+                &mut [
+                    ("Kp_bar", &mut p.kp_bar),
+                    ("beta", &mut p.beta),
+                    ("iota", &mut p.iota),
+                    ("sigma", &mut p.sigma),
+                    ("gamma", &mut p.gamma),
+                    ("eta0", &mut p.eta0),
+                    ("eta_inf", &mut p.eta_inf),
+                    ("a0", &mut p.a0),
+                    ("Khat0", &mut p.khat0),
+                ],
+                "adaptive PI [31]",
+            )?;
+            let map = FunnelMap::from_box(
+                plant.box_lower(),
+                plant.box_upper(),
+                p.eta0,
+                p.eta_inf,
+                p.a0,
+            )?;
+            let law = adaptive_pi_law(model, map, &p)?;
             Ok(visitor.visit(&law))
         }
     }
