@@ -54,6 +54,9 @@ pub struct Evaluation<T: Real, const N: usize, S> {
     pub signals: Signals<T, N>,
 }
 
+/// One sample of a discrete controller: the evaluation and the next state.
+pub type Step<T, const N: usize, S> = (Evaluation<T, N, S>, S);
+
 /// Anything the simulator and the verifier can run: a pure function from `(t, x, state)` to a
 /// control and a state derivative. The composed [`Controller`] implements it; so can a
 /// hand-written design.
@@ -79,7 +82,7 @@ pub trait FeedbackController<T: Real, const N: usize> {
         x: &SVector<T, N>,
         state: &Self::State,
         dt: T,
-    ) -> Result<(Evaluation<T, N, Self::State>, Self::State), ControlError> {
+    ) -> Result<Step<T, N, Self::State>, ControlError> {
         let ev = self.evaluate(t, x, state)?;
         let next = ev.state.axpy(dt, &ev.derivative);
         if !next.is_finite() {

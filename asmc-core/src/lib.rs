@@ -10,6 +10,8 @@
 //! step ([`FeedbackController::evaluate`]) allocates nothing. Parameters are immutable and
 //! validated at construction; states are explicit values passed in and returned.
 #![warn(missing_docs)]
+// Negated comparisons (`!(x > 0)`) are deliberate throughout: they reject NaN as well.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod barrier;
 pub mod comparison;
@@ -36,7 +38,7 @@ pub use barrier::{
 };
 pub use controller::{
     BarrierPolicy, Controller, ControllerParams, ControllerState, Evaluation, FeedbackController,
-    InputMap, InputScaling, Signals,
+    InputMap, InputScaling, Signals, Step,
 };
 pub use error::{ControlError, ParamError};
 pub use gain::{GainContext, GainLaw, LeakageGain};

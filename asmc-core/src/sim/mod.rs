@@ -601,10 +601,9 @@ where
     let mut y = (x0, cs);
     let last = last_index(cfg.t0, cfg.t_end, cfg.record_dt);
     let mut k = 0usize;
-    // Evaluate at (t, y) and return the evaluation with the plant's input latched.
-    let eval_at = |tt: T,
-                   s: &(P::State, C::State)|
-     -> Result<(SVector<T, N>, Evaluation<T, N, C::State>), Stop> {
+    // Evaluate the controller at (t, y): the true output and the evaluation.
+    type Eval<T, const N: usize, S> = (SVector<T, N>, Evaluation<T, N, S>);
+    let eval_at = |tt: T, s: &(P::State, C::State)| -> Result<Eval<T, N, C::State>, Stop> {
         let x = output_checked(plant, monitor, tt, &s.0)?;
         let ev = ctrl.evaluate(tt, &x, &s.1).map_err(Stop::Controller)?;
         Ok((x, ev))
