@@ -59,3 +59,8 @@ pub use comparison::{
     adaptive_pi_law, ppc_law, AdaptivePiGain, AdaptivePiLaw, AdaptivePiParams, ConstantGain,
     FunnelPi, PpcLaw, PpcParams, ProportionalForm,
 };
+
+/// The README's Rust examples, compiled and run as doctests so they cannot go stale.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;
