@@ -4,6 +4,7 @@
 
 pub mod cli;
 pub mod designs;
+pub mod plots;
 pub mod run;
 pub mod table;
 

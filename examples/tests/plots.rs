@@ -1,0 +1,205 @@
+//! The run figures: a short law (9) run and a run that loses the feature are written as SVG
+//! with the four panels, one polyline per data series, and the loss marker when lost.
+
+use asmc_examples::designs::run_design;
+use asmc_examples::plots::{
+    run_figure_svg, write_run_figures, FigureOptions, LOSS_LABEL, PANEL_TITLES,
+};
+use asmc_examples::{Design, GainOverrides, RunResult, RunSpec};
+use asmc_plants::formation::{ActuatorMode, Scenario};
+use std::path::PathBuf;
+
+/// The paper's box on `x = pi - pi_d`.
+const LOWER: [f64; 2] = [-0.38, -0.47];
+const UPPER: [f64; 2] = [0.40, 0.11];
+
+fn temp_dir(name: &str) -> PathBuf {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    std::env::temp_dir().join(format!("asmc-plots-{name}-{}-{nanos}", std::process::id()))
+}
+
+/// The `<polyline>` elements with at least `min_points` vertices: the data series (legend
+/// samples and dashed-line pieces have two).
+fn long_polylines(svg: &str, min_points: usize) -> usize {
+    svg.split("<polyline")
+        .skip(1)
+        .filter(|el| {
+            let Some(start) = el.find("points=\"") else {
+                return false;
+            };
+            let rest = &el[start + 8..];
+            let pts = &rest[..rest.find('"').unwrap_or(rest.len())];
+            pts.split_whitespace().count() >= min_points
+        })
+        .count()
+}
+
+fn write_and_check(r: &RunResult, name: &str) -> String {
+    let dir = temp_dir(name);
+    let files = write_run_figures(r, LOWER, UPPER, &dir, name).unwrap();
+    assert_eq!(files.len(), 1, "one SVG per run");
+    let path = &files[0];
+    assert!(path.exists(), "{path:?}");
+    assert_eq!(path.extension().and_then(|e| e.to_str()), Some("svg"));
+    let svg = std::fs::read_to_string(path).unwrap();
+    let head = svg.trim_start();
+    assert!(
+        head.starts_with("<svg") || head.starts_with("<?xml"),
+        "not an SVG: {}",
+        &head[..head.len().min(80)]
+    );
+    assert!(svg.trim_end().ends_with("</svg>"), "unterminated SVG");
+    for title in PANEL_TITLES {
+        assert!(svg.contains(title), "missing panel title `{title}`");
+    }
+    assert!(svg.contains(&r.design), "caption names the design");
+    assert!(
+        svg.contains(r.spec.scenario.name()),
+        "caption names the scenario"
+    );
+    assert!(
+        svg.contains(&r.stop_reason),
+        "caption gives the stop reason"
+    );
+    for label in [
+        "leader", "follower", "\u{394}u", "\u{394}v", "\u{394}x", "\u{394}y",
+    ] {
+        assert!(svg.contains(label), "missing legend `{label}`");
+    }
+    assert!(svg.contains("b_cmd") && svg.contains("_cmd (rad/s)"));
+    // Eight data series, each one polyline through (nearly) every sample: leader and follower
+    // paths, Delta u, Delta v, Delta x, Delta y, b_cmd, w_cmd.
+    let n = r.trace.len();
+    assert!(n > 100, "{n} samples");
+    assert_eq!(long_polylines(&svg, n / 2), 8, "one polyline per series");
+    assert!(svg.matches("<polygon").count() >= 4, "robot snapshots");
+    std::fs::remove_dir_all(&dir).ok();
+    svg
+}
+
+#[test]
+fn short_law9_run_has_four_panels_and_no_loss_marker() {
+    let spec = RunSpec {
+        t_end: 40.0,
+        ..RunSpec::paper(Scenario::Varying, ActuatorMode::Lag, 1)
+    };
+    let r = run_design::<f64>(&Design::Law9 { mu: 1.0 }, &GainOverrides::default(), &spec).unwrap();
+    assert!(r.held(), "{}", r.stop_detail);
+    let svg = write_and_check(&r, "law9-varying");
+    assert!(!svg.contains(LOSS_LABEL), "no loss marker for a held run");
+    assert!(
+        svg.contains("snapshots every 10 s"),
+        "40 s run: 10 s snapshots"
+    );
+}
+
+/// Law (19) (no constraint map) with a larger leakage gain: the leader's velocity step at
+/// 39 s drives `x` out of the box (at 54.25 s for seed 1). Falls back on runs that lose the
+/// feature sooner should the plant or the law change.
+fn lost_run() -> RunResult {
+    let mut tries = Vec::new();
+    for (scenario, gain, fs) in [
+        (Scenario::Varying, ("rho", 2000.0), 30.0),
+        (Scenario::Constant, ("rho", 500.0), 6.0),
+        (Scenario::Constant, ("Omega", 10.0), 30.0),
+    ] {
+        let mut gains = GainOverrides::default();
+        gains.set(gain.0, gain.1);
+        let spec = RunSpec {
+            fs,
+            ..RunSpec::paper(scenario, ActuatorMode::Lag, 1)
+        };
+        let r = run_design::<f64>(&Design::Law19 { mu: 1.0 }, &gains, &spec).unwrap();
+        if r.feature_lost_at.is_some() && r.trace.len() > 20 {
+            return r;
+        }
+        tries.push(format!("{scenario:?} {gain:?} fs={fs}: {}", r.stop_detail));
+    }
+    panic!("no configuration lost the feature: {tries:?}");
+}
+
+#[test]
+fn lost_run_shows_the_loss_marker() {
+    let r = lost_run();
+    let tl = r.feature_lost_at.unwrap();
+    assert!(!r.held());
+    let svg = write_and_check(&r, "law19-lost");
+    assert!(svg.contains(&format!("{LOSS_LABEL} (t = {tl:.2} s)")));
+    assert!(svg.contains("feature lost"));
+}
+
+#[test]
+fn measured_points_are_optional() {
+    let spec = RunSpec {
+        t_end: 25.0,
+        ..RunSpec::paper(Scenario::Constant, ActuatorMode::Lag, 2)
+    };
+    let r =
+        run_design::<f64>(&Design::Law9 { mu: 0.75 }, &GainOverrides::default(), &spec).unwrap();
+    let plain = run_figure_svg(&r, LOWER, UPPER, &FigureOptions::default()).unwrap();
+    assert_eq!(plain.matches("<circle").count(), 0);
+    let opts = FigureOptions {
+        measured_points: true,
+        snapshot_every: Some(5.0),
+        ..FigureOptions::default()
+    };
+    let with = run_figure_svg(&r, LOWER, UPPER, &opts).unwrap();
+    assert_eq!(with.matches("<circle").count(), 2 * r.trace.len());
+    assert!(with.contains("snapshots every 5 s"));
+    // Snapshots at 0, 5, ..., 25 s: two triangles each, plus the legend's.
+    assert_eq!(with.matches("<polygon").count(), 2 * 6 + 1);
+}
+
+/// Full-length figures of the paper's cases in `$ASMC_PLOTS_DIR` (default a temp dir):
+/// `cargo test -p asmc-examples --test plots -- --ignored`.
+#[test]
+#[ignore = "writes figures for inspection"]
+fn paper_figures() {
+    let dir = std::env::var_os("ASMC_PLOTS_DIR").map_or_else(|| temp_dir("paper"), PathBuf::from);
+    for (design, scenario, stem) in [
+        (
+            Design::Law9 { mu: 1.0 },
+            Scenario::Constant,
+            "fig3_law9_constant",
+        ),
+        (
+            Design::Law9 { mu: 1.0 },
+            Scenario::Varying,
+            "fig4_law9_varying",
+        ),
+        (
+            Design::Law19 { mu: 1.0 },
+            Scenario::Constant,
+            "fig7_law19_constant",
+        ),
+    ] {
+        let spec = RunSpec::paper(scenario, ActuatorMode::Lag, 1);
+        let r = run_design::<f64>(&design, &GainOverrides::default(), &spec).unwrap();
+        let files = write_run_figures(&r, LOWER, UPPER, &dir, stem).unwrap();
+        println!("{}: {} -> {:?}", stem, r.stop_detail, files);
+    }
+    let r = lost_run();
+    let files = write_run_figures(&r, LOWER, UPPER, &dir, "law19_lost").unwrap();
+    println!("law19_lost: {} -> {:?}", r.stop_detail, files);
+    let spec = RunSpec {
+        t_end: 40.0,
+        ..RunSpec::paper(Scenario::Varying, ActuatorMode::Lag, 1)
+    };
+    let r = run_design::<f64>(&Design::Law9 { mu: 1.0 }, &GainOverrides::default(), &spec).unwrap();
+    let opts = FigureOptions {
+        measured_points: true,
+        ..FigureOptions::default()
+    };
+    let files = asmc_examples::plots::write_run_figures_with(
+        &r,
+        LOWER,
+        UPPER,
+        &dir,
+        "law9_varying_40s_measured",
+        &opts,
+    )
+    .unwrap();
+    println!("law9 40 s: {} -> {:?}", r.stop_detail, files);
+}
