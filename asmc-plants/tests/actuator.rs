@@ -287,3 +287,44 @@ fn leader_step_is_exact_in_a_sampled_run() {
     assert_eq!(n, 61);
     assert!(worst < 1e-12, "{worst}");
 }
+
+#[test]
+fn velocity_limits_clip_what_the_drive_executes_but_not_the_recorded_command() {
+    let mut p = FormationParams::<f64>::paper(Scenario::Constant, ActuatorMode::Gain);
+    p.actuator = p.actuator.with_limits(0.3, 1.0);
+    let plant = FormationPlant::new(p).unwrap();
+    let s = plant.apply_command(0.0, &plant.initial_state(), &Vector2::new(5.0, -4.0));
+    assert_eq!(plant.last_command(&s), Vector2::new(5.0, -4.0));
+    assert_eq!(plant.command_in_effect(0.0, &s), Vector2::new(0.3, -1.0));
+    // Inside the limits nothing changes.
+    let s = plant.apply_command(0.1, &s, &Vector2::new(0.1, 0.5));
+    assert_eq!(plant.command_in_effect(0.1, &s), Vector2::new(0.1, 0.5));
+    // Through the delay line too.
+    let mut q = FormationParams::<f64>::paper(Scenario::Constant, ActuatorMode::Lag);
+    q.actuator = q.actuator.with_limits(0.3, 1.0);
+    let plant = FormationPlant::new(q).unwrap();
+    let s = plant.apply_command(0.0, &plant.initial_state(), &Vector2::new(-2.0, 2.0));
+    assert_eq!(
+        plant.command_in_effect(0.0, &s),
+        Vector2::zeros(),
+        "not before the delay"
+    );
+    assert_eq!(
+        plant.command_in_effect(DELAY + 1e-9, &s),
+        Vector2::new(-0.3, 1.0)
+    );
+}
+
+#[test]
+fn velocity_limits_must_be_positive() {
+    for (b, w, name) in [
+        (0.0, 1.0, "limits[0] (b_max)"),
+        (0.3, -1.0, "limits[1] (w_max)"),
+        (f64::NAN, 1.0, "limits[0] (b_max)"),
+    ] {
+        let mut p = FormationParams::<f64>::paper(Scenario::Constant, ActuatorMode::Lag);
+        p.actuator = p.actuator.with_limits(b, w);
+        let e = FormationPlant::new(p).unwrap_err();
+        assert_eq!(e.name, name, "{e}");
+    }
+}

@@ -324,6 +324,10 @@ impl<T: Real> BetaProfile<T> {
     }
 }
 
+fn no_limits<T>() -> Option<Vector2<T>> {
+    None
+}
+
 /// The follower's actuator.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ActuatorParams<T: Real> {
@@ -335,6 +339,11 @@ pub struct ActuatorParams<T: Real> {
     pub delay: T,
     /// The gain `beta(t)`; used by [`ActuatorMode::Gain`] and [`ActuatorMode::LagBeta`].
     pub beta: BetaProfile<T>,
+    /// Velocity limits `[b_max, w_max] > 0` of a real robot's drive, applied to each command as
+    /// it is latched (a physical saturation, not an input check); `None` (the default and the
+    /// paper's model) for none.
+    #[serde(default = "no_limits")]
+    pub limits: Option<Vector2<T>>,
 }
 
 impl<T: Real> ActuatorParams<T> {
@@ -345,6 +354,21 @@ impl<T: Real> ActuatorParams<T> {
             tau: c(0.15),
             delay: c(0.05),
             beta: BetaProfile::paper(),
+            limits: None,
+        }
+    }
+
+    /// The same actuator with velocity limits `|b| <= b_max`, `|w| <= w_max`.
+    pub fn with_limits(mut self, b_max: T, w_max: T) -> Self {
+        self.limits = Some(Vector2::new(b_max, w_max));
+        self
+    }
+
+    /// The command the drive can execute: `u` clipped to the limits, if any.
+    pub fn saturate(&self, u: &Vector2<T>) -> Vector2<T> {
+        match self.limits {
+            None => *u,
+            Some(l) => u.zip_map(&l, |v, m| v.max(-m).min(m)),
         }
     }
 
@@ -360,6 +384,10 @@ impl<T: Real> ActuatorParams<T> {
     pub fn validate(&self) -> Result<(), ParamError> {
         asmc_core::validate::positive("tau", self.tau)?;
         asmc_core::validate::non_negative("delay", self.delay)?;
+        if let Some(l) = self.limits {
+            asmc_core::validate::positive("limits[0] (b_max)", l[0])?;
+            asmc_core::validate::positive("limits[1] (w_max)", l[1])?;
+        }
         self.beta.validate()
     }
 }

@@ -185,11 +185,12 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
     fn apply_command(&self, t: T, s: &FormationState<T>, u: &Vector2<T>) -> FormationState<T> {
         let mut n = self.catch_up(t, s);
         n.last_command = *u;
+        let executed = self.params.actuator.saturate(u);
         let delay = self.params.actuator.effective_delay();
         if delay > T::zero() {
-            n.queue.push(t + delay, *u);
+            n.queue.push(t + delay, executed);
         } else {
-            n.active = *u;
+            n.active = executed;
         }
         n
     }
