@@ -1,4 +1,4 @@
-//! Tests of the prescribed-performance funnel map (references [1], [31]).
+//! Tests of the prescribed-performance funnel map (references \[1\], \[31\]).
 use asmc_constraints::{ConstraintMap, FunnelMap, FunnelSpec};
 use asmc_core::ControlError;
 use nalgebra::{SVector, Vector2};

@@ -1,5 +1,5 @@
-//! Barrier-function gains: law (21)'s [`BarrierGain`], the per-channel gain of Obeid et al. [12]
-//! ([`ObeidGain`], [`obeid_law`]) and the reconstruction of the PTPB design [13] ([`ptpb_law`]).
+//! Barrier-function gains: law (21)'s [`BarrierGain`], the per-channel gain of Obeid et al. \[12\]
+//! ([`ObeidGain`], [`obeid_law`]) and the reconstruction of the PTPB design \[13\] ([`ptpb_law`]).
 //!
 //! A barrier gain is finite only strictly inside its barrier. Evaluated on or beyond it (which
 //! only a sampled loop, or an integrator's trial stage, can see: paper note 8) it returns
@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 /// is formed without dividing by `||e||` (paper note 8): continuous, and zero at `e = 0`.
 ///
 /// Without the state-dependent factor ([`BarrierGain::without_state_dependence`]) the product
-/// is `varrho e / (eps_t - ||e||)`: the gain of the PTPB design [13] as reconstructed here.
+/// is `varrho e / (eps_t - ||e||)`: the gain of the PTPB design \[13\] as reconstructed here.
 ///
 /// ```
 /// use asmc_core::{BarrierGain, GainContext, GainLaw, Gain};
@@ -59,7 +59,7 @@ impl<T: Real> BarrierGain<T> {
             state_dependent: true,
         })
     }
-    /// The same barrier without the `h ||f||` factor (for [13]).
+    /// The same barrier without the `h ||f||` factor (for \[13\]).
     pub fn without_state_dependence(varrho: T, eps_t: T) -> Result<Self, ParamError> {
         Ok(Self {
             state_dependent: false,
@@ -74,7 +74,7 @@ impl<T: Real> BarrierGain<T> {
     pub fn eps_t(&self) -> T {
         self.eps_t
     }
-    /// Whether the gain is scaled by `h ||f||` (law (21)) or not ([13]).
+    /// Whether the gain is scaled by `h ||f||` (law (21)) or not (\[13\]).
     pub fn is_state_dependent(&self) -> bool {
         self.state_dependent
     }
@@ -164,7 +164,7 @@ impl<T: Real, const N: usize> StateSpace<T> for ObeidState<T, N> {
     }
 }
 
-/// The barrier-function adaptive gain of Obeid, Fridman, Laghrouche, Harmouche [12], per
+/// The barrier-function adaptive gain of Obeid, Fridman, Laghrouche, Harmouche \[12\], per
 /// channel `a` with `s_a` the channel's sliding variable (Sec. V.C, paper note 9):
 ///
 /// ```text
@@ -306,7 +306,7 @@ impl<T: Real, const N: usize> GainLaw<T, N> for ObeidGain<T, N> {
     }
 }
 
-/// Gains of [12] as the Access paper uses it (Sec. V.C).
+/// Gains of \[12\] as the Access paper uses it (Sec. V.C).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ObeidParams<T: Real, const N: usize> {
     /// Reaching-phase adaptation rate `gbar >= 0`.
@@ -336,11 +336,11 @@ impl<T: Real> ObeidParams<T, 2> {
     }
 }
 
-/// The composed design [12].
+/// The composed design \[12\].
 pub type ObeidLaw<T, const N: usize, Mo, Ma> =
     Controller<Mo, Ma, PlainSurface, ZeroReference, ObeidGain<T, N>, Sign, ControllerParams<T, N>>;
 
-/// Composes [12]: plain surface `s = chi`, no reference, [`ObeidGain`], componentwise sign,
+/// Composes \[12\]: plain surface `s = chi`, no reference, [`ObeidGain`], componentwise sign,
 /// `Gamma = 0`, no `beta_lo` normalisation:
 ///
 /// `u = -Phi^{-1} J [K_1 sign(s_1), ..., K_N sign(s_N)]`.
@@ -364,7 +364,7 @@ pub fn obeid_law<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, 
     )
 }
 
-/// Gains of the PTPB design [13] as reconstructed here (confidence low: the source was not
+/// Gains of the PTPB design \[13\] as reconstructed here (confidence low: the source was not
 /// found; see `references/comparison-controllers.md`).
 ///
 /// The mapping of Sec. V.C's parameter names onto law (21)'s structure is a **guess**:
@@ -392,7 +392,7 @@ pub struct PtpbParams<T: Real> {
 
 impl<T: Real> PtpbParams<T> {
     /// Sec. V.C: `Tc = 1`, `eps = 0.18`, `alpha = 0.06`, `iota = kappa = 0.1`, `Theta = 1`;
-    /// `theta_dot` form, and [`BarrierPolicy::RestartReference`] because Remark 8 credits [13]
+    /// `theta_dot` form, and [`BarrierPolicy::RestartReference`] because Remark 8 credits \[13\]
     /// with the time-resetting scheme.
     pub fn paper() -> Self {
         Self {
@@ -412,7 +412,7 @@ impl<T: Real> PtpbParams<T> {
     }
 }
 
-/// The composed reconstruction of [13].
+/// The composed reconstruction of \[13\].
 pub type PtpbLaw<T, const N: usize, Mo, Ma> = Controller<
     Mo,
     Ma,
@@ -423,13 +423,13 @@ pub type PtpbLaw<T, const N: usize, Mo, Ma> = Controller<
     ControllerParams<T, N>,
 >;
 
-/// Composes the PTPB reconstruction of [13]: `sigma = chi` (plain surface), the time-base
+/// Composes the PTPB reconstruction of \[13\]: `sigma = chi` (plain surface), the time-base
 /// generator (20), [`BarrierGain::without_state_dependence`], unit vector, `Gamma = 0`,
 /// `beta_lo` normalisation:
 ///
 /// `u = beta_lo^{-1} Phi^{-1} J (-p kappa - K e/||e||)`, `K = Theta alpha ||e||/(eps - ||e||)`.
 ///
-/// [13] has no constraint map: use the identity map (`asmc_constraints::IdentityMap`, `J = I`,
+/// \[13\] has no constraint map: use the identity map (`asmc_constraints::IdentityMap`, `J = I`,
 /// `sigma = x`) for the design as reconstructed. Validates `Tc, eps, alpha, iota, Theta > 0`.
 pub fn ptpb_law<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>>(
     model: Mo,

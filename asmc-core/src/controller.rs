@@ -101,7 +101,7 @@ pub enum InputScaling {
     /// `u = beta_lo^{-1} Phi^{-1} J v` (laws (9), (19), (21)).
     #[default]
     InverseBetaLo,
-    /// `u = Phi^{-1} J v` (designs that do not normalise by `beta_lo`, such as [12]).
+    /// `u = Phi^{-1} J v` (designs that do not normalise by `beta_lo`, such as \[12\]).
     Unit,
 }
 
@@ -112,7 +112,7 @@ pub enum InputMap {
     /// the map used by laws (9) and (21) (`Lambda Psi_zeta v`).
     #[default]
     Jacobian,
-    /// `J^{-1} v`: the gradient form of prescribed-performance designs (`Q eps` in [1]), which
+    /// `J^{-1} v`: the gradient form of prescribed-performance designs (`Q eps` in \[1\]), which
     /// pushes harder near the walls.
     InverseJacobian,
 }

@@ -75,7 +75,7 @@ pub enum ControlError {
         what: &'static str,
     },
     /// A barrier gain was evaluated at or beyond its barrier (`||e|| >= eps_t` in (21), or
-    /// `|s_a| >= eps_a` in [12]), where the printed gain changes sign.
+    /// `|s_a| >= eps_a` in \[12\]), where the printed gain changes sign.
     #[error("t = {t}: barrier exceeded on channel {channel}: |e| = {norm_e} >= {limit}")]
     BarrierExceeded {
         /// Time of the evaluation.

@@ -51,7 +51,7 @@ pub trait GainLaw<T: Real, const N: usize> {
 /// The leakage (sigma-modification) adaptive gain of law (9):
 /// `K = Kbar h ||f||`, `Kbar' = eta h ||sigma|| ||f|| - rho eta Kbar`, `Kbar(0) > 0`.
 ///
-/// This is the single-term case of the state-dependent gains of [30]/[3]
+/// This is the single-term case of the state-dependent gains of \[30\]/\[3\]
 /// (`theta_i' = eta_i ||s|| ||xi||^i - alpha_i eta_i theta_i` with `||xi|| <-> h ||f||`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LeakageGain<T: Real> {

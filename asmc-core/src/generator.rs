@@ -1,4 +1,4 @@
-//! The time-base generator (20), (22) of law (21), after [35]:
+//! The time-base generator (20), (22) of law (21), after \[35\]:
 //!
 //! ```text
 //! kappa' = -p(t) kappa,   kappa(t0) = sigma(t0),
@@ -63,7 +63,7 @@ impl<T: Real, const N: usize> StateSpace<T> for GeneratorState<T, N> {
     }
 }
 
-/// The time-base generator (20) with the profile (22): a [`Reference`] for law (21) and [13].
+/// The time-base generator (20) with the profile (22): a [`Reference`] for law (21) and \[13\].
 ///
 /// ```
 /// use asmc_core::{PForm, Reference, TimeBaseGenerator};

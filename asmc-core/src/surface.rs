@@ -76,7 +76,7 @@ impl<T: Real, const N: usize> SlidingSurface<T, N> for PiSurface<T, N> {
     }
 }
 
-/// The plain surface `sigma = chi`, for designs without integral action ([12], [13]).
+/// The plain surface `sigma = chi`, for designs without integral action (\[12\], \[13\]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct PlainSurface;
 

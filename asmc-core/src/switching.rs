@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 pub enum Gain<T: Real, const N: usize> {
     /// One gain `K` for all channels.
     Scalar(T),
-    /// A gain per channel, `K_a` ([12]).
+    /// A gain per channel, `K_a` (\[12\]).
     PerChannel(SVector<T, N>),
     /// `K = k ||e||`, a gain that vanishes linearly at `e = 0`. With the unit-vector switching
     /// `K [e]^0 = k e` is then formed without dividing by `||e||` (paper note 8, law (21)).
@@ -103,7 +103,7 @@ impl<T: Real, const N: usize> Switching<T, N> for UnitVector {
     }
 }
 
-/// The componentwise sign ([12]).
+/// The componentwise sign (\[12\]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Sign;
 

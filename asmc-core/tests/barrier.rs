@@ -1,4 +1,4 @@
-//! The barrier family: law (21), [12] (Obeid et al.) and the PTPB reconstruction [13].
+//! The barrier family: law (21), \[12\] (Obeid et al.) and the PTPB reconstruction \[13\].
 
 use asmc_constraints::{IdentityMap, LogisticBox};
 use asmc_core::sim::{
@@ -18,7 +18,7 @@ type V2 = Vector2<f64>;
 type M2 = Matrix2<f64>;
 /// The state of law (21) over the identity map.
 type Law21State = ControllerState<V2, GeneratorState<f64, 2>, ()>;
-/// The state of [12].
+/// The state of \[12\].
 type ObeidLawState = ControllerState<(), (), ObeidState<f64, 2>>;
 
 const D1: [f64; 2] = [-0.38, -0.47];
@@ -251,7 +251,7 @@ fn ptpb_composition() {
     assert!((ev.u - u).amax() < 1e-12 * u.amax(), "{} vs {}", ev.u, u);
 }
 
-/// [12]: `u = -Phi^{-1} [K_u sign(s_u), K_v sign(s_v)]`, no `beta_lo` normalisation.
+/// \[12\]: `u = -Phi^{-1} [K_u sign(s_u), K_v sign(s_v)]`, no `beta_lo` normalisation.
 #[test]
 fn obeid_composition_and_one_shot_switch() {
     let p = ObeidParams::<f64, 2>::paper();
@@ -616,7 +616,7 @@ fn barrier_exceeded_in_a_coarse_sampled_loop() {
 
 // ---------------------------------------------------------------- [12] in continuous time
 
-/// [12] with the paper's gains on the perturbed plant (identity map, `s = x`), continuous
+/// \[12\] with the paper's gains on the perturbed plant (identity map, `s = x`), continuous
 /// time with RK4 at h = 1e-4 (the sign switching makes an adaptive step useless). Each
 /// channel switches to its barrier phase exactly once and, after the switch, `|s_a| < eps_a`
 /// at every record (and at every integrator stage: the run would stop otherwise).

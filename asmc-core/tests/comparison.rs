@@ -1,5 +1,5 @@
-//! The comparison designs of Table 1 with performance constraints: the PPC of [1] and the
-//! adaptive PI of [31] (reconstructions), over the funnel map of `asmc-constraints`.
+//! The comparison designs of Table 1 with performance constraints: the PPC of \[1\] and the
+//! adaptive PI of \[31\] (reconstructions), over the funnel map of `asmc-constraints`.
 use asmc_constraints::{ConstraintMap, FunnelMap, IdentityMap};
 use asmc_core::comparison::{ConstantGain, FunnelPi, Linear, ProportionalForm};
 use asmc_core::sim::{run_continuous, run_sampled, ContinuousConfig, Sample, SampledConfig, Stop};

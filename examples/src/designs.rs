@@ -35,25 +35,25 @@ pub enum Design {
         /// What to do at the barrier.
         policy: BarrierPolicy,
     },
-    /// [12] Obeid et al. barrier-function ASMC, per image channel.
+    /// \[12\] Obeid et al. barrier-function ASMC, per image channel.
     Bf12 {
         /// What to do at the barrier.
         policy: BarrierPolicy,
     },
-    /// [13] prescribed-time prescribed-bound barrier ASMC (reconstruction).
+    /// \[13\] prescribed-time prescribed-bound barrier ASMC (reconstruction).
     Ptpb13 {
         /// What to do at the barrier.
         policy: BarrierPolicy,
     },
-    /// [1] prescribed-performance control (reconstruction): funnel map + gradient law.
+    /// \[1\] prescribed-performance control (reconstruction): funnel map + gradient law.
     Ppc1,
-    /// [31] adaptive PI with performance constraints (reconstruction).
+    /// \[31\] adaptive PI with performance constraints (reconstruction).
     AdaptivePi31,
 }
 
 impl Design {
     /// Parses a `--law` value with the given `mu`, generator form (for (21)) and barrier policy
-    /// (`None`: each design's default, reject for (21) and [12], restart for [13] as Remark 8
+    /// (`None`: each design's default, reject for (21) and \[12\], restart for \[13\] as Remark 8
     /// credits it).
     pub fn parse(
         law: &str,
