@@ -8,7 +8,9 @@
 //! - `invariance`: `delta1 < x(t) < delta2` (margin: the smallest distance to a wall relative to
 //!   the box's width; a run stopped by the monitor or by the map contributes its exit point);
 //! - `horizon`: the run reached `t_end` (a solution exists on the whole horizon);
-//! - `bounded_control`: `||u(t)|| <= u_max`, when a `u_max` is given.
+//! - `bounded_control`: `||u(t)|| <= u_max`, only when a `u_max` is given (a claim that is not
+//!   asserted is not reported, so it cannot count as held); `sup ||u||` is always *recorded*
+//!   ([`TrajectoryReport::u_sup`]) but is not a claim.
 
 use crate::certificate::{Certificate, ClaimReport, ClaimSink, ClaimSpec, FlowPoint};
 use crate::plant::{BoxParams, OutputRate};
@@ -98,7 +100,8 @@ pub const GENERIC_CLAIMS: [ClaimSpec; 3] = [
 /// What one trajectory showed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrajectoryReport {
-    /// Every claim, certificate's first, then [`GENERIC_CLAIMS`].
+    /// Every claim, certificate's first, then [`GENERIC_CLAIMS`] (`bounded_control` only when
+    /// a `u_max` was given).
     pub claims: Vec<ClaimReport>,
     /// How the run ended (`Stop::name`).
     pub stop: String,
@@ -110,7 +113,7 @@ pub struct TrajectoryReport {
     pub points: usize,
     /// Accepted integrator steps.
     pub steps: usize,
-    /// `sup ||u||` along the run.
+    /// `sup ||u||` along the run (recorded only: not a claim).
     pub u_sup: f64,
     /// Whether this is the re-run with a tightened integrator that confirmed (or refuted) an exit.
     pub refined: bool,
@@ -182,7 +185,8 @@ where
 {
     let n_cert = cert.claims().len();
     let mut specs: Vec<ClaimSpec> = cert.claims().to_vec();
-    specs.extend_from_slice(&GENERIC_CLAIMS);
+    let n_generic = if cfg.u_max.is_some() { 3 } else { 2 };
+    specs.extend_from_slice(&GENERIC_CLAIMS[..n_generic]);
     let mut sink = ClaimSink::new(&specs, cfg.atol, cfg.rtol);
     let monitor = match &cfg.constraint {
         Some(b) => Some(BoxMonitor::new(b.delta1, b.delta2)?),
