@@ -61,8 +61,9 @@ pub type Step<T, const N: usize, S> = (Evaluation<T, N, S>, S);
 /// control and a state derivative. The composed [`Controller`] implements it; so can a
 /// hand-written design.
 pub trait FeedbackController<T: Real, const N: usize> {
-    /// The controller's state.
-    type State: StateSpace<T> + Copy;
+    /// The controller's state (comparable, so a simulator can tell whether a discrete
+    /// transition changed it).
+    type State: StateSpace<T> + Copy + PartialEq;
     /// The state at `t0` for the first measurement `x0`.
     fn initial_state(&self, t0: T, x0: &SVector<T, N>) -> Result<Self::State, ControlError>;
     /// Evaluates the law. Allocates nothing.

@@ -27,7 +27,7 @@ pub struct GainContext<T: Real, const N: usize> {
 /// An adaptive (or state-dependent) gain with its own state.
 pub trait GainLaw<T: Real, const N: usize> {
     /// The gain's state (an adaptive gain, a phase flag, or nothing).
-    type State: StateSpace<T> + Copy;
+    type State: StateSpace<T> + Copy + PartialEq;
     /// The state at the start of a run.
     fn initial_state(&self) -> Self::State;
     /// Discrete transitions taken at an evaluation before the gain is formed (a one-shot phase

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 /// A reference `kappa(t)` for `sigma`, with its own state.
 pub trait Reference<T: Real, const N: usize> {
     /// The reference's state.
-    type State: StateSpace<T> + Copy;
+    type State: StateSpace<T> + Copy + PartialEq;
     /// The state at time `t0` given `sigma(t0)` (law (21) sets `kappa(0) = sigma(0)`).
     fn initial_state(&self, t0: T, sigma0: &SVector<T, N>) -> Self::State;
     /// `kappa(t)`.

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// `sigma_dot` beyond `chi_dot`.
 pub trait SlidingSurface<T: Real, const N: usize> {
     /// The surface's state (an integral, or nothing).
-    type State: StateSpace<T> + Copy;
+    type State: StateSpace<T> + Copy + PartialEq;
     /// The state at the start of a run.
     fn initial_state(&self) -> Self::State;
     /// `sigma` from the error `chi` and the state.

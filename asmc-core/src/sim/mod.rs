@@ -641,8 +641,11 @@ where
             // Discrete transitions (phase switches, restarts) are taken after every step.
             |tt, s: &mut (P::State, C::State)| {
                 let (_, ev) = eval_at(tt, s)?;
+                // Report a change only when a transition was taken, so that Dopri5 keeps its
+                // first-same-as-last stage otherwise.
+                let changed = ev.state != s.1;
                 s.1 = ev.state;
-                Ok(true)
+                Ok(changed)
             },
         );
         match r {
