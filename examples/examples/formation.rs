@@ -4,37 +4,33 @@
 //! --law 9|19|21|bf12|ptpb13|ppc1|api31   controller (default 9)
 //! --p-form thetadot|printed   generator p(t) of (20) for law (21) (default thetadot, note 1)
 //! --policy reject|restart     at a barrier (default: reject; restart for ptpb13, Remark 8)
-//! --scenario constant|varying   leader profile (default constant)
+//! --scenario constant|varying   built-in scenario: examples/scenarios/NAME.json (default constant)
+//! --scenario-file FILE  scenario file (plant and run settings, see asmc_examples::scenario)
+//! --gains-file FILE     gains file (e.g. examples/gains/paper.json); --gain wins over it
 //! --mu X                surface exponent, 0 < mu <= 1 (default 1)
 //! --seed N              noise seed (default 1)
-//! --noise on|off        measurement noise (default on)
-//! --actuator lag|gain|lag+beta  actuator model (default lag)
+//! --noise on|off        measurement noise (default: the scenario's, on)
+//! --actuator lag|gain|lag+beta  actuator model (default: the scenario's, lag)
 //! --gain NAME=VALUE     override a gain (repeatable), e.g. --gain rho=100
-//! --t-end S, --fs HZ    run length and controller rate (default 120, 30)
+//! --t-end S, --fs HZ    run length and controller rate (default: the scenario's, 120, 30)
 //! --csv FILE            write the trace
+//! --plots DIR           write the run's figure (SVG) into DIR
 //! --format json|text    output (default text)
 //! ```
 
 use asmc_core::{BarrierPolicy, PForm};
 use asmc_examples::cli::Args;
 use asmc_examples::designs::run_design;
+use asmc_examples::scenario::{figure_stem, GainsFile, ScenarioFile};
 use asmc_examples::{Design, GainOverrides, RunResult, RunSpec};
-use asmc_plants::formation::{ActuatorMode, Scenario};
+use asmc_plants::formation::ActuatorMode;
 use std::io::Write;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: formation [--law 9|19|21|bf12|ptpb13|ppc1|api31] [--p-form thetadot|printed] [--policy reject|restart] [--scenario constant|varying] [--mu X] [--seed N] [--noise on|off] \
-[--actuator lag|gain|lag+beta] [--gain NAME=VALUE]... [--t-end S] [--fs HZ] [--csv FILE] [--format json|text]";
-
-fn parse_scenario(s: &str) -> Result<Scenario, String> {
-    match s {
-        "constant" => Ok(Scenario::Constant),
-        "varying" => Ok(Scenario::Varying),
-        _ => Err(format!(
-            "--scenario: expected constant or varying, got `{s}`"
-        )),
-    }
-}
+const USAGE: &str = "usage: formation [--law 9|19|21|bf12|ptpb13|ppc1|api31] [--p-form thetadot|printed] [--policy reject|restart] \
+[--scenario constant|varying | --scenario-file FILE] [--gains-file FILE] [--mu X] [--seed N] [--noise on|off] \
+[--actuator lag|gain|lag+beta] [--gain NAME=VALUE]... [--t-end S] [--fs HZ] [--csv FILE] [--plots DIR] [--format json|text]";
 
 fn parse_actuator(s: &str) -> Result<ActuatorMode, String> {
     match s {
@@ -50,15 +46,31 @@ fn parse_actuator(s: &str) -> Result<ActuatorMode, String> {
 struct Options {
     design: Design,
     gains: GainOverrides,
+    scenario: ScenarioFile,
     spec: RunSpec,
     csv: Option<String>,
+    plots: Option<PathBuf>,
     json: bool,
 }
 
 fn options() -> Result<Options, String> {
     let a = Args::parse(std::env::args().skip(1), &[])?;
     a.only(&[
-        "law", "scenario", "mu", "seed", "noise", "actuator", "gain", "t-end", "fs", "csv",
+        "law",
+        "p-form",
+        "policy",
+        "scenario",
+        "scenario-file",
+        "gains-file",
+        "mu",
+        "seed",
+        "noise",
+        "actuator",
+        "gain",
+        "t-end",
+        "fs",
+        "csv",
+        "plots",
         "format",
     ])?;
     let mu: f64 = a.parse_or("mu", 1.0)?;
@@ -74,29 +86,37 @@ fn options() -> Result<Options, String> {
         Some(s) => return Err(format!("--policy: expected reject or restart, got `{s}`")),
     };
     let design = Design::parse(a.get("law").unwrap_or("9"), mu, p_form, policy)?;
-    let mut gains = GainOverrides::default();
+    let mut cli_gains = GainOverrides::default();
     for g in a.all("gain") {
-        gains.push_arg(g)?;
+        cli_gains.push_arg(g)?;
     }
-    let scenario = parse_scenario(a.get("scenario").unwrap_or("constant"))?;
-    let actuator = parse_actuator(a.get("actuator").unwrap_or("lag"))?;
-    let mut spec = RunSpec::paper(scenario, actuator, a.parse_or("seed", 1u64)?);
-    spec.noise = match a.get("noise").unwrap_or("on") {
-        "on" => true,
-        "off" => false,
-        s => return Err(format!("--noise: expected on or off, got `{s}`")),
+    let file_gains = match a.get("gains-file") {
+        Some(path) => GainsFile::load(path).map_err(|e| format!("--gains-file {path}: {e}"))?,
+        None => GainsFile::default(),
+    };
+    let gains = file_gains.overrides_then(&design, &cli_gains);
+    let mut scenario = match (a.get("scenario"), a.get("scenario-file")) {
+        (Some(_), Some(_)) => return Err("give --scenario or --scenario-file, not both".into()),
+        (None, Some(path)) => {
+            ScenarioFile::load(path).map_err(|e| format!("--scenario-file {path}: {e}"))?
+        }
+        (name, None) => ScenarioFile::named(name.unwrap_or("constant"))
+            .map_err(|e| format!("--scenario: {e}"))?,
+    };
+    if let Some(m) = a.get("actuator") {
+        scenario = scenario.with_actuator(parse_actuator(m)?);
+    }
+    let mut spec = scenario.spec(a.parse_or("seed", 1u64)?);
+    spec.noise = match a.get("noise") {
+        None => spec.noise,
+        Some("on") => true,
+        Some("off") => false,
+        Some(s) => return Err(format!("--noise: expected on or off, got `{s}`")),
     };
     spec.t_end = a.parse_or("t-end", spec.t_end)?;
     spec.fs = a.parse_or("fs", spec.fs)?;
-    if !(spec.t_end > spec.window) {
-        return Err(format!(
-            "--t-end must exceed the {} s metrics window",
-            spec.window
-        ));
-    }
-    if !(spec.fs > 0.0 && spec.fs.is_finite()) {
-        return Err("--fs must be a positive rate".into());
-    }
+    spec.validate()
+        .map_err(|e| format!("run settings (--t-end, --fs or the scenario's `run`): {e}"))?;
     let json = match a.get("format").unwrap_or("text") {
         "json" => true,
         "text" => false,
@@ -105,8 +125,10 @@ fn options() -> Result<Options, String> {
     Ok(Options {
         design,
         gains,
+        scenario,
         spec,
         csv: a.get("csv").map(String::from),
+        plots: a.get("plots").map(PathBuf::from),
         json,
     })
 }
@@ -164,11 +186,26 @@ fn main() -> ExitCode {
             return ExitCode::from(1);
         }
     }
+    if let Some(dir) = &o.plots {
+        let (lo, hi) = o.scenario.image_box();
+        let stem = figure_stem(&r.design, &o.scenario.name, o.spec.seed);
+        match asmc_examples::plots::write_run_figures(&r, lo, hi, dir, &stem) {
+            Ok(paths) => {
+                for p in paths {
+                    eprintln!("wrote {}", p.display());
+                }
+            }
+            Err(e) => {
+                eprintln!("error: cannot write figures into {}: {e}", dir.display());
+                return ExitCode::from(1);
+            }
+        }
+    }
     if o.json {
         let m = r.metrics;
         let v = serde_json::json!({
             "design": r.design,
-            "scenario": format!("{:?}", o.spec.scenario).to_lowercase(),
+            "scenario": o.scenario.name,
             "actuator": o.spec.actuator.name(),
             "seed": o.spec.seed,
             "noise": o.spec.noise,
@@ -185,9 +222,9 @@ fn main() -> ExitCode {
         println!("{v}");
     } else {
         println!(
-            "{} | {:?} leader | actuator {} | noise {} (seed {})",
+            "{} | {} leader | actuator {} | noise {} (seed {})",
             r.design,
-            o.spec.scenario,
+            o.scenario.name,
             o.spec.actuator.name(),
             if o.spec.noise { "on" } else { "off" },
             o.spec.seed

@@ -3,15 +3,19 @@
 
 use asmc_constraints::{FunnelMap, IdentityMap, LogisticBox};
 use asmc_core::comparison::{adaptive_pi_law, ppc_law, AdaptivePiParams, PpcParams};
-use asmc_core::real::c;
+use asmc_core::real::{c, to_f64};
 use asmc_core::{
     barrier_law, leakage_law, BarrierLawParams, BarrierPolicy, FeedbackController,
     LeakageLawParams, ObeidParams, PForm, ParamError, PtpbParams, Real,
 };
 use asmc_core::{obeid_law, ptpb_law};
-use asmc_plants::formation::{FormationParams, FormationPlant};
+use asmc_plants::formation::{
+    ActuatorMode, ActuatorParams, BetaProfile, CameraParams, FormationParams, FormationPlant,
+    LeaderProfile, Pose, RelativePose, Scenario,
+};
 use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
+use std::sync::{Arc, Mutex};
 
 /// A controller configuration of Table 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -179,9 +183,21 @@ pub enum PaperEntry {
 }
 
 /// Gain overrides `NAME=VALUE`; every name must be used by the design.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct GainOverrides {
     entries: Vec<(String, f64)>,
+    /// Where [`gain_defaults`] collects each design's gain names and default values.
+    #[serde(skip)]
+    record: Option<GainLog>,
+}
+
+/// Gain names and values collected by [`gain_defaults`].
+type GainLog = Arc<Mutex<Vec<(String, f64)>>>;
+
+impl PartialEq for GainOverrides {
+    fn eq(&self, other: &Self) -> bool {
+        self.entries == other.entries
+    }
 }
 
 impl GainOverrides {
@@ -205,7 +221,17 @@ impl GainOverrides {
     pub fn is_empty(&self) -> bool {
         self.entries.is_empty()
     }
+    /// The overrides in order (a later one of the same name wins).
+    pub fn entries(&self) -> &[(String, f64)] {
+        &self.entries
+    }
     fn apply<T: Real>(&self, known: &mut [(&str, &mut T)], design: &str) -> Result<(), ParamError> {
+        if let Some(record) = &self.record {
+            record
+                .lock()
+                .expect("the recorder is never held across a panic")
+                .extend(known.iter().map(|(n, v)| (n.to_string(), to_f64(**v))));
+        }
         for (k, v) in &self.entries {
             match known.iter_mut().find(|(n, _)| *n == k) {
                 Some((_, slot)) => **slot = c(*v),
@@ -392,6 +418,40 @@ pub fn with_controller<T: Real, V: ControllerVisitor<T>>(
     }
 }
 
+struct Build;
+
+impl<T: Real> ControllerVisitor<T> for Build {
+    type Output = ();
+    fn visit<C: FeedbackController<T, 2>>(self, _ctrl: &C) {}
+}
+
+/// Builds `design` on `plant` with `gains` and discards it: checks that every gain name is the
+/// design's and every value is in range.
+pub fn check_gains<T: Real>(
+    design: &Design,
+    plant: &FormationPlant<T>,
+    gains: &GainOverrides,
+) -> Result<(), ParamError> {
+    with_controller(design, plant, gains, Build)
+}
+
+/// The gains `design` accepts, by name, with their defaults (the paper's values), in the order
+/// [`with_controller`] lists them. Includes `mu` where the design has it.
+pub fn gain_defaults(design: &Design) -> Result<Vec<(String, f64)>, ParamError> {
+    let plant = FormationPlant::<f64>::paper(Scenario::Constant, ActuatorMode::Lag);
+    let record = Arc::new(Mutex::new(Vec::new()));
+    let gains = GainOverrides {
+        entries: Vec::new(),
+        record: Some(Arc::clone(&record)),
+    };
+    check_gains(design, &plant, &gains)?;
+    let names = record
+        .lock()
+        .expect("the recorder is never held across a panic")
+        .clone();
+    Ok(names)
+}
+
 struct Simulate<'a, T: Real> {
     label: String,
     plant: &'a FormationPlant<T>,
@@ -405,21 +465,72 @@ impl<T: Real> ControllerVisitor<T> for Simulate<'_, T> {
     }
 }
 
-/// The paper's formation plant for `spec`'s scenario and actuator. The image box is enforced by
+/// The formation plant of `spec`: its [`plant`](crate::RunSpec::plant) override or the paper's
+/// for its scenario, with `spec.actuator` as the actuator mode. The image box is enforced by
 /// the simulator's monitor (after every integrator step, reported as a constraint violation
 /// with the component and value) rather than by the plant's output.
 pub fn formation_plant<T: Real>(spec: &crate::RunSpec) -> Result<FormationPlant<T>, ParamError> {
-    let mut p = FormationParams::paper(spec.scenario, spec.actuator);
+    let mut p = match &spec.plant {
+        Some(p) => params_as::<T>(p),
+        None => FormationParams::paper(spec.scenario, spec.actuator),
+    };
+    p.actuator.mode = spec.actuator;
     p.lose_outside_box = false;
     FormationPlant::new(p)
 }
 
-/// Runs `design` on the formation plant of `spec`'s scenario and actuator.
+/// `p` in precision `T`.
+fn params_as<T: Real>(p: &FormationParams<f64>) -> FormationParams<T> {
+    let v = |x: &Vector2<f64>| Vector2::new(c::<T>(x[0]), c::<T>(x[1]));
+    let (a, s, i) = (&p.actuator, &p.leader_start, &p.initial);
+    FormationParams {
+        camera: CameraParams {
+            z_i: c(p.camera.z_i),
+            pi_d: v(&p.camera.pi_d),
+            delta1: v(&p.camera.delta1),
+            delta2: v(&p.camera.delta2),
+        },
+        leader: match p.leader {
+            LeaderProfile::Constant { b, w } => LeaderProfile::Constant { b: c(b), w: c(w) },
+            LeaderProfile::Step {
+                b0,
+                w0,
+                t_step,
+                b1,
+                w1,
+            } => LeaderProfile::Step {
+                b0: c(b0),
+                w0: c(w0),
+                t_step: c(t_step),
+                b1: c(b1),
+                w1: c(w1),
+            },
+        },
+        actuator: ActuatorParams {
+            mode: a.mode,
+            tau: c(a.tau),
+            delay: c(a.delay),
+            beta: BetaProfile {
+                mean: c(a.beta.mean),
+                amplitude: c(a.beta.amplitude),
+                omega: c(a.beta.omega),
+            },
+            limits: a.limits.as_ref().map(v),
+        },
+        leader_start: Pose::new(c(s.x), c(s.y), c(s.theta)),
+        initial: RelativePose::new(c(i.x), c(i.y), c(i.theta)),
+        lose_outside_box: p.lose_outside_box,
+    }
+}
+
+/// Runs `design` on the formation plant of `spec` ([`formation_plant`]), after checking the
+/// spec ([`crate::RunSpec::validate`]).
 pub fn run_design<T: Real>(
     design: &Design,
     gains: &GainOverrides,
     spec: &crate::RunSpec,
 ) -> Result<crate::RunResult, ParamError> {
+    spec.validate()?;
     let plant = formation_plant::<T>(spec)?;
     with_controller(
         design,

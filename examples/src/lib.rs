@@ -6,6 +6,7 @@ pub mod cli;
 pub mod designs;
 pub mod plots;
 pub mod run;
+pub mod scenario;
 pub mod table;
 
 pub use designs::{Design, GainOverrides};

@@ -2,8 +2,10 @@
 
 use asmc_core::real::{c, to_f64};
 use asmc_core::sim::{run_sampled, BoxMonitor, Integrator, Sample, SampledConfig, Stop};
-use asmc_core::{ControlError, FeedbackController, PerfectSensor, Real, Sensor};
-use asmc_plants::formation::{ActuatorMode, FormationPlant, FormationState, Scenario};
+use asmc_core::{ControlError, FeedbackController, ParamError, PerfectSensor, Real, Sensor};
+use asmc_plants::formation::{
+    ActuatorMode, FormationParams, FormationPlant, FormationState, Scenario, NOISE_STD,
+};
 use asmc_plants::GaussianSensor;
 use nalgebra::Vector2;
 use serde::Serialize;
@@ -11,9 +13,10 @@ use serde::Serialize;
 /// What to run: scenario, actuator, noise, seed and timing.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RunSpec {
-    /// Leader profile.
+    /// Leader profile (with a [`plant`](Self::plant) override: the paper scenario whose
+    /// leader profile has the same form, a label only).
     pub scenario: Scenario,
-    /// Actuator model.
+    /// Actuator model (also replaces the `actuator.mode` of a [`plant`](Self::plant) override).
     pub actuator: ActuatorMode,
     /// Measurement noise on or off.
     pub noise: bool,
@@ -25,6 +28,11 @@ pub struct RunSpec {
     pub fs: f64,
     /// Metrics window at the end of the run (s).
     pub window: f64,
+    /// Standard deviation of the measurement noise on each normalised image coordinate.
+    pub noise_std: f64,
+    /// The plant, when it is not the paper's for `scenario` (e.g. read from a scenario file,
+    /// [`crate::scenario`]); `None`: [`FormationParams::paper`].
+    pub plant: Option<FormationParams<f64>>,
 }
 
 impl RunSpec {
@@ -38,7 +46,28 @@ impl RunSpec {
             t_end: 120.0,
             fs: 30.0,
             window: 20.0,
+            noise_std: NOISE_STD,
+            plant: None,
         }
+    }
+
+    /// Checks `t_end > 0`, `fs > 0`, `0 < window < t_end` and `noise_std >= 0` (all finite).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        asmc_core::validate::positive("t_end", self.t_end)?;
+        asmc_core::validate::positive("fs", self.fs)?;
+        asmc_core::validate::positive("window", self.window)?;
+        if self.window >= self.t_end {
+            return Err(ParamError::new(
+                "window",
+                self.window,
+                format!(
+                    "< t_end = {} (the metrics window lies inside the run)",
+                    self.t_end
+                ),
+            ));
+        }
+        asmc_core::validate::non_negative("noise_std", self.noise_std)?;
+        Ok(())
     }
 }
 
@@ -115,7 +144,9 @@ impl RunResult {
     }
 }
 
-/// The sensor of a run: noise-free, or the camera's Gaussian pixel noise.
+/// The sensor of a run: noise-free, or the camera's Gaussian pixel noise. One per run, on the
+/// stack, so the size difference of the variants costs nothing.
+#[allow(clippy::large_enum_variant)]
 enum CameraSensor<T: Real> {
     Perfect,
     Noisy(GaussianSensor<T, 2>),
@@ -149,7 +180,10 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     };
     cfg.monitor = BoxMonitor::new(plant.box_lower(), plant.box_upper()).ok();
     let mut sensor = if spec.noise {
-        CameraSensor::Noisy(GaussianSensor::paper(spec.seed))
+        CameraSensor::Noisy(
+            GaussianSensor::isotropic(c(spec.noise_std), spec.seed)
+                .expect("the noise std is validated with the spec (RunSpec::validate)"),
+        )
     } else {
         CameraSensor::Perfect
     };

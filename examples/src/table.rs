@@ -3,9 +3,12 @@
 
 use crate::designs::run_design;
 use crate::designs::PaperEntry;
-use crate::{Design, GainOverrides, RunResult, RunSpec};
+use crate::scenario::{figure_stem, image_box, GainsFile, ScenarioFile};
+use crate::{Design, RunResult};
+use asmc_core::ParamError;
 use asmc_plants::formation::{ActuatorMode, Scenario};
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -37,7 +40,8 @@ pub fn mean_sd(v: &[f64]) -> Option<(f64, f64)> {
     Some((m, sd))
 }
 
-/// Runs `designs` x `scenarios` x `seeds` on `jobs` threads. Each run depends only on its own
+/// Runs `designs` x `scenarios` x `seeds` on `jobs` threads with the paper's gains, each
+/// scenario being the built-in one (its shipped file). Each run depends only on its own
 /// inputs, so the result is the same whatever `jobs` is.
 pub fn run_table(
     designs: &[Design],
@@ -46,21 +50,75 @@ pub fn run_table(
     actuator: ActuatorMode,
     jobs: usize,
 ) -> Vec<Row> {
+    let files: Vec<ScenarioFile> = scenarios
+        .iter()
+        .map(|s| ScenarioFile::builtin(*s))
+        .collect();
+    run_table_files(
+        designs,
+        &files,
+        seeds,
+        Some(actuator),
+        &GainsFile::default(),
+        jobs,
+    )
+    .expect("the paper's gains are valid")
+}
+
+/// A run of the table that could not start.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunError {
+    /// Design label.
+    pub design: String,
+    /// Scenario name.
+    pub scenario: String,
+    /// What was rejected.
+    pub error: ParamError,
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} on {}: {}", self.design, self.scenario, self.error)
+    }
+}
+
+impl std::error::Error for RunError {}
+
+/// Runs `designs` x `scenarios` x `seeds` on `jobs` threads: each scenario's plant and run
+/// settings, the actuator mode `actuator` (or each file's own), and `gains` on top of the
+/// paper's. Each run depends only on its own inputs, so the result (or the first error, in
+/// table order) is the same whatever `jobs` is. Rows show the paper's values only for a
+/// scenario that is the paper's ([`ScenarioFile::paper_scenario`]).
+pub fn run_table_files(
+    designs: &[Design],
+    scenarios: &[ScenarioFile],
+    seeds: &[u64],
+    actuator: Option<ActuatorMode>,
+    gains: &GainsFile,
+    jobs: usize,
+) -> Result<Vec<Row>, RunError> {
+    let scenarios: Vec<ScenarioFile> = scenarios
+        .iter()
+        .map(|s| match actuator {
+            Some(m) => s.clone().with_actuator(m),
+            None => s.clone(),
+        })
+        .collect();
     let work: Vec<(usize, usize, usize)> = (0..designs.len())
         .flat_map(|d| {
             (0..scenarios.len()).flat_map(move |s| (0..seeds.len()).map(move |k| (d, s, k)))
         })
         .collect();
-    let results: Mutex<Vec<Option<RunResult>>> = Mutex::new(vec![None; work.len()]);
+    type Slot = Option<Result<RunResult, ParamError>>;
+    let results: Mutex<Vec<Slot>> = Mutex::new(vec![None; work.len()]);
     let next = AtomicUsize::new(0);
     std::thread::scope(|scope| {
         for _ in 0..jobs.max(1) {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&(d, s, k)) = work.get(i) else { break };
-                let spec = RunSpec::paper(scenarios[s], actuator, seeds[k]);
-                let r = run_design::<f64>(&designs[d], &GainOverrides::default(), &spec)
-                    .expect("the paper's gains are valid");
+                let spec = scenarios[s].spec(seeds[k]);
+                let r = run_design::<f64>(&designs[d], &gains.overrides(&designs[d]), &spec);
                 results
                     .lock()
                     .expect("no worker panics while holding the lock")[i] = Some(r);
@@ -70,19 +128,46 @@ pub fn run_table(
     let mut results = results.into_inner().expect("workers finished").into_iter();
     let mut rows = Vec::new();
     for d in designs {
-        for s in scenarios {
-            let runs: Vec<RunResult> = (0..seeds.len())
-                .map(|_| results.next().flatten().expect("every run was done"))
-                .collect();
+        for s in &scenarios {
+            let mut runs = Vec::with_capacity(seeds.len());
+            for _ in 0..seeds.len() {
+                match results.next().flatten().expect("every run was done") {
+                    Ok(r) => runs.push(r),
+                    Err(error) => {
+                        return Err(RunError {
+                            design: d.label(),
+                            scenario: s.name.clone(),
+                            error,
+                        })
+                    }
+                }
+            }
             rows.push(Row {
                 design: d.label(),
-                scenario: scenario_name(*s).into(),
+                scenario: s.name.clone(),
                 runs,
-                paper: d.paper_values()[usize::from(matches!(s, Scenario::Varying))],
+                paper: match s.paper_scenario() {
+                    Some(p) => d.paper_values()[usize::from(matches!(p, Scenario::Varying))],
+                    None => PaperEntry::NotReported,
+                },
             });
         }
     }
-    rows
+    Ok(rows)
+}
+
+/// Writes the figures ([`crate::plots::write_run_figures`]) of the run with seed `seed` of
+/// every row into `dir`, named by [`figure_stem`]; rows without that seed are skipped.
+pub fn write_table_figures(rows: &[Row], seed: u64, dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    for row in rows {
+        for r in row.runs.iter().filter(|r| r.spec.seed == seed) {
+            let (lo, hi) = image_box(&r.spec);
+            let stem = figure_stem(&row.design, &row.scenario, seed);
+            written.extend(crate::plots::write_run_figures(r, lo, hi, dir, &stem)?);
+        }
+    }
+    Ok(written)
 }
 
 /// `constant` or `varying`.
