@@ -11,6 +11,7 @@
 //! --seed N              noise seed (default 1)
 //! --noise on|off        measurement noise (default: the scenario's, on)
 //! --actuator lag|gain|lag+beta  actuator model (default: the scenario's, lag)
+//! --limits B,W          velocity limits of the follower's drive, m/s and rad/s (default none)
 //! --gain NAME=VALUE     override a gain (repeatable), e.g. --gain rho=100
 //! --t-end S, --fs HZ    run length and controller rate (default: the scenario's, 120, 30)
 //! --csv FILE            write the trace
@@ -30,7 +31,7 @@ use std::process::ExitCode;
 
 const USAGE: &str = "usage: formation [--law 9|19|21|bf12|ptpb13|ppc1|api31] [--p-form thetadot|printed] [--policy reject|restart] \
 [--scenario constant|varying | --scenario-file FILE] [--gains-file FILE] [--mu X] [--seed N] [--noise on|off] \
-[--actuator lag|gain|lag+beta] [--gain NAME=VALUE]... [--t-end S] [--fs HZ] [--csv FILE] [--plots DIR] [--format json|text]";
+[--actuator lag|gain|lag+beta] [--limits B,W] [--gain NAME=VALUE]... [--t-end S] [--fs HZ] [--csv FILE] [--plots DIR] [--format json|text]";
 
 fn parse_actuator(s: &str) -> Result<ActuatorMode, String> {
     match s {
@@ -62,6 +63,7 @@ fn options() -> Result<Options, String> {
         "scenario",
         "scenario-file",
         "gains-file",
+        "limits",
         "mu",
         "seed",
         "noise",
@@ -105,6 +107,10 @@ fn options() -> Result<Options, String> {
     };
     if let Some(m) = a.get("actuator") {
         scenario = scenario.with_actuator(parse_actuator(m)?);
+    }
+    if let Some(l) = a.get("limits") {
+        let (b, w) = asmc_examples::cli::parse_limits(l)?;
+        scenario = scenario.with_limits(b, w);
     }
     let mut spec = scenario.spec(a.parse_or("seed", 1u64)?);
     spec.noise = match a.get("noise") {

@@ -7,6 +7,7 @@
 //! --scenario NAME       a built-in scenario, constant or varying (repeatable)
 //! --scenario-file FILE  a scenario file (repeatable, after the built-ins); with neither: constant, varying
 //! --gains-file FILE     gains file (e.g. examples/gains/paper.json)
+//! --limits B,W          velocity limits of the follower's drive (m/s, rad/s); default none
 //! --plots DIR           write the figure (SVG) of seed 1 of every configuration and scenario
 //! --format markdown|json        output (default markdown)
 //! ```
@@ -21,7 +22,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 const USAGE: &str = "usage: table1 [--seeds N] [--jobs N] [--actuator lag|gain|lag+beta] \
-[--scenario constant|varying]... [--scenario-file FILE]... [--gains-file FILE] [--plots DIR] [--format markdown|json]";
+[--scenario constant|varying]... [--scenario-file FILE]... [--gains-file FILE] [--limits B,W] [--plots DIR] [--format markdown|json]";
 
 /// The item if every item is the same.
 fn common(items: impl IntoIterator<Item = String>) -> Option<String> {
@@ -39,6 +40,7 @@ fn main() -> ExitCode {
             "scenario",
             "scenario-file",
             "gains-file",
+            "limits",
             "plots",
             "format",
         ])?;
@@ -80,6 +82,10 @@ fn main() -> ExitCode {
             "markdown" => false,
             s => return Err(format!("--format: expected markdown or json, got `{s}`")),
         };
+        if let Some(l) = a.get("limits") {
+            let (b, w) = asmc_examples::cli::parse_limits(l)?;
+            scenarios = scenarios.into_iter().map(|s| s.with_limits(b, w)).collect();
+        }
         let seeds: Vec<u64> = (1..=n_seeds).collect();
         let started = Instant::now();
         let rows = run_table_files(&Design::all(), &scenarios, &seeds, actuator, &gains, jobs)

@@ -66,3 +66,44 @@ impl Args {
         }
     }
 }
+
+/// Parses `B,W`, the velocity limits `|b_cmd| <= B` (m/s), `|w_cmd| <= W` (rad/s), both `> 0`.
+pub fn parse_limits(s: &str) -> Result<(f64, f64), String> {
+    let bad = || format!("--limits: expected B,W with B, W > 0 (m/s, rad/s), got `{s}`");
+    let (b, w) = s.split_once(',').ok_or_else(bad)?;
+    let b: f64 = b.trim().parse().map_err(|_| bad())?;
+    let w: f64 = w.trim().parse().map_err(|_| bad())?;
+    if b > 0.0 && w > 0.0 && b.is_finite() && w.is_finite() {
+        Ok((b, w))
+    } else {
+        Err(bad())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limits_parse_and_reject() {
+        assert_eq!(parse_limits("0.3,0.6"), Ok((0.3, 0.6)));
+        assert_eq!(parse_limits(" 0.3 , 0.6 "), Ok((0.3, 0.6)));
+        for bad in ["0.3", "0,1", "0.3,-1", "a,b", "inf,1", "0.3,0.6,1"] {
+            assert!(parse_limits(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn args_parse_pairs_and_reject_unknown() {
+        let a = Args::parse(
+            ["--law", "9", "--gain=rho=1", "--gain", "eta=2"].map(String::from),
+            &[],
+        )
+        .unwrap();
+        assert_eq!(a.get("law"), Some("9"));
+        assert_eq!(a.all("gain").collect::<Vec<_>>(), vec!["rho=1", "eta=2"]);
+        assert!(a.only(&["law"]).is_err());
+        assert!(Args::parse(["--law"].map(String::from), &[]).is_err());
+        assert!(Args::parse(["law"].map(String::from), &[]).is_err());
+    }
+}

@@ -432,13 +432,21 @@ impl ScenarioFile {
         self
     }
 
-    /// The built-in scenario this one equals apart from its name and actuator mode: the paper's
-    /// experiment, whose Table 1 values apply.
+    /// The same scenario with the drive's velocity limits `|b| <= b_max`, `|w| <= w_max`.
+    pub fn with_limits(mut self, b_max: f64, w_max: f64) -> Self {
+        self.plant.actuator = self.plant.actuator.with_limits(b_max, w_max);
+        self
+    }
+
+    /// The built-in scenario this one equals apart from its name, actuator mode and velocity
+    /// limits (the robots had limits the paper does not state): the paper's experiment, whose
+    /// Table 1 values apply.
     pub fn paper_scenario(&self) -> Option<Scenario> {
         [Scenario::Constant, Scenario::Varying]
             .into_iter()
             .find(|&s| {
-                let b = Self::builtin(s).with_actuator(self.plant.actuator.mode);
+                let mut b = Self::builtin(s).with_actuator(self.plant.actuator.mode);
+                b.plant.actuator.limits = self.plant.actuator.limits;
                 b.plant == self.plant && b.run == self.run
             })
     }
