@@ -76,7 +76,11 @@ fn f32_run_stays_within_tolerance_of_f64() {
         let a = run::<f64>(scenario, mu, 7);
         let b = run::<f32>(scenario, mu, 7);
         assert!(b.held(), "{}", b.stop_detail);
-        assert_eq!(b.trace.len(), a.trace.len(), "f32 must not drop the final sample");
+        assert_eq!(
+            b.trace.len(),
+            a.trace.len(),
+            "f32 must not drop the final sample"
+        );
         let (ma, mb) = (a.metrics.unwrap(), b.metrics.unwrap());
         assert!(
             (ma.rmse_mm - mb.rmse_mm).abs() < 0.2,

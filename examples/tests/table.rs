@@ -9,9 +9,30 @@ fn json_is_identical_for_one_and_two_jobs() {
     let designs = Design::all();
     let scenarios = [Scenario::Constant, Scenario::Varying];
     let seeds = [1, 2];
-    let one = serde_json::to_string(&run_table(&designs, &scenarios, &seeds, ActuatorMode::Lag, 1)).unwrap();
-    let two = serde_json::to_string(&run_table(&designs, &scenarios, &seeds, ActuatorMode::Lag, 2)).unwrap();
-    let three = serde_json::to_string(&run_table(&designs, &scenarios, &seeds, ActuatorMode::Lag, 3)).unwrap();
+    let one = serde_json::to_string(&run_table(
+        &designs,
+        &scenarios,
+        &seeds,
+        ActuatorMode::Lag,
+        1,
+    ))
+    .unwrap();
+    let two = serde_json::to_string(&run_table(
+        &designs,
+        &scenarios,
+        &seeds,
+        ActuatorMode::Lag,
+        2,
+    ))
+    .unwrap();
+    let three = serde_json::to_string(&run_table(
+        &designs,
+        &scenarios,
+        &seeds,
+        ActuatorMode::Lag,
+        3,
+    ))
+    .unwrap();
     assert!(one.contains("rmse_mm"));
     assert_eq!(one, two);
     assert_eq!(one, three);
@@ -19,7 +40,13 @@ fn json_is_identical_for_one_and_two_jobs() {
 
 #[test]
 fn rows_come_in_design_then_scenario_order_with_every_seed() {
-    let rows = run_table(&[Design::Law9 { mu: 1.0 }], &[Scenario::Varying, Scenario::Constant], &[3, 4, 5], ActuatorMode::Gain, 2);
+    let rows = run_table(
+        &[Design::Law9 { mu: 1.0 }],
+        &[Scenario::Varying, Scenario::Constant],
+        &[3, 4, 5],
+        ActuatorMode::Gain,
+        2,
+    );
     assert_eq!(rows.len(), 2);
     assert_eq!(rows[0].scenario, "varying");
     assert_eq!(rows[1].scenario, "constant");
