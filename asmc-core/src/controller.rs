@@ -74,6 +74,26 @@ pub trait FeedbackController<T: Real, const N: usize> {
         state: &Self::State,
     ) -> Result<Evaluation<T, N, Self::State>, ControlError>;
 
+    /// Evaluates at an integrator stage: as [`FeedbackController::evaluate`] but without discrete
+    /// transitions (phase switches, restarts), which belong to accepted points only; a barrier
+    /// reached at a stage is an error whatever the policy (the integrator then shortens its
+    /// step). The default is [`FeedbackController::evaluate`].
+    fn evaluate_stage(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &Self::State,
+    ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
+        self.evaluate(t, x, state)
+    }
+
+    /// Checks that a sampled loop with period `dt` (forward-Euler state updates) keeps the
+    /// controller's states admissible. The default accepts every period.
+    fn check_step(&self, dt: T) -> Result<(), ParamError> {
+        let _ = dt;
+        Ok(())
+    }
+
     /// One sample of a discrete controller: evaluates at `(t, x)` and advances the state by one
     /// forward-Euler step of length `dt`, as a deployed loop does. Returns the evaluation and
     /// the next state.
@@ -351,6 +371,44 @@ where
         x: &SVector<T, N>,
         state: &Self::State,
     ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
+        self.evaluate_with(t, x, state, true)
+    }
+
+    fn evaluate_stage(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &Self::State,
+    ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
+        self.evaluate_with(t, x, state, false)
+    }
+
+    fn check_step(&self, dt: T) -> Result<(), ParamError> {
+        self.gain.check_step(dt)?;
+        self.reference.check_step(dt)
+    }
+}
+
+impl<T: Real, const N: usize, Mo, Ma, S, R, G, W>
+    Controller<Mo, Ma, S, R, G, W, ControllerParams<T, N>>
+where
+    Mo: Model<T, N>,
+    Ma: ConstraintMap<T, N>,
+    S: SlidingSurface<T, N>,
+    R: Reference<T, N>,
+    G: GainLaw<T, N>,
+    W: Switching<T, N>,
+{
+    /// The law, with or without discrete transitions (see
+    /// [`FeedbackController::evaluate_stage`]).
+    #[inline]
+    fn evaluate_with(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &ControllerState<S::State, R::State, G::State>,
+        transitions: bool,
+    ) -> Result<Evaluation<T, N, ControllerState<S::State, R::State, G::State>>, ControlError> {
         check_finite(t, x, "measurement x")?;
         let zeta = self.map.to_unconstrained(x, t)?;
         let chi = zeta - self.map.origin(t);
@@ -371,11 +429,13 @@ where
             h,
             f_norm,
         };
-        st.gain = self.gain.update(&ctx, &st.gain);
+        if transitions {
+            st.gain = self.gain.update(&ctx, &st.gain);
+        }
         let gain = match self.gain.gain(&ctx, &st.gain) {
             Ok(k) => k,
             Err(ControlError::BarrierExceeded { .. })
-                if self.params.barrier == BarrierPolicy::RestartReference =>
+                if transitions && self.params.barrier == BarrierPolicy::RestartReference =>
             {
                 st.reference = self.reference.restart(t, &sigma);
                 restarted = true;
@@ -396,10 +456,12 @@ where
             InputScaling::InverseBetaLo => T::one() / self.model.beta_lo(),
             InputScaling::Unit => T::one(),
         };
+        // For a time-varying map, zeta_dot = J^{-1} (xdot - dx/dt|zeta): feed the map's own
+        // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
         let v_x = match self.params.input_map {
             InputMap::Jacobian => jac.component_mul(&v),
             InputMap::InverseJacobian => v.component_div(&jac),
-        };
+        } + self.map.time_derivative(&zeta, t);
         let u = phi_inv * v_x * scale;
         check_finite(t, &u, "control u")?;
 

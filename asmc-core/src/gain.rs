@@ -46,6 +46,12 @@ pub trait GainLaw<T: Real, const N: usize> {
     ) -> Result<Gain<T, N>, ControlError>;
     /// The state's time derivative.
     fn state_derivative(&self, ctx: &GainContext<T, N>, state: &Self::State) -> Self::State;
+    /// Checks that one forward-Euler step of length `dt` keeps the state admissible (a sampled
+    /// controller advances its states that way). The default accepts every step.
+    fn check_step(&self, dt: T) -> Result<(), ParamError> {
+        let _ = dt;
+        Ok(())
+    }
 }
 
 /// The leakage (sigma-modification) adaptive gain of law (9):
@@ -101,5 +107,22 @@ impl<T: Real, const N: usize> GainLaw<T, N> for LeakageGain<T> {
     #[inline]
     fn state_derivative(&self, ctx: &GainContext<T, N>, kbar: &T) -> T {
         self.eta * ctx.h * norm(&ctx.sigma) * ctx.f_norm - self.rho * self.eta * *kbar
+    }
+    /// One Euler step gives `Kbar+ = (1 - rho eta dt) Kbar + eta dt h ||sigma|| ||f||`, which
+    /// keeps `Kbar > 0` (as (11) does in continuous time) only if `rho eta dt < 1`.
+    fn check_step(&self, dt: T) -> Result<(), ParamError> {
+        let r = self.rho * self.eta * dt;
+        if r < T::one() {
+            Ok(())
+        } else {
+            Err(ParamError::new(
+                "fs",
+                crate::real::to_f64(T::one() / dt),
+                format!(
+                    "> rho * eta = {} so that a forward-Euler step keeps Kbar > 0 (rho eta / fs < 1)",
+                    crate::real::to_f64(self.rho * self.eta)
+                ),
+            ))
+        }
     }
 }

@@ -37,6 +37,12 @@ pub trait Plant<T: Real, const N: usize> {
         let _ = t;
         state.clone()
     }
+    /// Checks that the plant can be driven by a zero-order hold at rate `fs` (a delay line of
+    /// fixed capacity holds `delay * fs` commands). The default accepts every rate.
+    fn check_sampling(&self, fs: T) -> Result<(), crate::ParamError> {
+        let _ = fs;
+        Ok(())
+    }
     /// Whether the command acts without memory, so that a continuous-time controller may call
     /// [`Plant::apply_command`] inside every integrator stage. False for an input delay.
     fn memoryless_input(&self) -> bool {

@@ -24,6 +24,12 @@ pub trait Reference<T: Real, const N: usize> {
     fn restart(&self, t: T, sigma: &SVector<T, N>) -> Self::State {
         self.initial_state(t, sigma)
     }
+    /// Checks that one forward-Euler step of length `dt` keeps the state admissible. The
+    /// default accepts every step.
+    fn check_step(&self, dt: T) -> Result<(), crate::ParamError> {
+        let _ = dt;
+        Ok(())
+    }
 }
 
 /// `kappa = 0`: the law drives `sigma` itself.

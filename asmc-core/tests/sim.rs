@@ -272,7 +272,11 @@ fn monitor_and_controller_errors_stop_with_time() {
     )
     .unwrap();
     let bx = LogisticBox::new(Vector2::new(-0.05, -0.05), Vector2::new(0.05, 0.05)).unwrap();
-    let l = leakage_law(model, bx, &LeakageLawParams::paper()).unwrap();
+    // A 2 Hz loop needs rho eta < 2 for forward Euler to keep Kbar > 0.
+    let mut p = LeakageLawParams::paper();
+    p.rho = 1.0;
+    p.eta = 1.0;
+    let l = leakage_law(model, bx, &p).unwrap();
     let plant = common::TestPlant {
         amp: 2.0,
         beta_min: 0.5,

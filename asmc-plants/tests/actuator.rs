@@ -328,3 +328,31 @@ fn velocity_limits_must_be_positive() {
         assert_eq!(e.name, name, "{e}");
     }
 }
+
+#[test]
+fn rates_that_would_overflow_the_delay_line_are_refused() {
+    let lag = FormationPlant::<f64>::paper(Scenario::Constant, ActuatorMode::Lag);
+    assert!(lag.check_sampling(30.0).is_ok());
+    assert!(lag.check_sampling(600.0).is_ok());
+    let e = lag.check_sampling(700.0).unwrap_err();
+    assert_eq!(e.name, "fs");
+    assert!(e.allowed.contains("600 Hz"), "{e}");
+    // Through the simulator: a typed error before the run, not a starved actuator.
+    let cfg = SampledConfig::<f64, 2>::new(1.0, 1000.0);
+    let err = run_sampled(
+        &lag,
+        &StepCommand {
+            t_on: 0.0,
+            u_on: Vector2::new(0.1, 0.0),
+        },
+        &mut asmc_core::PerfectSensor,
+        &mut (),
+        lag.initial_state(),
+        &cfg,
+    )
+    .unwrap_err();
+    assert_eq!(err.name, "fs");
+    // Without a delay there is no line to fill.
+    let gain = FormationPlant::<f64>::paper(Scenario::Constant, ActuatorMode::Gain);
+    assert!(gain.check_sampling(1e5).is_ok());
+}

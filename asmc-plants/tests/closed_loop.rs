@@ -89,9 +89,8 @@ fn f32_smoke_run_tracks_f64() {
         a.stop, a.tail_error, b.stop, b.tail_error
     );
     assert_eq!(a.stop, Stop::Completed, "{}", a.stop);
-    // In f32, `1800 * (1/30)` rounds above 60 by more than the simulator's end tolerance, so
-    // the f32 run may stop one sample early.
-    assert!(a.samples == 1800 || a.samples == 1801, "{}", a.samples);
+    // The simulator counts samples in f64, so f32 round-off in `k/30` keeps the last one.
+    assert_eq!(a.samples, 1801);
     for k in 0..2 {
         assert!(
             (a.x_at_10s[k] - b.x_at_10s[k]).abs() < 1e-3,

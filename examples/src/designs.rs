@@ -459,8 +459,8 @@ struct Simulate<'a, T: Real> {
 }
 
 impl<T: Real> ControllerVisitor<T> for Simulate<'_, T> {
-    type Output = crate::RunResult;
-    fn visit<C: FeedbackController<T, 2>>(self, ctrl: &C) -> crate::RunResult {
+    type Output = Result<crate::RunResult, ParamError>;
+    fn visit<C: FeedbackController<T, 2>>(self, ctrl: &C) -> Self::Output {
         crate::simulate(&self.label, ctrl, self.plant, self.spec)
     }
 }
@@ -541,5 +541,5 @@ pub fn run_design<T: Real>(
             plant: &plant,
             spec,
         },
-    )
+    )?
 }

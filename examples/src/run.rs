@@ -67,9 +67,32 @@ impl RunSpec {
             ));
         }
         asmc_core::validate::non_negative("noise_std", self.noise_std)?;
+        if self.fs * self.window < 1.0 {
+            return Err(ParamError::new(
+                "fs",
+                self.fs,
+                format!(
+                    ">= 1/window = {} Hz (at least one sample in the metrics window)",
+                    1.0 / self.window
+                ),
+            ));
+        }
+        if self.fs * self.t_end > MAX_SAMPLES {
+            return Err(ParamError::new(
+                "t_end",
+                self.t_end,
+                format!(
+                    "<= {MAX_SAMPLES:e} / fs = {} s (at most {MAX_SAMPLES:e} samples a run)",
+                    MAX_SAMPLES / self.fs
+                ),
+            ));
+        }
         Ok(())
     }
 }
+
+/// The most samples one run may record (the trace is kept in memory: 1e7 rows is ~1.3 GB).
+pub const MAX_SAMPLES: f64 = 1e7;
 
 /// One recorded sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -173,7 +196,7 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     ctrl: &C,
     plant: &FormationPlant<T>,
     spec: &RunSpec,
-) -> RunResult {
+) -> Result<RunResult, ParamError> {
     let mut cfg = SampledConfig::<T, 2>::new(c(spec.t_end), c(spec.fs));
     cfg.integrator = Integrator::Rk4 {
         max_step: c(1.0 / (4.0 * spec.fs)),
@@ -187,7 +210,8 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     } else {
         CameraSensor::Perfect
     };
-    let mut trace = Vec::with_capacity((spec.t_end * spec.fs) as usize + 2);
+    // Reserve for the run, up to a bound: RunSpec::validate caps the sample count anyway.
+    let mut trace = Vec::with_capacity(((spec.t_end * spec.fs) as usize + 2).min(1 << 20));
     let mut observe = |s: &Sample<'_, T, 2, FormationState<T>, C::State>| {
         let lp = plant.leader_pose(s.plant);
         let fp = plant.follower_pose(s.plant);
@@ -213,8 +237,7 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
         &mut observe,
         plant.initial_state(),
         &cfg,
-    )
-    .expect("the run's settings are valid by construction");
+    )?;
     let stop = outcome.stop;
     let completed = matches!(stop, Stop::Completed);
     let constraint_violated = matches!(
@@ -223,8 +246,10 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     );
     let r_d = plant.desired_position();
     let r_d_norm = to_f64(r_d.norm());
-    let metrics = completed.then(|| metrics(&trace, spec.t_end - spec.window, r_d_norm));
-    RunResult {
+    let metrics = completed
+        .then(|| metrics(&trace, spec.t_end - spec.window, r_d_norm))
+        .filter(|m| m.samples > 0);
+    Ok(RunResult {
         design: design.to_string(),
         spec: *spec,
         metrics,
@@ -234,13 +259,15 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
         stop_detail: stop.to_string(),
         feasibility_ratios: plant.feasibility().phases.iter().map(|p| p.ratio).collect(),
         trace,
-    }
+    })
 }
 
-/// RMSE, MAPE and efforts over the samples with `t >= t_from`.
+/// RMSE, MAPE and efforts over the samples with `t >= t_from` (NaN means if there are none;
+/// [`simulate`] reports `None` then).
 pub fn metrics(trace: &[TraceRow], t_from: f64, r_d_norm: f64) -> Metrics {
     let w: Vec<&TraceRow> = trace.iter().filter(|r| r.t >= t_from - 1e-9).collect();
-    let n = w.len().max(1) as f64;
+    // With no sample in the window every mean is NaN (0/0), never a fabricated 0.
+    let n = w.len() as f64;
     let sq: f64 = w
         .iter()
         .map(|r| r.r_err[0].powi(2) + r.r_err[1].powi(2))

@@ -95,27 +95,28 @@ fn short_law9_run_has_four_panels_and_no_loss_marker() {
     );
 }
 
-/// Law (19) (no constraint map) with a larger leakage gain: the leader's velocity step at
-/// 39 s drives `x` out of the box (at 54.25 s for seed 1). Falls back on runs that lose the
-/// feature sooner should the plant or the law change.
+/// Law (19) (no constraint map) with the time-varying actuator gain `beta(t)`: after the
+/// leader's velocity step at 39 s, `x` leaves the box (at 43.3 s for seed 1). Falls back on a
+/// run that loses the feature sooner should the plant or the law change.
 fn lost_run() -> RunResult {
     let mut tries = Vec::new();
-    for (scenario, gain, fs) in [
-        (Scenario::Varying, ("rho", 2000.0), 30.0),
-        (Scenario::Constant, ("rho", 500.0), 6.0),
-        (Scenario::Constant, ("Omega", 10.0), 30.0),
+    for (scenario, actuator, gain) in [
+        (Scenario::Varying, ActuatorMode::Gain, None),
+        (Scenario::Constant, ActuatorMode::Lag, Some(("Omega", 10.0))),
     ] {
         let mut gains = GainOverrides::default();
-        gains.set(gain.0, gain.1);
-        let spec = RunSpec {
-            fs,
-            ..RunSpec::paper(scenario, ActuatorMode::Lag, 1)
-        };
-        let r = run_design::<f64>(&Design::Law19 { mu: 1.0 }, &gains, &spec).unwrap();
-        if r.feature_lost_at.is_some() && r.trace.len() > 20 {
-            return r;
+        if let Some((k, v)) = gain {
+            gains.set(k, v);
         }
-        tries.push(format!("{scenario:?} {gain:?} fs={fs}: {}", r.stop_detail));
+        let spec = RunSpec::paper(scenario, actuator, 1);
+        match run_design::<f64>(&Design::Law19 { mu: 1.0 }, &gains, &spec) {
+            Ok(r) if r.feature_lost_at.is_some() && r.trace.len() > 20 => return r,
+            Ok(r) => tries.push(format!(
+                "{scenario:?} {actuator:?} {gain:?}: {}",
+                r.stop_detail
+            )),
+            Err(e) => tries.push(format!("{scenario:?} {actuator:?} {gain:?}: {e}")),
+        }
     }
     panic!("no configuration lost the feature: {tries:?}");
 }

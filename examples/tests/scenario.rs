@@ -362,7 +362,12 @@ fn limits_are_optional() {
     .unwrap();
     let l = with.plant.actuator.limits.unwrap();
     assert_eq!((l[0], l[1]), (0.3, 1.5));
-    assert_eq!(with.paper_scenario(), None);
+    // Velocity limits do not change which experiment this is (the robots had limits the paper
+    // does not state), so Table 1's values still apply.
+    assert_eq!(with.paper_scenario(), Some(Scenario::Constant));
+    let mut other = with.clone();
+    other.plant.initial.x = 1.0;
+    assert_eq!(other.paper_scenario(), None);
 }
 
 #[test]

@@ -35,8 +35,12 @@ pub enum Integrator<T: Real> {
 pub struct StepStats {
     /// Accepted steps.
     pub accepted: usize,
-    /// Rejected steps (adaptive method only).
+    /// Rejected steps (adaptive method only), including those rejected because a trial stage
+    /// could not be evaluated (the trial state left the controller's domain).
     pub rejected: usize,
+    /// Steps taken although they failed the error test at the smallest step (adaptive method
+    /// only; counted in `accepted` too). Non-zero means the tolerance was not met somewhere.
+    pub forced: usize,
 }
 
 /// Integrates `y' = f(t, y)` over `[t0, t1]`, calling `after(t, &mut y)` after every accepted
@@ -198,36 +202,52 @@ where
         let last = h >= remaining;
         let hs = if last { remaining } else { h };
 
-        let y2 = y.axpy(hs * a21, &k1);
-        let k2 = f(t + hs * c2, &y2)?;
-        let y3 = y.axpy(hs * a31, &k1).axpy(hs * a32, &k2);
-        let k3 = f(t + hs * c3, &y3)?;
-        let y4 = y
-            .axpy(hs * a41, &k1)
-            .axpy(hs * a42, &k2)
-            .axpy(hs * a43, &k3);
-        let k4 = f(t + hs * c4, &y4)?;
-        let y5 = y
-            .axpy(hs * a51, &k1)
-            .axpy(hs * a52, &k2)
-            .axpy(hs * a53, &k3)
-            .axpy(hs * a54, &k4);
-        let k5 = f(t + hs * c5, &y5)?;
-        let y6 = y
-            .axpy(hs * a61, &k1)
-            .axpy(hs * a62, &k2)
-            .axpy(hs * a63, &k3)
-            .axpy(hs * a64, &k4)
-            .axpy(hs * a65, &k5);
-        let k6 = f(t + hs, &y6)?;
-        let y_new = y
-            .axpy(hs * b1, &k1)
-            .axpy(hs * b3, &k3)
-            .axpy(hs * b4, &k4)
-            .axpy(hs * b5, &k5)
-            .axpy(hs * b6, &k6);
         let t_new = if last { t1 } else { t + hs };
-        let k7 = f(t_new, &y_new)?;
+        // Trial stages: an error there (a trial state outside the controller's domain) rejects
+        // the step and shortens it; only errors at accepted points end the integration.
+        let trial = (|| -> Result<(S, S, S, S, S, S), E> {
+            let y2 = y.axpy(hs * a21, &k1);
+            let k2 = f(t + hs * c2, &y2)?;
+            let y3 = y.axpy(hs * a31, &k1).axpy(hs * a32, &k2);
+            let k3 = f(t + hs * c3, &y3)?;
+            let y4 = y
+                .axpy(hs * a41, &k1)
+                .axpy(hs * a42, &k2)
+                .axpy(hs * a43, &k3);
+            let k4 = f(t + hs * c4, &y4)?;
+            let y5 = y
+                .axpy(hs * a51, &k1)
+                .axpy(hs * a52, &k2)
+                .axpy(hs * a53, &k3)
+                .axpy(hs * a54, &k4);
+            let k5 = f(t + hs * c5, &y5)?;
+            let y6 = y
+                .axpy(hs * a61, &k1)
+                .axpy(hs * a62, &k2)
+                .axpy(hs * a63, &k3)
+                .axpy(hs * a64, &k4)
+                .axpy(hs * a65, &k5);
+            let k6 = f(t + hs, &y6)?;
+            let y_new = y
+                .axpy(hs * b1, &k1)
+                .axpy(hs * b3, &k3)
+                .axpy(hs * b4, &k4)
+                .axpy(hs * b5, &k5)
+                .axpy(hs * b6, &k6);
+            let k7 = f(t_new, &y_new)?;
+            Ok((k3, k4, k5, k6, y_new, k7))
+        })();
+        let (k3, k4, k5, k6, y_new, k7) = match trial {
+            Ok(r) => r,
+            Err(e) => {
+                if hs * c::<T>(0.25) < h_min {
+                    return Err(e);
+                }
+                stats.rejected += 1;
+                h = hs * c::<T>(0.25);
+                continue;
+            }
+        };
         // Error estimate as a state-shaped value: err = h * sum e_i k_i (built on a zero state).
         let zero = y.axpy(-T::one(), &y);
         let err = zero
@@ -281,6 +301,7 @@ where
                 t = t_new;
                 y = y_new;
                 stats.accepted += 1;
+                stats.forced += 1;
                 after(t, &mut y)?;
                 k1 = f(t, &y)?;
                 h = h_min * c::<T>(10.0);

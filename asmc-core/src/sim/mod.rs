@@ -443,15 +443,19 @@ where
     O: Observer<T, N, P::State, C::State>,
 {
     cfg.check()?;
+    plant.check_sampling(cfg.fs)?;
     let period = T::one() / cfg.fs;
+    if cfg.update == ControllerUpdate::ForwardEuler {
+        ctrl.check_step(period)?;
+    }
     let mut stats = StepStats::default();
     let mut h = T::zero();
     let mut samples = 0usize;
     let mut ps = x0;
     let mut t = cfg.t0;
     let finish = |stop: Stop, t: T, samples: usize, stats: StepStats| Outcome {
+        t_end: stop.time().unwrap_or(to_f64(t)),
         stop,
-        t_end: to_f64(t),
         samples,
         steps: stats,
     };
@@ -533,7 +537,9 @@ where
                     &mut stats,
                     |tt, s: &(P::State, C::State)| {
                         let x = output_checked(plant, monitor, tt, &s.0)?;
-                        let ev = ctrl.evaluate(tt, &x, &s.1).map_err(Stop::Controller)?;
+                        let ev = ctrl
+                            .evaluate_stage(tt, &x, &s.1)
+                            .map_err(Stop::Controller)?;
                         Ok((plant.derivative(tt, &s.0), ev.derivative))
                     },
                     |tt, s: &mut (P::State, C::State)| {
@@ -554,8 +560,13 @@ where
 }
 
 /// Runs a continuous-time closed loop: the controller is evaluated at every integrator stage
-/// and its states are integrated with the plant. Discrete transitions of the controller (phase
-/// switches, restarts) are taken after every accepted step. Observations at `t0 + k record_dt`.
+/// ([`FeedbackController::evaluate_stage`]) and its states are integrated with the plant.
+/// Discrete transitions of the controller (phase switches) are taken after every accepted step.
+/// A trial stage outside the controller's domain (a box wall, a barrier) makes Dopri5 reject and
+/// shorten the step; reaching it at an accepted point stops the run. A barrier is therefore a
+/// stop in this mode whatever the policy: in continuous time the theory says it is never
+/// reached, and restarting (Remark 8) is a remedy for sampled loops. Observations at
+/// `t0 + k record_dt`.
 ///
 /// Requires a plant with a memoryless input ([`Plant::memoryless_input`]).
 pub fn run_continuous<T, const N: usize, P, C, O>(
@@ -583,8 +594,8 @@ where
     let mut h = T::zero();
     let mut samples = 0usize;
     let finish = |stop: Stop, t: T, samples: usize, stats: StepStats| Outcome {
+        t_end: stop.time().unwrap_or(to_f64(t)),
         stop,
-        t_end: to_f64(t),
         samples,
         steps: stats,
     };
@@ -634,7 +645,10 @@ where
             &mut h,
             &mut stats,
             |tt, s: &(P::State, C::State)| {
-                let (_, ev) = eval_at(tt, s)?;
+                let x = output_checked(plant, monitor, tt, &s.0)?;
+                let ev = ctrl
+                    .evaluate_stage(tt, &x, &s.1)
+                    .map_err(Stop::Controller)?;
                 let latched = plant.apply_command(tt, &s.0, &ev.u);
                 Ok((plant.derivative(tt, &latched), ev.derivative))
             },

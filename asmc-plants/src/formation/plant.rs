@@ -231,6 +231,26 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
         self.catch_up(t, s)
     }
 
+    /// The delay line holds [`QUEUE_CAPACITY`](super::state::QUEUE_CAPACITY) commands; a hold
+    /// at `fs` keeps about `delay * fs` of them pending, so faster rates are refused here rather
+    /// than silently dropping commands.
+    fn check_sampling(&self, fs: T) -> Result<(), ParamError> {
+        let delay = asmc_core::real::to_f64(self.params.actuator.effective_delay());
+        let fs = asmc_core::real::to_f64(fs);
+        let cap = super::state::QUEUE_CAPACITY as f64;
+        if delay > 0.0 && (delay * fs).floor() + 2.0 > cap {
+            return Err(ParamError::new(
+                "fs",
+                fs,
+                format!(
+                    "<= {} Hz: the actuator's {delay} s delay line holds {cap} commands",
+                    ((cap - 2.0) / delay).floor()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn memoryless_input(&self) -> bool {
         // The delay is validated finite and non-negative.
         self.params.actuator.effective_delay() <= T::zero()
