@@ -7,7 +7,10 @@
 mod common;
 use asmc_constraints::LogisticBox;
 use asmc_core::sim::{run_sampled, SampledConfig};
-use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageLawParams, PerfectSensor};
+use asmc_core::{
+    barrier_law, leakage_law, obeid_law, ptpb_law, BarrierLawParams, BarrierPolicy,
+    FeedbackController, FnModel, LeakageLawParams, ObeidParams, PerfectSensor, PtpbParams,
+};
 use nalgebra::{Matrix2, Vector2};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -98,4 +101,58 @@ fn a_sampled_run_without_observers_allocates_nothing() {
     let after = allocs();
     assert_eq!(out.samples, 301);
     assert_eq!(after - before, 0);
+}
+
+/// Runs `steps` samples of `law` along a smooth path inside the paper's box and returns the
+/// allocations counted on this thread.
+fn allocations_of<C: FeedbackController<f64, 2>>(law: &C) -> usize {
+    let mut st = law.initial_state(0.0, &Vector2::new(0.18, 0.04)).unwrap();
+    let before = allocs();
+    let mut acc = 0.0;
+    for k in 0..5_000 {
+        let t = k as f64 / 30.0;
+        let x = Vector2::new(0.18 * (-t / 10.0).exp(), 0.04 * (0.1 * t).cos());
+        match law.step(t, &x, &st, 1.0 / 30.0) {
+            Ok((ev, next)) => {
+                acc += ev.u[0];
+                st = next;
+            }
+            // A barrier error is a value too: building it must not allocate either.
+            Err(e) => acc += e.time(),
+        }
+    }
+    assert!(acc.is_finite());
+    allocs() - before
+}
+
+#[test]
+fn the_other_laws_allocate_nothing_either() {
+    let model = FnModel::new(
+        formation_like_phi,
+        |x: &Vector2<f64>| (x[1] + 0.17).abs(),
+        0.5,
+    )
+    .unwrap();
+    let bx = LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap();
+    let p21 = BarrierLawParams::paper()
+        .with_mu(0.75)
+        .with_policy(BarrierPolicy::RestartReference);
+    assert_eq!(
+        allocations_of(&barrier_law(model, bx, &p21).unwrap()),
+        0,
+        "law (21)"
+    );
+    let ptpb = ptpb_law(model, asmc_constraints::IdentityMap, &PtpbParams::paper()).unwrap();
+    assert_eq!(allocations_of(&ptpb), 0, "PTPB [13]");
+    let bf = obeid_law(model, asmc_constraints::IdentityMap, &ObeidParams::paper()).unwrap();
+    assert_eq!(allocations_of(&bf), 0, "[12]");
+    let (d1, d2) = (Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11));
+    let pp = asmc_core::comparison::PpcParams::paper();
+    let funnel = asmc_constraints::FunnelMap::from_box(d1, d2, pp.rho0, pp.rho_inf, pp.l).unwrap();
+    let ppc = asmc_core::comparison::ppc_law(model, funnel, &pp).unwrap();
+    assert_eq!(allocations_of(&ppc), 0, "PPC [1]");
+    let pi = asmc_core::comparison::AdaptivePiParams::paper();
+    let funnel = asmc_constraints::FunnelMap::from_box(d1, d2, pi.eta0, pi.eta_inf, pi.a0).unwrap();
+    let api = asmc_core::comparison::adaptive_pi_law(model, funnel, &pi).unwrap();
+    assert_eq!(allocations_of(&api), 0, "adaptive PI [31]");
 }
