@@ -71,6 +71,38 @@ impl CaseSpace {
             t_end: 20.0,
         }
     }
+    /// Every range's lower end satisfies the assumption it stands for (half-width,
+    /// `alpha_bar`, `beta_lo` `> 0`; `beta_hi/beta_lo >= 1`; `0 <= max_fraction < 1`;
+    /// `alpha0_gain_max >= 0`; `max_cond >= 1`; `t_end > 0`), so shrinking keeps every
+    /// assumption true. The strategies ([`crate::strategy::cases`]) panic with this error.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        use crate::strategy::{check_range, RangeRule};
+        check_range("half_width", &self.half_width, RangeRule::Positive)?;
+        check_range("alpha_bar", &self.alpha_bar, RangeRule::Positive)?;
+        check_range("beta_lo", &self.beta_lo, RangeRule::Positive)?;
+        check_range("beta_ratio", &self.beta_ratio, RangeRule::AtLeastOne)?;
+        let scalar = |name: &str, v: f64, ok: bool, rule: &str| {
+            if ok && v.is_finite() {
+                Ok(())
+            } else {
+                Err(ParamError::new(name, v, rule))
+            }
+        };
+        scalar(
+            "max_fraction",
+            self.max_fraction,
+            (0.0..1.0).contains(&self.max_fraction),
+            "in [0, 1)",
+        )?;
+        scalar(
+            "alpha0_gain_max",
+            self.alpha0_gain_max,
+            self.alpha0_gain_max >= 0.0,
+            ">= 0",
+        )?;
+        scalar("max_cond", self.max_cond, self.max_cond >= 1.0, ">= 1")?;
+        scalar("t_end", self.t_end, self.t_end > 0.0, "> 0")
+    }
 }
 
 /// A case's verdict: the case (to replay), the law and what the trajectory showed.

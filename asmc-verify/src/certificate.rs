@@ -31,6 +31,9 @@ pub struct FlowPoint<'a, const N: usize, S> {
 }
 
 /// A named claim.
+///
+/// Build one with [`ClaimSpec::new`] and the flags [`ClaimSpec::bound`], [`ClaimSpec::strict`]
+/// and [`ClaimSpec::a_posteriori`] (all `const`, so a certificate's claims can be a `const` array).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ClaimSpec {
     /// Short identifier.
@@ -39,6 +42,43 @@ pub struct ClaimSpec {
     pub statement: &'static str,
     /// Whether it is a bound `0 <= lhs <= rhs` whose tightness `lhs/rhs` is meaningful.
     pub is_bound: bool,
+    /// Whether the inequality is strict, `lhs < rhs`, checked with zero tolerance (a point
+    /// with `lhs = rhs`, or `lhs` above `rhs` by any amount, fails). Otherwise `lhs <= rhs`
+    /// within the sink's tolerances.
+    pub is_strict: bool,
+    /// Whether the claim's right-hand side is built from the same trajectory it is checked on
+    /// (a trajectory-dependent, a posteriori bound) rather than stated before the run from the
+    /// case's parameters. Such a claim is weaker than a theorem's a priori bound: it is
+    /// reported as such ([`ClaimReport::a_posteriori`]).
+    pub is_a_posteriori: bool,
+}
+
+impl ClaimSpec {
+    /// A non-strict, a priori claim `lhs <= rhs` that is not a bound.
+    pub const fn new(name: &'static str, statement: &'static str) -> Self {
+        Self {
+            name,
+            statement,
+            is_bound: false,
+            is_strict: false,
+            is_a_posteriori: false,
+        }
+    }
+    /// Marks it a bound (tightness reported).
+    pub const fn bound(mut self) -> Self {
+        self.is_bound = true;
+        self
+    }
+    /// Marks it strict: `lhs < rhs`, zero tolerance.
+    pub const fn strict(mut self) -> Self {
+        self.is_strict = true;
+        self
+    }
+    /// Marks it trajectory-dependent (a posteriori).
+    pub const fn a_posteriori(mut self) -> Self {
+        self.is_a_posteriori = true;
+        self
+    }
 }
 
 /// Where a claim was worst on one trajectory.
@@ -48,8 +88,16 @@ pub struct ClaimReport {
     pub name: String,
     /// The inequality in words.
     pub statement: String,
-    /// Whether `lhs <= rhs` held (within the checker's tolerance) at every point it applied.
+    /// Whether the claim held at every point it applied: `lhs < rhs` exactly for a strict
+    /// claim, `lhs <= rhs` within the checker's tolerance otherwise.
     pub holds: bool,
+    /// Whether the claim is strict (`lhs < rhs`, zero tolerance).
+    #[serde(default)]
+    pub strict: bool,
+    /// Whether the claim is a trajectory-dependent (a posteriori) bound: its right-hand side
+    /// was built from the trajectory it was checked on ([`ClaimSpec::is_a_posteriori`]).
+    #[serde(default)]
+    pub a_posteriori: bool,
     /// Points at which it applied.
     pub evaluated: usize,
     /// Points at which it failed.
@@ -60,7 +108,7 @@ pub struct ClaimReport {
     /// Time of the worst margin.
     #[serde(with = "nullable")]
     pub worst_t: f64,
-    /// State at the worst margin.
+    /// State at the worst margin (every component).
     pub worst_x: Vec<f64>,
     /// `lhs` at the worst margin.
     #[serde(with = "nullable")]
@@ -87,20 +135,59 @@ mod nullable {
     }
 }
 
-/// Accumulates claims along a trajectory. Allocation-free per point.
+/// A check of a claim index the sink does not have (or may not be used at that point: the
+/// checker's generic claims are closed to a certificate).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ClaimIndexError {
+    /// The index checked.
+    pub index: usize,
+    /// The number of claims open to the caller (valid indices are `0..claims`).
+    pub claims: usize,
+}
+
+impl core::fmt::Display for ClaimIndexError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "claim index {} out of range: the certificate has {} claims (indices 0..{})",
+            self.index, self.claims, self.claims
+        )
+    }
+}
+
+impl std::error::Error for ClaimIndexError {}
+
+impl From<ClaimIndexError> for asmc_core::ParamError {
+    fn from(e: ClaimIndexError) -> Self {
+        asmc_core::ParamError::new(
+            "claim index",
+            e.index,
+            format!("< {} (the certificate's number of claims)", e.claims),
+        )
+    }
+}
+
+/// Accumulates claims along a trajectory.
+///
+/// The state of the current point is kept whole (a `Vec`, reused: it allocates only when the
+/// first point is set), so a report's `worst_x` replays for any `N`.
 #[derive(Debug, Clone)]
 pub struct ClaimSink {
     reports: Vec<ClaimReport>,
     bound: Vec<bool>,
+    strict: Vec<bool>,
     atol: f64,
     rtol: f64,
     t: f64,
-    x: [f64; 8],
-    n: usize,
+    x: Vec<f64>,
+    open: usize,
+    error: Option<ClaimIndexError>,
 }
 
 impl ClaimSink {
-    /// A sink for the given claims; a point fails when `rhs - lhs < -(atol + rtol max(|lhs|, |rhs|))`.
+    /// A sink for the given claims; a point fails a non-strict claim when
+    /// `rhs - lhs < -(atol + rtol max(|lhs|, |rhs|))`, a strict claim when `rhs - lhs <= 0`
+    /// (or NaN).
     pub fn new(specs: &[ClaimSpec], atol: f64, rtol: f64) -> Self {
         Self {
             reports: specs
@@ -109,6 +196,8 @@ impl ClaimSink {
                     name: s.name.to_string(),
                     statement: s.statement.to_string(),
                     holds: true,
+                    strict: s.is_strict,
+                    a_posteriori: s.is_a_posteriori,
                     evaluated: 0,
                     violations: 0,
                     worst_margin: f64::INFINITY,
@@ -120,28 +209,81 @@ impl ClaimSink {
                 })
                 .collect(),
             bound: specs.iter().map(|s| s.is_bound).collect(),
+            strict: specs.iter().map(|s| s.is_strict).collect(),
             atol,
             rtol,
             t: 0.0,
-            x: [0.0; 8],
-            n: 0,
+            x: Vec::new(),
+            open: specs.len(),
+            error: None,
         }
     }
     /// Sets the point the next checks refer to.
     pub fn at<const N: usize>(&mut self, t: f64, x: &SVector<f64, N>) {
         self.t = t;
-        self.n = N.min(8);
-        for k in 0..self.n {
-            self.x[k] = x[k];
-        }
+        self.x.clear();
+        self.x.extend_from_slice(x.as_slice());
     }
-    /// Checks claim `i`: `lhs <= rhs` at the current point.
+    /// Restricts checks to the claims `0..n` (the checker closes its generic claims to a
+    /// certificate this way); `n` is capped at the number of claims.
+    pub fn open_claims(&mut self, n: usize) {
+        self.open = n.min(self.reports.len());
+    }
+    /// Checks claim `i` at the current point: `lhs <= rhs` (within tolerance), or `lhs < rhs`
+    /// exactly for a strict claim. An index outside the open claims is not checked: it is
+    /// recorded (the first one is kept, [`ClaimSink::error`]) and [`ClaimSink::finish`]
+    /// returns it as an error; [`ClaimSink::try_check`] returns it at once.
     pub fn check(&mut self, i: usize, lhs: f64, rhs: f64) {
+        // The error is recorded by `try_check`.
+        let _ = self.try_check(i, lhs, rhs);
+    }
+    /// [`ClaimSink::check`], returning the error for an index outside the open claims (which is
+    /// also recorded).
+    pub fn try_check(&mut self, i: usize, lhs: f64, rhs: f64) -> Result<(), ClaimIndexError> {
+        if i >= self.open {
+            let e = ClaimIndexError {
+                index: i,
+                claims: self.open,
+            };
+            self.error.get_or_insert(e);
+            return Err(e);
+        }
+        let margin = rhs - lhs;
+        let ok = if self.strict[i] {
+            margin > 0.0
+        } else {
+            let tol = self.atol + self.rtol * lhs.abs().max(rhs.abs());
+            margin >= -tol
+        };
+        self.record(i, ok, lhs, rhs);
+        Ok(())
+    }
+    /// Records claim `i` with the verdict decided by the caller (for claims such as
+    /// `horizon`, whose truth is not the sign of `rhs - lhs`); `lhs`, `rhs` and the margin
+    /// `rhs - lhs` are reported as for [`ClaimSink::check`].
+    pub fn check_verdict(
+        &mut self,
+        i: usize,
+        holds: bool,
+        lhs: f64,
+        rhs: f64,
+    ) -> Result<(), ClaimIndexError> {
+        if i >= self.open {
+            let e = ClaimIndexError {
+                index: i,
+                claims: self.open,
+            };
+            self.error.get_or_insert(e);
+            return Err(e);
+        }
+        self.record(i, holds, lhs, rhs);
+        Ok(())
+    }
+    fn record(&mut self, i: usize, ok: bool, lhs: f64, rhs: f64) {
         let r = &mut self.reports[i];
         r.evaluated += 1;
         let margin = rhs - lhs;
-        let tol = self.atol + self.rtol * lhs.abs().max(rhs.abs());
-        if !(margin >= -tol) {
+        if !ok {
             r.holds = false;
             r.violations += 1;
         }
@@ -158,14 +300,21 @@ impl ClaimSink {
             };
             r.worst_t = self.t;
             r.worst_x.clear();
-            r.worst_x.extend_from_slice(&self.x[..self.n]);
+            r.worst_x.extend_from_slice(&self.x);
             r.worst_lhs = lhs;
             r.worst_rhs = rhs;
         }
     }
-    /// The reports.
-    pub fn finish(self) -> Vec<ClaimReport> {
-        self.reports
+    /// The first out-of-range check, if any.
+    pub fn error(&self) -> Option<ClaimIndexError> {
+        self.error
+    }
+    /// The reports, or the first out-of-range check.
+    pub fn finish(self) -> Result<Vec<ClaimReport>, ClaimIndexError> {
+        match self.error {
+            Some(e) => Err(e),
+            None => Ok(self.reports),
+        }
     }
 }
 
@@ -313,8 +462,27 @@ pub type Leakage<const N: usize, Mo, Ma> = Controller<
 /// 3 `T1.17.layer_quarter`: the same with `Kbar h ||f|| eps/4` inside the layer;
 /// 4 `T1.envelope.printed`: `V(t) <= V0 e^{-omega1 t} + rho q*^2 (1 - e^{-omega1 t})/(2 omega1)` (the comparison lemma on (17));
 /// 5 `T1.ultimate.printed`: `||sigma|| <= varpi` for `t >= T = ln(V0/Theta)/omega2`;
-/// 6 `T1.envelope.corrected`: claim 4 with `c = rho q*^2/2 + eps M(t)/4`, `M(t)` the running sup of `Kbar h ||f||` inside the layer;
-/// 7 `T1.ultimate.corrected`: `||sigma|| <= sqrt(2 c/(omega1 - omega2))` for `t >= ln(V0 (omega1-omega2)/c)/omega2`.
+/// 6 `T1.envelope.a_posteriori`: claim 4 with `c(t) = rho q*^2/2 + eps M(t)/4` in place
+///   of `rho q*^2/2`, `M(t)` the largest `Kbar h ||f||` at this run's checked points `s <= t`
+///   inside the layer;
+/// 7 `T1.ultimate.a_posteriori`: `||sigma(t)|| <= sqrt(2 c(t)/(omega1 - omega2))` for
+///   `t >= ln(V0 (omega1-omega2)/c(t))/omega2`.
+///
+/// Claims 6 and 7 are **trajectory-dependent (a posteriori) bounds**, flagged
+/// [`ClaimSpec::is_a_posteriori`] and reported with [`ClaimReport::a_posteriori`]: their
+/// constant is read off the trajectory they are checked on, so they are not Theorem 1's kind
+/// of statement (a bound known before the run) and a pass is weaker evidence than a pass of
+/// an a priori bound. They are what the comparison lemma gives on (17) with the layer term,
+/// `Vdot <= -omega1 V + rho q*^2/2 + [||sigma|| < eps] Kbar h ||f|| eps/4` (claim 3), once the
+/// forcing is bounded by its running maximum on `[0, t]`. No a priori replacement exists from
+/// the case's parameters: inside the open box `h ||f||` is unbounded (`g = Psi_zeta^{-1}`
+/// grows without bound at the walls, `Omega [chi]^mu` with `chi`, `h = max(alpha0, 1)` with
+/// `alpha0`), and (11) only gives `Kbar(t) <= max(Kbar(0), sup_{s<=t} h ||f|| ||sigma|| / rho)`
+/// (`Kbar' = eta (h ||f|| ||sigma|| - rho Kbar)` decreases whenever `Kbar` exceeds the
+/// running sup over `rho`), which is itself trajectory-dependent through `h ||f||`. The
+/// running maximum is taken over the checked (record) points, so between records it can
+/// under-estimate the continuous-time sup: a failure of claim 6 or 7 may come from that
+/// sampling, a pass cannot come from it being too large.
 #[derive(Debug, Clone, Copy)]
 pub struct Theorem1<'a, const N: usize, Mo, Ma> {
     law: &'a Leakage<N, Mo, Ma>,
@@ -324,46 +492,46 @@ pub struct Theorem1<'a, const N: usize, Mo, Ma> {
 
 /// Theorem 1's claims.
 pub const THEOREM1_CLAIMS: [ClaimSpec; 8] = [
-    ClaimSpec {
-        name: "T1.17.printed",
-        statement: "Vdot <= -omega1 V + rho q*^2/2 (eq. 17, everywhere)",
-        is_bound: false,
-    },
-    ClaimSpec {
-        name: "T1.17.outside_layer",
-        statement: "Vdot <= -omega1 V + rho q*^2/2 where ||sigma|| >= eps",
-        is_bound: false,
-    },
-    ClaimSpec {
-        name: "T1.17.layer_exact",
-        statement: "Vdot <= -omega1 V + rho q*^2/2 + Kbar h||f|| max(0, ||sigma|| - ||sigma||^2/eps)",
-        is_bound: false,
-    },
-    ClaimSpec {
-        name: "T1.17.layer_quarter",
-        statement: "Vdot <= -omega1 V + rho q*^2/2 + [||sigma|| < eps] Kbar h||f|| eps/4",
-        is_bound: false,
-    },
-    ClaimSpec {
-        name: "T1.envelope.printed",
-        statement: "V(t) <= V0 exp(-omega1 t) + rho q*^2 (1 - exp(-omega1 t))/(2 omega1)",
-        is_bound: true,
-    },
-    ClaimSpec {
-        name: "T1.ultimate.printed",
-        statement: "||sigma|| <= varpi = sqrt(rho q*^2/(omega1 - omega2)) for t >= ln(V0/Theta)/omega2",
-        is_bound: true,
-    },
-    ClaimSpec {
-        name: "T1.envelope.corrected",
-        statement: "V(t) <= V0 exp(-omega1 t) + c (1 - exp(-omega1 t))/omega1, c = rho q*^2/2 + eps sup(Kbar h||f||)/4",
-        is_bound: true,
-    },
-    ClaimSpec {
-        name: "T1.ultimate.corrected",
-        statement: "||sigma|| <= sqrt(2c/(omega1 - omega2)) for t >= ln(V0 (omega1 - omega2)/c)/omega2",
-        is_bound: true,
-    },
+    ClaimSpec::new(
+        "T1.17.printed",
+        "Vdot <= -omega1 V + rho q*^2/2 (eq. 17, everywhere)",
+    ),
+    ClaimSpec::new(
+        "T1.17.outside_layer",
+        "Vdot <= -omega1 V + rho q*^2/2 where ||sigma|| >= eps",
+    ),
+    ClaimSpec::new(
+        "T1.17.layer_exact",
+        "Vdot <= -omega1 V + rho q*^2/2 + Kbar h||f|| max(0, ||sigma|| - ||sigma||^2/eps)",
+    ),
+    ClaimSpec::new(
+        "T1.17.layer_quarter",
+        "Vdot <= -omega1 V + rho q*^2/2 + [||sigma|| < eps] Kbar h||f|| eps/4",
+    ),
+    ClaimSpec::new(
+        "T1.envelope.printed",
+        "V(t) <= V0 exp(-omega1 t) + rho q*^2 (1 - exp(-omega1 t))/(2 omega1)",
+    )
+    .bound(),
+    ClaimSpec::new(
+        "T1.ultimate.printed",
+        "||sigma|| <= varpi = sqrt(rho q*^2/(omega1 - omega2)) for t >= ln(V0/Theta)/omega2",
+    )
+    .bound(),
+    ClaimSpec::new(
+        "T1.envelope.a_posteriori",
+        "A POSTERIORI (trajectory-dependent): V(t) <= V0 exp(-omega1 t) + c(t) (1 - exp(-omega1 t))/omega1, \
+         c(t) = rho q*^2/2 + eps M(t)/4, M(t) = max of Kbar h||f|| over this run's checked points s <= t with ||sigma(s)|| < eps",
+    )
+    .bound()
+    .a_posteriori(),
+    ClaimSpec::new(
+        "T1.ultimate.a_posteriori",
+        "A POSTERIORI (trajectory-dependent): ||sigma(t)|| <= sqrt(2 c(t)/(omega1 - omega2)) for t >= ln(V0 (omega1 - omega2)/c(t))/omega2, \
+         c(t) as in T1.envelope.a_posteriori",
+    )
+    .bound()
+    .a_posteriori(),
 ];
 
 impl<'a, const N: usize, Mo, Ma> Theorem1<'a, N, Mo, Ma>
@@ -401,7 +569,8 @@ pub struct Theorem1Memory {
     pub v0: f64,
     /// `t0`.
     pub t0: f64,
-    /// Running sup of `Kbar h ||f||` over points inside the layer.
+    /// The largest `Kbar h ||f||` at the checked points so far inside the layer (the
+    /// trajectory-dependent constant of claims 6 and 7).
     pub layer_gain_sup: f64,
 }
 
@@ -538,7 +707,8 @@ pub struct Theorem2Constants {
 
 /// Theorem 2's certificate for law (21): `W = 0.5 e^T e`, `Wdot = e^T (sigma_dot - kappa_dot)`.
 ///
-/// Claims: 0 `T2.barrier`: `||e|| < eps_t` always; 1 `T2.proof_bound`:
+/// Claims: 0 `T2.barrier`: `||e|| < eps_t` always (strict: a point with `||e|| = eps_t`
+/// fails, no tolerance); 1 `T2.proof_bound`:
 /// `||e|| <= eps_t q~/(varrho + q~)`, `q~ = max(p*, q*)`, `p* = sup p ||kappa||` (computed from
 /// the generator along the run's own `kappa(0) = sigma(0)`); 2 `T2.27.note2`:
 /// `||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)||` for `t >= Tc` (note 2); 3 `T2.27.printed`:
@@ -553,31 +723,28 @@ pub struct Theorem2<'a, const N: usize, Mo, Ma> {
 
 /// Theorem 2's claims.
 pub const THEOREM2_CLAIMS: [ClaimSpec; 5] = [
-    ClaimSpec {
-        name: "T2.barrier",
-        statement: "||e|| < eps_t for all t",
-        is_bound: true,
-    },
-    ClaimSpec {
-        name: "T2.proof_bound",
-        statement: "||e|| <= eps_t q~/(varrho + q~), q~ = max(p*, q*)",
-        is_bound: true,
-    },
-    ClaimSpec {
-        name: "T2.27.note2",
-        statement: "||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)|| for t >= Tc",
-        is_bound: true,
-    },
-    ClaimSpec {
-        name: "T2.27.printed",
-        statement: "||sigma|| <= eps_t + varrho/(1+varrho) ||sigma(0)|| for t >= Tc (as printed)",
-        is_bound: true,
-    },
-    ClaimSpec {
-        name: "T2.26",
-        statement: "Wdot <= 0 where ||e|| >= eps_t q~/(varrho + q~)",
-        is_bound: false,
-    },
+    ClaimSpec::new(
+        "T2.barrier",
+        "||e|| < eps_t for all t (strict, zero tolerance)",
+    )
+    .bound()
+    .strict(),
+    ClaimSpec::new(
+        "T2.proof_bound",
+        "||e|| <= eps_t q~/(varrho + q~), q~ = max(p*, q*)",
+    )
+    .bound(),
+    ClaimSpec::new(
+        "T2.27.note2",
+        "||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)|| for t >= Tc",
+    )
+    .bound(),
+    ClaimSpec::new(
+        "T2.27.printed",
+        "||sigma|| <= eps_t + varrho/(1+varrho) ||sigma(0)|| for t >= Tc (as printed)",
+    )
+    .bound(),
+    ClaimSpec::new("T2.26", "Wdot <= 0 where ||e|| >= eps_t q~/(varrho + q~)"),
 ];
 
 impl<'a, const N: usize, Mo, Ma> Theorem2<'a, N, Mo, Ma>

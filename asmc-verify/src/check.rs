@@ -5,9 +5,11 @@
 //! evaluated command, via [`OutputRate`]) and hands it to the certificate. Besides the
 //! certificate's claims it checks, generically:
 //!
-//! - `invariance`: `delta1 < x(t) < delta2` (margin: the smallest distance to a wall relative to
-//!   the box's width; a run stopped by the monitor or by the map contributes its exit point);
-//! - `horizon`: the run reached `t_end` (a solution exists on the whole horizon);
+//! - `invariance`: `delta1 < x(t) < delta2`, strictly and with zero tolerance: a point on a wall
+//!   fails, and so does an exit by any amount (margin: the smallest distance to a wall relative
+//!   to the box's width; a run stopped by the monitor or by the map contributes its exit point);
+//! - `horizon`: the run completed (`Outcome::stop` is `Stop::Completed`: a solution exists on
+//!   the whole horizon); decided by the stop, not by comparing times;
 //! - `bounded_control`: `||u(t)|| <= u_max`, only when a `u_max` is given (a claim that is not
 //!   asserted is not reported, so it cannot count as held); `sup ||u||` is always *recorded*
 //!   ([`TrajectoryReport::u_sup`]) but is not a claim.
@@ -80,21 +82,16 @@ impl<const N: usize> CheckConfig<N> {
 
 /// The generic claims the checker adds after the certificate's.
 pub const GENERIC_CLAIMS: [ClaimSpec; 3] = [
-    ClaimSpec {
-        name: "invariance",
-        statement: "delta1 < x(t) < delta2 (margin: distance to the nearest wall / box width)",
-        is_bound: false,
-    },
-    ClaimSpec {
-        name: "horizon",
-        statement: "the closed loop reaches t_end",
-        is_bound: false,
-    },
-    ClaimSpec {
-        name: "bounded_control",
-        statement: "||u(t)|| <= u_max",
-        is_bound: true,
-    },
+    ClaimSpec::new(
+        "invariance",
+        "delta1 < x(t) < delta2, strictly, zero tolerance (margin: distance to the nearest wall / box width; a point on a wall fails)",
+    )
+    .strict(),
+    ClaimSpec::new(
+        "horizon",
+        "the run completed (stop = completed; margin: stop time - t_end)",
+    ),
+    ClaimSpec::new("bounded_control", "||u(t)|| <= u_max").bound(),
 ];
 
 /// What one trajectory showed.
@@ -139,7 +136,8 @@ impl TrajectoryReport {
 }
 
 /// Runs the closed loop `plant` + `ctrl` from plant state `x0` in continuous time and checks
-/// the certificate's claims and the generic ones. `Err` only for invalid settings.
+/// the certificate's claims and the generic ones. `Err` only for invalid settings, including a
+/// certificate that checks a claim index outside its own claims ([`ClaimSink::check`]).
 pub fn check_trajectory<const N: usize, P, C, K>(
     plant: &P,
     ctrl: &C,
@@ -213,7 +211,10 @@ where
         };
         sink.at(s.t, &s.x);
         let mem = memory.get_or_insert_with(|| cert.start(&p));
+        // The generic claims are closed to the certificate.
+        sink.open_claims(n_cert);
         cert.check(&p, mem, &mut sink);
+        sink.open_claims(usize::MAX);
         if let Some(b) = &cfg.constraint {
             sink.check(n_cert, 0.0, b.margin(&s.x));
         }
@@ -251,10 +252,17 @@ where
             sink.check(n_cert, 0.0, m.min(0.0));
         }
     }
-    sink.at(out.t_end, &last_x);
-    sink.check(n_cert + 1, cfg.t_end, out.t_end + cfg.record_dt * 1e-6);
+    // Existence on the horizon is what the stop says, not a comparison of times.
+    let completed = matches!(out.stop, Stop::Completed);
+    let t_stop = if completed {
+        cfg.t_end
+    } else {
+        out.stop.time().unwrap_or(out.t_end)
+    };
+    sink.at(t_stop, &last_x);
+    sink.check_verdict(n_cert + 1, completed, cfg.t_end, t_stop)?;
     Ok(TrajectoryReport {
-        claims: sink.finish(),
+        claims: sink.finish()?,
         stop: out.stop.name().to_string(),
         stop_detail: out.stop.to_string(),
         t_reached: out.t_end,

@@ -29,7 +29,14 @@
 //! [`Theorem1`] therefore states the printed inequality (17), the same restricted to
 //! `||sigma|| >= eps`, the inequality with the layer term `Kbar h ||f|| (||sigma|| - ||sigma||^2/eps)`
 //! (and its bound `Kbar h ||f|| eps/4`) everywhere, and envelopes/ultimate bounds with and
-//! without that term. The crate's tests show which of these the framework falsifies.
+//! without that term. With the term, the envelope and ultimate bound are **trajectory-dependent
+//! (a posteriori)**: their constant is the largest `Kbar h ||f||` seen inside the layer on the
+//! run being checked (`h ||f||` is unbounded on the open box, so no constant follows from the
+//! case's parameters alone); they are flagged so in every report ([`ClaimReport::a_posteriori`]).
+//! The crate's tests show which of these the framework falsifies.
+//!
+//! Strict claims (`invariance`: `x` in the open box; `T2.barrier`: `||e|| < eps_t`) are checked
+//! with zero tolerance: a point on the wall or on the barrier fails.
 //!
 //! ## Verifying your own controller
 //!
@@ -40,7 +47,7 @@
 //! use asmc_verify::{certificate::*, check::*, plant::*, strategy::*, case::*};
 //! use proptest::{prelude::*, test_runner::TestRunner};
 //! struct SigmaEnergy<'a>(&'a Leakage<2, KnownModel<2>, asmc_constraints::LogisticBox<f64, 2>>, f64);
-//! const CLAIMS: [ClaimSpec; 1] = [ClaimSpec { name: "energy", statement: "sigma^T sigma_dot <= ||sigma|| (h||f|| q* - lambda ||sigma||)", is_bound: false }];
+//! const CLAIMS: [ClaimSpec; 1] = [ClaimSpec::new("energy", "sigma^T sigma_dot <= ||sigma|| (h||f|| q* - lambda ||sigma||)")];
 //! impl Certificate<2> for SigmaEnergy<'_> {
 //!     type State = asmc_core::ControllerState<nalgebra::Vector2<f64>, (), f64>;
 //!     type Memory = ();
@@ -82,7 +89,7 @@ pub mod strategy;
 
 pub use case::{verify_law19, verify_law21, verify_law9, Case, CaseSpace, Report};
 pub use certificate::{
-    Certificate, ClaimReport, ClaimSink, ClaimSpec, FlowPoint, Theorem1, Theorem2,
+    Certificate, ClaimIndexError, ClaimReport, ClaimSink, ClaimSpec, FlowPoint, Theorem1, Theorem2,
 };
 pub use check::{check_trajectory, CheckConfig, TrajectoryReport};
 pub use falsify::{minimize, perturbation_search, SearchConfig, SearchResult};

@@ -39,12 +39,26 @@ impl<const N: usize> BoxParams<N> {
             }
         })
     }
-    /// The smallest distance to a wall, relative to the box's width, per component: positive
-    /// strictly inside, `<= 0` on or outside.
+    /// Whether `x` is strictly inside (the open box `delta1 < x < delta2`, exact comparisons;
+    /// `false` for NaN).
+    pub fn contains_strictly(&self, x: &SVector<f64, N>) -> bool {
+        (0..N).all(|k| x[k] > self.delta1[k] && x[k] < self.delta2[k])
+    }
+    /// The smallest distance to a wall, relative to the box's width, per component: `> 0`
+    /// exactly when `x` is strictly inside ([`BoxParams::contains_strictly`]; a point inside
+    /// whose relative distance rounds to zero gets the smallest positive float), `<= 0` on a
+    /// wall or outside, NaN for a NaN component.
     pub fn margin(&self, x: &SVector<f64, N>) -> f64 {
-        (0..N)
+        let m = (0..N)
             .map(|k| (x[k] - self.delta1[k]).min(self.delta2[k] - x[k]) / self.lambda()[k])
-            .fold(f64::INFINITY, f64::min)
+            .fold(f64::INFINITY, f64::min);
+        if x.iter().any(|v| v.is_nan()) {
+            f64::NAN
+        } else if self.contains_strictly(x) {
+            m.max(f64::from_bits(1))
+        } else {
+            m.min(0.0)
+        }
     }
 }
 

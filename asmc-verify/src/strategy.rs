@@ -7,15 +7,79 @@
 //! `beta in [beta_lo, beta_hi]`, `cond(Phi) <=` the requested bound, gains in the laws'
 //! admissible ranges. Floats shrink towards the low end of their range, which here means: the
 //! origin, no perturbation, `beta = beta_lo`, the identity regressor, the smallest gains.
+//!
+//! Because shrinking goes to the low end of each range, the low end itself must satisfy the
+//! assumption: a range `0.0..=1.0` for a box's half-width would shrink to `delta1 = 0`, not a
+//! box around the origin. Every strategy therefore **validates its ranges when it is
+//! constructed** and panics with a message naming the parameter, the range and the rule (a
+//! strategy is built once per test, outside any shrinking; an invalid range is a bug in the
+//! test). The rules are available without panicking as [`check_range`],
+//! [`CaseSpace::validate`], [`LeakageGainSpace::validate`] and [`BarrierGainSpace::validate`],
+//! which return `Err(ParamError)`.
 
 use crate::case::{Case, CaseSpace};
 use crate::plant::{
     BoxParams, InputGainParams, PerturbationParams, PlantParams, RegressorParams, Sinusoid,
 };
-use asmc_core::{BarrierLawParams, BarrierPolicy, LeakageLawParams};
+use asmc_core::{BarrierLawParams, BarrierPolicy, LeakageLawParams, ParamError};
 use nalgebra::{SMatrix, SVector};
 use proptest::prelude::*;
 use std::ops::RangeInclusive;
+
+/// What a range's ends must satisfy (both ends finite and `lo <= hi` always).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RangeRule {
+    /// `lo > 0`.
+    Positive,
+    /// `lo >= 0`.
+    NonNegative,
+    /// `lo >= 1`.
+    AtLeastOne,
+    /// `0 < lo` and `hi <= 1`.
+    UnitHalfOpen,
+    /// Any finite range.
+    Finite,
+}
+
+/// Checks `r` against `rule`: `Err` names `name`, the range and the rule.
+pub fn check_range(name: &str, r: &RangeInclusive<f64>, rule: RangeRule) -> Result<(), ParamError> {
+    let (lo, hi) = (*r.start(), *r.end());
+    let shown = format!("{lo}..={hi}");
+    if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+        return Err(ParamError::new(
+            name,
+            shown,
+            "a non-empty finite range lo..=hi",
+        ));
+    }
+    let (ok, rule_text) = match rule {
+        RangeRule::Positive => (lo > 0.0, "lower end > 0 (shrinking goes to the lower end)"),
+        RangeRule::NonNegative => (lo >= 0.0, "lower end >= 0"),
+        RangeRule::AtLeastOne => (lo >= 1.0, "lower end >= 1"),
+        RangeRule::UnitHalfOpen => (lo > 0.0 && hi <= 1.0, "within (0, 1]"),
+        RangeRule::Finite => (true, ""),
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(ParamError::new(name, shown, rule_text))
+    }
+}
+
+fn check_value(name: &str, v: f64, ok: bool, rule: &str) -> Result<(), ParamError> {
+    if ok && v.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamError::new(name, v, rule))
+    }
+}
+
+#[track_caller]
+fn valid(r: Result<(), ParamError>) {
+    if let Err(e) = r {
+        panic!("invalid strategy range: {e}");
+    }
+}
 
 /// A vector with components in `r`.
 pub fn vector<const N: usize>(r: RangeInclusive<f64>) -> impl Strategy<Value = SVector<f64, N>> {
@@ -29,9 +93,12 @@ pub fn matrix<const N: usize>(r: RangeInclusive<f64>) -> impl Strategy<Value = S
 }
 
 /// A constraint box with `|delta1_k|, delta2_k` in `half_width` (`delta1 < 0 < delta2`).
+///
+/// Panics unless `half_width` is a finite range with lower end `> 0`.
 pub fn boxes<const N: usize>(
     half_width: RangeInclusive<f64>,
 ) -> impl Strategy<Value = BoxParams<N>> {
+    valid(check_range("half_width", &half_width, RangeRule::Positive));
     (vector::<N>(half_width.clone()), vector::<N>(half_width)).prop_map(|(a, b)| BoxParams {
         delta1: -a,
         delta2: b,
@@ -39,16 +106,24 @@ pub fn boxes<const N: usize>(
 }
 
 /// Signed fractions `s` with `|s_k| <= max_fraction < 1`: an initial state strictly inside
-/// any box ([`BoxParams::point`]); shrinks towards the origin.
+/// any box ([`BoxParams::point`]); shrinks towards the origin. Panics unless
+/// `0 <= max_fraction < 1` (values above 0.999 are capped at 0.999).
 pub fn interior_fractions<const N: usize>(
     max_fraction: f64,
 ) -> impl Strategy<Value = SVector<f64, N>> {
-    let m = max_fraction.clamp(0.0, 0.999);
+    valid(check_value(
+        "max_fraction",
+        max_fraction,
+        (0.0..1.0).contains(&max_fraction),
+        "in [0, 1)",
+    ));
+    let m = max_fraction.min(0.999);
     vector::<N>(-m..=m)
 }
 
-/// A smooth term of a perturbation.
+/// A smooth term of a perturbation. Panics unless `max_freq >= 0` (finite).
 pub fn sinusoid<const N: usize>(max_freq: f64) -> impl Strategy<Value = Sinusoid<N>> {
+    valid(check_value("max_freq", max_freq, max_freq >= 0.0, ">= 0"));
     (
         vector::<N>(-1.0..=1.0),
         0.0..=max_freq,
@@ -65,10 +140,18 @@ pub fn sinusoid<const N: usize>(max_freq: f64) -> impl Strategy<Value = Sinusoid
 
 /// A perturbation satisfying Assumption 1 with `alpha_bar` in the given range, using a random
 /// fraction of the bound, with an abrupt change of level at a random time in `[0, t_step_max]`.
+/// Panics unless `alpha_bar` has lower end `> 0` and `t_step_max >= 0`.
 pub fn perturbations<const N: usize>(
     alpha_bar: RangeInclusive<f64>,
     t_step_max: f64,
 ) -> impl Strategy<Value = PerturbationParams<N>> {
+    valid(check_range("alpha_bar", &alpha_bar, RangeRule::Positive));
+    valid(check_value(
+        "t_step_max",
+        t_step_max,
+        t_step_max >= 0.0,
+        ">= 0",
+    ));
     (
         alpha_bar,
         0.0..=1.0,
@@ -87,11 +170,14 @@ pub fn perturbations<const N: usize>(
         })
 }
 
-/// Input gains with `beta_lo` in the range and `beta_hi/beta_lo` in `ratio`.
+/// Input gains with `beta_lo` in the range and `beta_hi/beta_lo` in `ratio`. Panics unless
+/// `beta_lo`'s lower end is `> 0` and `ratio`'s is `>= 1`.
 pub fn input_gains(
     beta_lo: RangeInclusive<f64>,
     ratio: RangeInclusive<f64>,
 ) -> impl Strategy<Value = InputGainParams> {
+    valid(check_range("beta_lo", &beta_lo, RangeRule::Positive));
+    valid(check_range("beta_ratio", &ratio, RangeRule::AtLeastOne));
     (
         beta_lo,
         ratio,
@@ -108,8 +194,9 @@ pub fn input_gains(
         })
 }
 
-/// Regressors with condition number at most `max_cond` (`>= 1`).
+/// Regressors with condition number at most `max_cond`. Panics unless `max_cond >= 1`.
 pub fn regressors<const N: usize>(max_cond: f64) -> impl Strategy<Value = RegressorParams<N>> {
+    valid(check_value("max_cond", max_cond, max_cond >= 1.0, ">= 1"));
     // Split the budget: scale ratio up to sqrt(max_cond), coupling (1+r)/(1-r) up to sqrt(max_cond).
     let c = max_cond.max(1.0).sqrt();
     let r_max = ((c - 1.0) / (c + 1.0)).min(0.9);
@@ -127,8 +214,9 @@ pub fn regressors<const N: usize>(max_cond: f64) -> impl Strategy<Value = Regres
         })
 }
 
-/// A random plant (1) for the given space.
+/// A random plant (1) for the given space. Panics if [`CaseSpace::validate`] fails.
 pub fn plants<const N: usize>(space: &CaseSpace) -> impl Strategy<Value = PlantParams<N>> {
+    valid(space.validate());
     (
         0.0..=space.alpha0_gain_max,
         perturbations::<N>(space.alpha_bar.clone(), space.t_end),
@@ -178,12 +266,25 @@ impl LeakageGainSpace {
             kbar0: 0.01..=3.0,
         }
     }
+    /// Every range's lower end satisfies the law's rule (`Omega`, `Gamma`, `eta`, `rho`, `eps`,
+    /// `Kbar(0)` `> 0`, `mu` in `(0, 1]`), so shrinking keeps the gains admissible.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("omega", &self.omega, RangeRule::Positive)?;
+        check_range("mu", &self.mu, RangeRule::UnitHalfOpen)?;
+        check_range("gamma", &self.gamma, RangeRule::Positive)?;
+        check_range("eta", &self.eta, RangeRule::Positive)?;
+        check_range("rho", &self.rho, RangeRule::Positive)?;
+        check_range("eps", &self.eps, RangeRule::Positive)?;
+        check_range("kbar0", &self.kbar0, RangeRule::Positive)
+    }
 }
 
-/// Leakage-law gains in the admissible ranges (`Gamma` diagonal positive definite).
+/// Leakage-law gains in the admissible ranges (`Gamma` diagonal positive definite). Panics if
+/// [`LeakageGainSpace::validate`] fails.
 pub fn leakage_gains<const N: usize>(
     s: &LeakageGainSpace,
 ) -> impl Strategy<Value = LeakageLawParams<f64, N>> {
+    valid(s.validate());
     (
         vector::<N>(s.omega.clone()),
         s.mu.clone(),
@@ -233,12 +334,24 @@ impl BarrierGainSpace {
             varrho: 0.01..=1.0,
         }
     }
+    /// Every range's lower end satisfies the law's rule (`Omega`, `iota`, `Tc`, `eps_t`,
+    /// `varrho` `> 0`, `mu` in `(0, 1]`), so shrinking keeps the gains admissible.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("omega", &self.omega, RangeRule::Positive)?;
+        check_range("mu", &self.mu, RangeRule::UnitHalfOpen)?;
+        check_range("iota", &self.iota, RangeRule::Positive)?;
+        check_range("tc", &self.tc, RangeRule::Positive)?;
+        check_range("eps_t", &self.eps_t, RangeRule::Positive)?;
+        check_range("varrho", &self.varrho, RangeRule::Positive)
+    }
 }
 
-/// Law (21) gains in the admissible ranges (`theta_dot` form, reject at the barrier).
+/// Law (21) gains in the admissible ranges (`theta_dot` form, reject at the barrier). Panics
+/// if [`BarrierGainSpace::validate`] fails.
 pub fn barrier_gains<const N: usize>(
     s: &BarrierGainSpace,
 ) -> impl Strategy<Value = BarrierLawParams<f64, N>> {
+    valid(s.validate());
     (
         vector::<N>(s.omega.clone()),
         s.mu.clone(),
@@ -259,11 +372,12 @@ pub fn barrier_gains<const N: usize>(
         })
 }
 
-/// Whole cases: box, initial state, plant and gains.
+/// Whole cases: box, initial state, plant and gains. Panics if [`CaseSpace::validate`] fails.
 pub fn cases<const N: usize, G: std::fmt::Debug + Clone>(
     space: &CaseSpace,
     gains: impl Strategy<Value = G>,
 ) -> impl Strategy<Value = Case<N, G>> {
+    valid(space.validate());
     let t_end = space.t_end;
     (
         boxes::<N>(space.half_width.clone()),

@@ -23,13 +23,14 @@ const SHRUNK_27: &str = r#"{"bx":{"delta1":[-0.2,-0.2],"delta2":[0.2,0.2]},"s0":
 /// Shrunk by proptest in `shrunk_law19_exit_is_contained_by_law9`.
 const SHRUNK_19_EXIT: &str = r#"{"bx":{"delta1":[-0.1,-0.1],"delta2":[0.1,0.1]},"s0":[0.0,0.0],"plant":{"alpha0_gain":0.0,"perturbation":{"alpha_bar":1.4835820308989573,"level_before":0.0,"level_after":0.8654369829645672,"step_time":0.0,"terms":[{"amp":[0.0,0.0],"freq":0.0,"phase":[0.0,0.0],"coupling":0.0},{"amp":[0.0,0.0],"freq":0.0,"phase":[0.0,0.0],"coupling":0.0},{"amp":[0.0,0.5022768621039005],"freq":0.0,"phase":[0.0,4.89613706373769],"coupling":0.0}]},"input_gain":{"beta_lo":0.3,"beta_hi":0.3,"freq":0.0,"phase":0.0,"coupling":0.0},"regressor":{"scale":[1.0,1.0],"r":0.0,"coupling":[0.0,0.0,0.0,0.0],"phase":[0.0,0.0,0.0,0.0]}},"gains":{"omega":[0.1,0.1],"mu":0.6,"gamma":[0.5,0.0,0.0,0.5],"eta":1.0,"rho":1.0,"eps":0.02,"kbar0":0.01},"t_end":20.0}"#;
 
-/// Corrected Theorem 1 claims (and the generic ones) that must hold.
+/// Corrected Theorem 1 claims (and the generic ones) that must hold; the envelope and
+/// ultimate bound among them are trajectory-dependent (a posteriori).
 const T1_CORRECTED: [&str; 7] = [
     "T1.17.outside_layer",
     "T1.17.layer_exact",
     "T1.17.layer_quarter",
-    "T1.envelope.corrected",
-    "T1.ultimate.corrected",
+    "T1.envelope.a_posteriori",
+    "T1.ultimate.a_posteriori",
     "invariance",
     "horizon",
 ];

@@ -22,8 +22,8 @@ fn case(i: usize) -> Case<2, asmc_core::LeakageLawParams<f64, 2>> {
 /// At moderate gains the box stays invariant at every rate tried, and the sampled band
 /// `sup_{t >= 10 s} ||sigma(t_k)||` converges to the continuous-time band with an excess
 /// `|band(fs) - band(12.8 kHz)| ~ C / fs^p` with `p` between 0.9 and 1.6 on 100-1600 Hz
-/// (first-order hold and forward-Euler controller states are both O(1/fs); the measured
-/// slopes are 1.1-1.4).
+/// (first-order hold and forward-Euler controller states are both O(1/fs); the test prints
+/// the measured slopes: 1.21 (r2 0.998) for case 0 and 1.04 (r2 0.9997) for case 3).
 #[test]
 fn band_excess_scales_with_sampling_period() {
     for i in [0usize, 3] {
@@ -50,8 +50,8 @@ fn band_excess_scales_with_sampling_period() {
             "case {i}: band(12.8 kHz) = {:.4e}, excess {:?} at {rates:?} Hz, fit {fit:?}",
             reference.band, excess
         );
-        // Measured slopes 1.1-1.4 (a first-order term plus a higher-order one at the low rates):
-        // at least first order, and not second order.
+        // Measured (printed above): slope 1.21 for case 0, 1.04 for case 3 (a first-order
+        // term plus a higher-order one at the low rates): at least first order, not second.
         assert!(fit.slope > 0.9 && fit.slope < 1.6, "slope {fit:?}");
         assert!(fit.r2 > 0.95, "{fit:?}");
     }

@@ -7,13 +7,14 @@ use asmc_verify::{case::*, strategy::*};
 use proptest::prelude::*;
 use proptest::test_runner::{TestError, TestRunner};
 
-/// The claims that must hold on every admissible case (what is actually true).
+/// The claims that must hold on every admissible case (what is actually true). The envelope
+/// and ultimate bound with the layer term are trajectory-dependent (a posteriori) bounds.
 const TRUE_CLAIMS: [&str; 7] = [
     "T1.17.outside_layer",
     "T1.17.layer_exact",
     "T1.17.layer_quarter",
-    "T1.envelope.corrected",
-    "T1.ultimate.corrected",
+    "T1.envelope.a_posteriori",
+    "T1.ultimate.a_posteriori",
     "invariance",
     "horizon",
 ];
@@ -40,15 +41,16 @@ proptest! {
     #![proptest_config(common::config(24, "proptest-regressions/theorem1.txt"))]
 
     /// Over random plants, perturbations (Assumption 1), initial states and informative gains:
-    /// the corrected inequalities, envelopes and ultimate bound hold, the box is invariant.
+    /// the corrected inequalities, the trajectory-dependent (a posteriori) envelope and
+    /// ultimate bound hold, the box is invariant.
     #[test]
     fn law9_corrected_theorem1_holds(
         case in cases::<2, _>(&CaseSpace::standard(), leakage_gains::<2>(&LeakageGainSpace::informative()))
     ) {
         let r = verify_law9(&case, &common::check_config()).unwrap();
         assert_true_claims(&r)?;
-        // Tightness of the corrected ultimate bound: observed over guaranteed, at most 1.
-        let t = r.trajectory.claim("T1.ultimate.corrected").unwrap().tightness.unwrap_or(0.0);
+        // Tightness of the a posteriori ultimate bound: observed over guaranteed, at most 1.
+        let t = r.trajectory.claim("T1.ultimate.a_posteriori").unwrap().tightness.unwrap_or(0.0);
         prop_assert!(t <= 1.0 + 1e-6, "tightness {t}");
     }
 }
