@@ -238,6 +238,13 @@ impl<T: Real, SS: StateSpace<T>, RS: StateSpace<T>, GS: StateSpace<T>> StateSpac
     }
 }
 
+/// The state of a composed controller with surface `S`, reference `R` and gain law `G`.
+pub type StateOf<S, R, G, T, const N: usize> = ControllerState<
+    <S as SlidingSurface<T, N>>::State,
+    <R as Reference<T, N>>::State,
+    <G as GainLaw<T, N>>::State,
+>;
+
 /// The composed controller:
 ///
 /// ```text
@@ -402,13 +409,14 @@ where
     /// The law, with or without discrete transitions (see
     /// [`FeedbackController::evaluate_stage`]).
     #[inline]
+    #[allow(clippy::type_complexity)] // the composed state's type, spelled once here
     fn evaluate_with(
         &self,
         t: T,
         x: &SVector<T, N>,
-        state: &ControllerState<S::State, R::State, G::State>,
+        state: &StateOf<S, R, G, T, N>,
         transitions: bool,
-    ) -> Result<Evaluation<T, N, ControllerState<S::State, R::State, G::State>>, ControlError> {
+    ) -> Result<Evaluation<T, N, StateOf<S, R, G, T, N>>, ControlError> {
         check_finite(t, x, "measurement x")?;
         let zeta = self.map.to_unconstrained(x, t)?;
         let chi = zeta - self.map.origin(t);
