@@ -284,6 +284,97 @@ where
     G: GainLaw<T, N>,
     W: Switching<T, N>,
 {
+    /// The law, with or without discrete transitions (see
+    /// [`FeedbackController::evaluate_stage`]).
+    #[inline]
+    #[allow(clippy::type_complexity)] // the composed state's type, spelled once here
+    fn evaluate_with(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &StateOf<S, R, G, T, N>,
+        transitions: bool,
+    ) -> Result<Evaluation<T, N, StateOf<S, R, G, T, N>>, ControlError> {
+        check_finite(t, x, "measurement x")?;
+        let zeta = self.map.to_unconstrained(x, t)?;
+        let chi = zeta - self.map.origin(t);
+        let sigma = self.surface.sigma(&chi, &state.surface);
+        let drift = self.surface.drift(&chi);
+        let g = self.map.uncertainty_gain(&zeta, t);
+        // ||f|| for f = [g, -drift]: Frobenius norm (note 6), no n x (n+1) matrix needed.
+        let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
+        let h = max_one(self.model.alpha0(x));
+
+        let mut st = *state;
+        let mut restarted = false;
+        let mut kappa = self.reference.value(t, &st.reference);
+        let mut ctx = GainContext {
+            t,
+            sigma,
+            e: sigma - kappa,
+            h,
+            f_norm,
+        };
+        if transitions {
+            st.gain = self.gain.update(&ctx, &st.gain);
+        }
+        let gain = match self.gain.gain(&ctx, &st.gain) {
+            Ok(k) => k,
+            Err(ControlError::BarrierExceeded { .. })
+                if transitions && self.params.barrier == BarrierPolicy::RestartReference =>
+            {
+                st.reference = self.reference.restart(t, &sigma);
+                restarted = true;
+                kappa = self.reference.value(t, &st.reference);
+                ctx.e = sigma - kappa;
+                self.gain.gain(&ctx, &st.gain)?
+            }
+            Err(err) => return Err(err),
+        };
+        let e = ctx.e;
+        let robust = self.switching.apply(&gain, &e);
+        let v = self.reference.rate(t, &st.reference) - self.params.gamma * e - robust - drift;
+
+        let phi = self.model.regressor(x);
+        let phi_inv = self.invert_regressor(t, &phi)?;
+        let jac = self.map.jacobian(&zeta, t);
+        let scale = match self.params.scaling {
+            InputScaling::InverseBetaLo => T::one() / self.model.beta_lo(),
+            InputScaling::Unit => T::one(),
+        };
+        // For a time-varying map, zeta_dot = J^{-1} (xdot - dx/dt|zeta): feed the map's own
+        // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
+        let v_x = match self.params.input_map {
+            InputMap::Jacobian => jac.component_mul(&v),
+            InputMap::InverseJacobian => v.component_div(&jac),
+        } + self.map.time_derivative(&zeta, t);
+        let u = phi_inv * v_x * scale;
+        check_finite(t, &u, "control u")?;
+
+        let derivative = ControllerState {
+            surface: self.surface.state_derivative(&chi, &st.surface),
+            reference: self.reference.state_derivative(t, &st.reference),
+            gain: self.gain.state_derivative(&ctx, &st.gain),
+        };
+        Ok(Evaluation {
+            u,
+            state: st,
+            derivative,
+            signals: Signals {
+                zeta,
+                chi,
+                sigma,
+                kappa,
+                e,
+                gain,
+                h,
+                f_norm,
+                v,
+                restarted,
+            },
+        })
+    }
+
     /// Assembles a controller from validated parts, checking `Gamma` (symmetric positive
     /// semi-definite) and `rcond_min` (in `(0, 1)`).
     pub fn new(
@@ -393,107 +484,5 @@ where
     fn check_step(&self, dt: T) -> Result<(), ParamError> {
         self.gain.check_step(dt)?;
         self.reference.check_step(dt)
-    }
-}
-
-impl<T: Real, const N: usize, Mo, Ma, S, R, G, W>
-    Controller<Mo, Ma, S, R, G, W, ControllerParams<T, N>>
-where
-    Mo: Model<T, N>,
-    Ma: ConstraintMap<T, N>,
-    S: SlidingSurface<T, N>,
-    R: Reference<T, N>,
-    G: GainLaw<T, N>,
-    W: Switching<T, N>,
-{
-    /// The law, with or without discrete transitions (see
-    /// [`FeedbackController::evaluate_stage`]).
-    #[inline]
-    #[allow(clippy::type_complexity)] // the composed state's type, spelled once here
-    fn evaluate_with(
-        &self,
-        t: T,
-        x: &SVector<T, N>,
-        state: &StateOf<S, R, G, T, N>,
-        transitions: bool,
-    ) -> Result<Evaluation<T, N, StateOf<S, R, G, T, N>>, ControlError> {
-        check_finite(t, x, "measurement x")?;
-        let zeta = self.map.to_unconstrained(x, t)?;
-        let chi = zeta - self.map.origin(t);
-        let sigma = self.surface.sigma(&chi, &state.surface);
-        let drift = self.surface.drift(&chi);
-        let g = self.map.uncertainty_gain(&zeta, t);
-        // ||f|| for f = [g, -drift]: Frobenius norm (note 6), no n x (n+1) matrix needed.
-        let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
-        let h = max_one(self.model.alpha0(x));
-
-        let mut st = *state;
-        let mut restarted = false;
-        let mut kappa = self.reference.value(t, &st.reference);
-        let mut ctx = GainContext {
-            t,
-            sigma,
-            e: sigma - kappa,
-            h,
-            f_norm,
-        };
-        if transitions {
-            st.gain = self.gain.update(&ctx, &st.gain);
-        }
-        let gain = match self.gain.gain(&ctx, &st.gain) {
-            Ok(k) => k,
-            Err(ControlError::BarrierExceeded { .. })
-                if transitions && self.params.barrier == BarrierPolicy::RestartReference =>
-            {
-                st.reference = self.reference.restart(t, &sigma);
-                restarted = true;
-                kappa = self.reference.value(t, &st.reference);
-                ctx.e = sigma - kappa;
-                self.gain.gain(&ctx, &st.gain)?
-            }
-            Err(err) => return Err(err),
-        };
-        let e = ctx.e;
-        let robust = self.switching.apply(&gain, &e);
-        let v = self.reference.rate(t, &st.reference) - self.params.gamma * e - robust - drift;
-
-        let phi = self.model.regressor(x);
-        let phi_inv = self.invert_regressor(t, &phi)?;
-        let jac = self.map.jacobian(&zeta, t);
-        let scale = match self.params.scaling {
-            InputScaling::InverseBetaLo => T::one() / self.model.beta_lo(),
-            InputScaling::Unit => T::one(),
-        };
-        // For a time-varying map, zeta_dot = J^{-1} (xdot - dx/dt|zeta): feed the map's own
-        // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
-        let v_x = match self.params.input_map {
-            InputMap::Jacobian => jac.component_mul(&v),
-            InputMap::InverseJacobian => v.component_div(&jac),
-        } + self.map.time_derivative(&zeta, t);
-        let u = phi_inv * v_x * scale;
-        check_finite(t, &u, "control u")?;
-
-        let derivative = ControllerState {
-            surface: self.surface.state_derivative(&chi, &st.surface),
-            reference: self.reference.state_derivative(t, &st.reference),
-            gain: self.gain.state_derivative(&ctx, &st.gain),
-        };
-        Ok(Evaluation {
-            u,
-            state: st,
-            derivative,
-            signals: Signals {
-                zeta,
-                chi,
-                sigma,
-                kappa,
-                e,
-                gain,
-                h,
-                f_norm,
-                v,
-                restarted,
-            },
-        })
     }
 }
