@@ -282,15 +282,20 @@ impl<T: Real, const N: usize> SampledConfig<T, N> {
     }
     fn check(&self) -> Result<(), ParamError> {
         validate::positive("fs", self.fs)?;
-        if !(self.t_end > self.t0) {
-            return Err(ParamError::new(
-                "t_end",
-                to_f64(self.t_end),
-                format!("> t0 = {}", to_f64(self.t0)),
-            ));
-        }
-        check_integrator(&self.integrator)
+        check_run(self.t0, self.t_end, &self.integrator)
     }
+}
+
+/// `t_end > t0` and a valid integrator: what every run needs.
+fn check_run<T: Real>(t0: T, t_end: T, m: &Integrator<T>) -> Result<(), ParamError> {
+    if !(t_end > t0) {
+        return Err(ParamError::new(
+            "t_end",
+            to_f64(t_end),
+            format!("> t0 = {}", to_f64(t0)),
+        ));
+    }
+    check_integrator(m)
 }
 
 fn check_integrator<T: Real>(m: &Integrator<T>) -> Result<(), ParamError> {
@@ -340,14 +345,7 @@ impl<T: Real, const N: usize> ContinuousConfig<T, N> {
     }
     fn check(&self) -> Result<(), ParamError> {
         validate::positive("record_dt", self.record_dt)?;
-        if !(self.t_end > self.t0) {
-            return Err(ParamError::new(
-                "t_end",
-                to_f64(self.t_end),
-                format!("> t0 = {}", to_f64(self.t0)),
-            ));
-        }
-        check_integrator(&self.integrator)
+        check_run(self.t0, self.t_end, &self.integrator)
     }
 }
 
