@@ -83,6 +83,7 @@ pub mod case;
 pub mod certificate;
 pub mod check;
 pub mod falsify;
+mod memo;
 pub mod plant;
 pub mod sampled;
 pub mod strategy;

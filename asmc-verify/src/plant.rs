@@ -6,9 +6,11 @@
 //! shrunk parameter value is still an admissible plant (the assumptions are properties of the
 //! construction, not of the numbers).
 
+use crate::memo::{memoised, Key, Memo};
 use asmc_core::{Model, OutputLost, Plant};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
 
 /// The constraint box `delta1 < x < delta2` with `delta1 < 0 < delta2`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -198,8 +200,26 @@ impl<const N: usize> RegressorParams<N> {
         }
     }
     /// `Phi(x)`.
+    ///
+    /// Memoised per thread on the exact bits of `x` and of these parameters: the plant's
+    /// vector field and the controller's known model evaluate the same `Phi` at the same `x`
+    /// at every integrator stage, and a hit returns exactly what
+    /// [`RegressorParams::eval_uncached`] would (a model never gets a `Phi` computed from
+    /// other parameters than its own).
     #[inline]
     pub fn eval(&self, x: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        memoised(
+            &PHI_MEMO,
+            &PhiKey { p: self, x },
+            N * N,
+            || self.eval_uncached(x),
+            |phi, out| out.copy_from_slice(phi.as_slice()),
+            SMatrix::from_column_slice,
+        )
+    }
+    /// `Phi(x)`, always computed.
+    #[inline]
+    pub fn eval_uncached(&self, x: &SVector<f64, N>) -> SMatrix<f64, N, N> {
         let k = self.r / N as f64;
         let m = SMatrix::<f64, N, N>::from_fn(|i, j| {
             let a = (self.coupling[(i, j)] * x[j] + self.phase[(i, j)]).sin();
@@ -214,6 +234,72 @@ impl<const N: usize> RegressorParams<N> {
     /// An upper bound of the 2-norm condition number: `(max scale/min scale)(1 + r)/(1 - r)`.
     pub fn condition_bound(&self) -> f64 {
         self.scale.max() / self.scale.min() * (1.0 + self.r) / (1.0 - self.r)
+    }
+}
+
+thread_local! {
+    static PHI_MEMO: RefCell<Memo> = const { RefCell::new(Memo::EMPTY) };
+    static FORCING_MEMO: RefCell<Memo> = const { RefCell::new(Memo::EMPTY) };
+}
+
+/// The key of [`RegressorParams::eval`]: `x`, then every parameter.
+struct PhiKey<'a, const N: usize> {
+    p: &'a RegressorParams<N>,
+    x: &'a SVector<f64, N>,
+}
+
+impl<const N: usize> Key for PhiKey<'_, N> {
+    const LEN: usize = 2 * N * N + 2 * N + 1;
+    #[inline(always)]
+    fn lead(&self, f: &mut impl FnMut(f64)) {
+        self.x.iter().for_each(|&v| f(v));
+    }
+    #[inline(always)]
+    fn rest(&self, f: &mut impl FnMut(f64)) {
+        let p = self.p;
+        p.scale.iter().for_each(|&v| f(v));
+        f(p.r);
+        p.coupling.iter().for_each(|&v| f(v));
+        p.phase.iter().for_each(|&v| f(v));
+    }
+}
+
+/// The key of the plant's forcing (`alpha(x, t)` and `beta(x, t)`): `t`, `x`, then every
+/// parameter they depend on.
+struct ForcingKey<'a, const N: usize> {
+    p: &'a PlantParams<N>,
+    t: f64,
+    x: &'a SVector<f64, N>,
+}
+
+impl<const N: usize> Key for ForcingKey<'_, N> {
+    const LEN: usize = N + 1 + 1 + 4 + 3 * (2 * N + 2) + 5;
+    #[inline(always)]
+    fn lead(&self, f: &mut impl FnMut(f64)) {
+        f(self.t);
+        self.x.iter().for_each(|&v| f(v));
+    }
+    #[inline(always)]
+    fn rest(&self, f: &mut impl FnMut(f64)) {
+        let p = self.p;
+        f(p.alpha0_gain);
+        let a = &p.perturbation;
+        f(a.alpha_bar);
+        f(a.level_before);
+        f(a.level_after);
+        f(a.step_time);
+        for k in &a.terms {
+            k.amp.iter().for_each(|&v| f(v));
+            f(k.freq);
+            k.phase.iter().for_each(|&v| f(v));
+            f(k.coupling);
+        }
+        let b = &p.input_gain;
+        f(b.beta_lo);
+        f(b.beta_hi);
+        f(b.freq);
+        f(b.phase);
+        f(b.coupling);
     }
 }
 
@@ -315,9 +401,29 @@ impl<const N: usize> RandomPlant<N> {
     /// derivative is evaluated on.
     #[inline]
     pub fn velocity(&self, t: f64, x: &SVector<f64, N>, u: &SVector<f64, N>) -> SVector<f64, N> {
+        let (alpha, beta) = self.forcing(t, x);
+        alpha + self.params.regressor.eval(x) * u * beta
+    }
+    /// `(alpha(x, t), beta(x, t))`, memoised per thread on the bits of `t`, `x` and every
+    /// parameter: the checker's exact `xdot` at a record instant and the next segment's first
+    /// integrator stage repeat the last stage's point.
+    #[inline]
+    fn forcing(&self, t: f64, x: &SVector<f64, N>) -> (SVector<f64, N>, f64) {
         let p = &self.params;
-        let h = p.alpha0(x).max(1.0);
-        p.perturbation.eval(x, t, h) + p.regressor.eval(x) * u * p.input_gain.eval(x, t)
+        memoised(
+            &FORCING_MEMO,
+            &ForcingKey { p, t, x },
+            N + 1,
+            || {
+                let h = p.alpha0(x).max(1.0);
+                (p.perturbation.eval(x, t, h), p.input_gain.eval(x, t))
+            },
+            |(a, b), out| {
+                out[..N].copy_from_slice(a.as_slice());
+                out[N] = *b;
+            },
+            |v| (SVector::from_column_slice(&v[..N]), v[N]),
+        )
     }
     /// The initial plant state at `x0` (zero command).
     pub fn state(&self, x0: SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>) {
@@ -352,5 +458,81 @@ impl<const N: usize> OutputRate<N> for RandomPlant<N> {
     #[inline]
     fn output_rate(&self, t: f64, s: &Self::State) -> SVector<f64, N> {
         self.velocity(t, &s.0, &s.1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix2, Vector2};
+
+    fn regressor(shift: f64) -> RegressorParams<2> {
+        RegressorParams {
+            scale: Vector2::new(1.3, 0.8),
+            r: 0.4,
+            coupling: Matrix2::new(1.1, 0.7, 0.3, 1.9),
+            phase: Matrix2::new(0.2 + shift, 4.5, 4.1, 0.1),
+        }
+    }
+
+    /// The memo returns exactly the computed value, for the caller's own parameters only.
+    #[test]
+    fn memoised_phi_is_exact_and_keyed_on_the_parameters() {
+        let (a, b) = (regressor(0.0), regressor(1e-15));
+        let x = Vector2::new(0.3, -0.2);
+        let pa = a.eval(&x);
+        assert_eq!(pa, a.eval_uncached(&x));
+        // Same x, other parameters (a model that is not the truth): its own Phi, not a's.
+        let pb = b.eval(&x);
+        assert_eq!(pb, b.eval_uncached(&x));
+        assert_ne!(pa, pb);
+        assert_eq!(a.eval(&x), pa);
+        // -0.0 and 0.0 are different keys.
+        let z = a.eval(&Vector2::new(0.0, 0.0));
+        assert_eq!(z, a.eval_uncached(&Vector2::new(0.0, 0.0)));
+        assert_eq!(
+            a.eval(&Vector2::new(-0.0, 0.0)).map(f64::to_bits),
+            a.eval_uncached(&Vector2::new(-0.0, 0.0)).map(f64::to_bits)
+        );
+    }
+
+    #[test]
+    fn memoised_velocity_is_exact() {
+        let p = PlantParams {
+            alpha0_gain: 1.5,
+            perturbation: PerturbationParams {
+                alpha_bar: 0.4,
+                level_before: 0.5,
+                level_after: 1.0,
+                step_time: 1.0,
+                terms: [Sinusoid {
+                    amp: Vector2::new(0.3, -0.7),
+                    freq: 1.3,
+                    phase: Vector2::new(0.1, 2.0),
+                    coupling: 0.9,
+                }; 3],
+            },
+            input_gain: InputGainParams {
+                beta_lo: 0.5,
+                beta_hi: 1.2,
+                freq: 0.7,
+                phase: 0.3,
+                coupling: 1.1,
+            },
+            regressor: regressor(0.0),
+        };
+        let mut q = p;
+        q.input_gain.beta_hi = 1.3;
+        let (x, u) = (Vector2::new(0.2, -0.1), Vector2::new(1.0, 2.0));
+        let direct = |p: &PlantParams<2>, t: f64| {
+            let h = p.alpha0(&x).max(1.0);
+            p.perturbation.eval(&x, t, h)
+                + p.regressor.eval_uncached(&x) * u * p.input_gain.eval(&x, t)
+        };
+        for t in [0.5, 0.5, 1.0] {
+            assert_eq!(p.plant().velocity(t, &x, &u), direct(&p, t));
+            assert_eq!(q.plant().velocity(t, &x, &u), direct(&q, t));
+        }
+        assert_ne!(direct(&p, 1.0), direct(&q, 1.0));
     }
 }
