@@ -299,7 +299,8 @@ where
         let zeta = self.map.to_unconstrained(x, t)?;
         let chi = zeta - self.map.origin(t);
         let sigma = self.surface.sigma(&chi, &state.surface);
-        let drift = self.surface.drift(&chi);
+        // [chi]^mu once for both the drift and the integral's rate.
+        let (drift, surface_rate) = self.surface.drift_and_rate(&chi, &state.surface);
         let g = self.map.uncertainty_gain(&zeta, t);
         // ||f|| for f = [g, -drift]: Frobenius norm (note 6), no n x (n+1) matrix needed.
         let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
@@ -352,7 +353,7 @@ where
         check_finite(t, &u, "control u")?;
 
         let derivative = ControllerState {
-            surface: self.surface.state_derivative(&chi, &st.surface),
+            surface: surface_rate,
             reference: self.reference.state_derivative(t, &st.reference),
             gain: self.gain.state_derivative(&ctx, &st.gain),
         };

@@ -21,6 +21,17 @@ pub trait SlidingSurface<T: Real, const N: usize> {
     fn drift(&self, chi: &SVector<T, N>) -> SVector<T, N>;
     /// The state's time derivative.
     fn state_derivative(&self, chi: &SVector<T, N>, state: &Self::State) -> Self::State;
+    /// Both at once, for a surface whose drift and rate share work (the PI surface's
+    /// `[chi]^mu`). The default calls [`SlidingSurface::drift`] and
+    /// [`SlidingSurface::state_derivative`].
+    #[inline]
+    fn drift_and_rate(
+        &self,
+        chi: &SVector<T, N>,
+        state: &Self::State,
+    ) -> (SVector<T, N>, Self::State) {
+        (self.drift(chi), self.state_derivative(chi, state))
+    }
 }
 
 /// The PI sliding variable (7): `sigma = chi + Omega int_0^t [chi]^mu dt`, `Omega` diagonal
@@ -73,6 +84,15 @@ impl<T: Real, const N: usize> SlidingSurface<T, N> for PiSurface<T, N> {
     #[inline]
     fn state_derivative(&self, chi: &SVector<T, N>, _integral: &Self::State) -> Self::State {
         sig_pow(chi, self.mu)
+    }
+    #[inline]
+    fn drift_and_rate(
+        &self,
+        chi: &SVector<T, N>,
+        _integral: &Self::State,
+    ) -> (SVector<T, N>, Self::State) {
+        let p = sig_pow(chi, self.mu);
+        (self.omega.component_mul(&p), p)
     }
 }
 

@@ -10,18 +10,21 @@ use nalgebra::Vector2;
 use proptest::prelude::*;
 
 /// The exact pose of a unicycle after `t` at constant `(b, w)` (independent of the crate).
+///
+/// Written with `sin(th1) - sin(th) = 2 cos(mid) sin(w t/2)` (and likewise for cos) so that a
+/// tiny `w` does not cancel catastrophically: `b/w (sin(th1) - sin(th))` loses all accuracy when
+/// `w t` is near the rounding of `th`.
 fn pose_at(p: (f64, f64, f64), b: f64, w: f64, t: f64) -> (f64, f64, f64) {
     let (x, y, th) = p;
-    if w.abs() < 1e-12 {
-        (x + b * t * th.cos(), y + b * t * th.sin(), th)
+    let half = 0.5 * w * t;
+    let mid = th + half;
+    // b t sin(half)/half -> b t as w -> 0 (sinc).
+    let chord = if half.abs() < 1e-8 {
+        b * t * (1.0 - half * half / 6.0)
     } else {
-        let th1 = th + w * t;
-        (
-            x + b / w * (th1.sin() - th.sin()),
-            y - b / w * (th1.cos() - th.cos()),
-            th1,
-        )
-    }
+        b * t * half.sin() / half
+    };
+    (x + chord * mid.cos(), y + chord * mid.sin(), th + w * t)
 }
 
 /// (28) written out independently: `r_ij = R(th_j) (r_i - r_j)` and `pi`.

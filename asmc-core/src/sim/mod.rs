@@ -617,8 +617,15 @@ where
         let ev = ctrl.evaluate(tt, &x, &s.1).map_err(Stop::Controller)?;
         Ok((x, ev))
     };
+    // The evaluation made after the last accepted step of the previous segment is at this
+    // record point already: reuse it rather than evaluating twice (transitions are idempotent).
+    let mut at_step_end: Option<(T, Eval<T, N, C::State>)> = None;
     loop {
-        let (x, ev) = match eval_at(t, &y) {
+        let reused = at_step_end
+            .take()
+            .filter(|(te, _)| *te == t)
+            .map(|(_, r)| r);
+        let (x, ev) = match reused.map_or_else(|| eval_at(t, &y), Ok) {
             Ok(r) => r,
             Err(s) => return Ok(finish(s, t, samples, stats)),
         };
@@ -652,11 +659,12 @@ where
             },
             // Discrete transitions (phase switches, restarts) are taken after every step.
             |tt, s: &mut (P::State, C::State)| {
-                let (_, ev) = eval_at(tt, s)?;
+                let (x, ev) = eval_at(tt, s)?;
                 // Report a change only when a transition was taken, so that Dopri5 keeps its
                 // first-same-as-last stage otherwise.
                 let changed = ev.state != s.1;
                 s.1 = ev.state;
+                at_step_end = Some((tt, (x, ev)));
                 Ok(changed)
             },
         );
