@@ -32,12 +32,12 @@ use crate::controller::{ControllerState, Evaluation, FeedbackController, Signals
 use crate::error::{ControlError, ParamError};
 use crate::gain::{GainContext, GainLaw};
 use crate::map::ConstraintMap;
-use crate::model::Model;
+use crate::model::{check_finite, invert_regressor, Model};
 use crate::real::{c, to_f64, Real};
 use crate::signals::{max_one, norm};
 use crate::switching::{Gain, Switching};
 use crate::validate;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 /// A non-adaptive gain `K = diag(k)` (per channel), e.g. \[1\]'s `K1`. Usable in any
@@ -255,39 +255,6 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
     pub fn form(&self) -> ProportionalForm {
         self.form
     }
-
-    fn invert_regressor(
-        &self,
-        t: T,
-        phi: &SMatrix<T, N, N>,
-    ) -> Result<SMatrix<T, N, N>, ControlError> {
-        let singular = |rcond: T| ControlError::SingularRegressor {
-            t: to_f64(t),
-            det: to_f64(crate::real::determinant(phi)),
-            rcond: to_f64(rcond),
-            rcond_min: to_f64(self.rcond_min),
-        };
-        let inv = phi.try_inverse().ok_or_else(|| singular(T::zero()))?;
-        let rcond = T::one() / (phi.norm() * inv.norm());
-        // Written so that a NaN condition estimate is rejected too.
-        if rcond >= self.rcond_min {
-            Ok(inv)
-        } else {
-            Err(singular(rcond))
-        }
-    }
-}
-
-fn check_finite<T: Real, const N: usize>(
-    t: T,
-    v: &SVector<T, N>,
-    what: &'static str,
-) -> Result<(), ControlError> {
-    if crate::real::is_finite(t) && v.iter().all(|c| crate::real::is_finite(*c)) {
-        Ok(())
-    } else {
-        Err(ControlError::NonFinite { t: to_f64(t), what })
-    }
 }
 
 impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainLaw<T, N>>
@@ -336,7 +303,7 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         };
         let v = -(p_x + self.ki.component_mul(&st.surface));
         let phi = self.model.regressor(x);
-        let u = self.invert_regressor(t, &phi)? * v;
+        let u = invert_regressor(t, &phi, self.rcond_min)? * v;
         check_finite(t, &u, "control u")?;
         let derivative = ControllerState {
             surface: chi,

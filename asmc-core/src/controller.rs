@@ -4,7 +4,7 @@
 use crate::error::{ControlError, ParamError};
 use crate::gain::{GainContext, GainLaw};
 use crate::map::ConstraintMap;
-use crate::model::Model;
+use crate::model::{check_finite, invert_regressor, Model};
 use crate::real::{to_f64, Real};
 use crate::reference::Reference;
 use crate::signals::max_one;
@@ -337,7 +337,7 @@ where
         let v = self.reference.rate(t, &st.reference) - self.params.gamma * e - robust - drift;
 
         let phi = self.model.regressor(x);
-        let phi_inv = self.invert_regressor(t, &phi)?;
+        let phi_inv = invert_regressor(t, &phi, self.params.rcond_min)?;
         let jac = self.map.jacobian(&zeta, t);
         let scale = match self.params.scaling {
             InputScaling::InverseBetaLo => T::one() / self.model.beta_lo(),
@@ -402,40 +402,6 @@ where
             switching,
             params,
         })
-    }
-
-    /// Inverts `Phi` with a conditioning check.
-    #[inline]
-    fn invert_regressor(
-        &self,
-        t: T,
-        phi: &SMatrix<T, N, N>,
-    ) -> Result<SMatrix<T, N, N>, ControlError> {
-        let singular = |rcond: T| ControlError::SingularRegressor {
-            t: to_f64(t),
-            det: to_f64(crate::real::determinant(phi)),
-            rcond: to_f64(rcond),
-            rcond_min: to_f64(self.params.rcond_min),
-        };
-        let inv = phi.try_inverse().ok_or_else(|| singular(T::zero()))?;
-        let rcond = T::one() / (phi.norm() * inv.norm());
-        // `!(>=)` also rejects a NaN condition estimate.
-        if !(rcond >= self.params.rcond_min) {
-            return Err(singular(rcond));
-        }
-        Ok(inv)
-    }
-}
-
-fn check_finite<T: Real, const N: usize>(
-    t: T,
-    v: &SVector<T, N>,
-    what: &'static str,
-) -> Result<(), ControlError> {
-    if v.iter().all(|c| crate::real::is_finite(*c)) {
-        Ok(())
-    } else {
-        Err(ControlError::NonFinite { t: to_f64(t), what })
     }
 }
 

@@ -76,3 +76,46 @@ where
         self.beta_lo
     }
 }
+
+/// Inverts the regressor `Phi` at time `t`, refusing a singular or ill-conditioned one: the
+/// reciprocal condition estimate `1/(||Phi||_F ||Phi^{-1}||_F)` must be at least `rcond_min`.
+/// Allocation-free; the one place every law inverts `Phi`.
+#[inline]
+pub fn invert_regressor<T: Real, const N: usize>(
+    t: T,
+    phi: &SMatrix<T, N, N>,
+    rcond_min: T,
+) -> Result<SMatrix<T, N, N>, crate::ControlError> {
+    use crate::real::to_f64;
+    let singular = |rcond: T| crate::ControlError::SingularRegressor {
+        t: to_f64(t),
+        det: to_f64(crate::real::determinant(phi)),
+        rcond: to_f64(rcond),
+        rcond_min: to_f64(rcond_min),
+    };
+    let inv = phi.try_inverse().ok_or_else(|| singular(T::zero()))?;
+    let rcond = T::one() / (phi.norm() * inv.norm());
+    // `!(>=)` also rejects a NaN condition estimate.
+    if !(rcond >= rcond_min) {
+        return Err(singular(rcond));
+    }
+    Ok(inv)
+}
+
+/// `Ok` if `t` and every component of `v` are finite, else [`crate::ControlError::NonFinite`]
+/// naming `what`.
+#[inline]
+pub fn check_finite<T: Real, const N: usize>(
+    t: T,
+    v: &SVector<T, N>,
+    what: &'static str,
+) -> Result<(), crate::ControlError> {
+    if crate::real::is_finite(t) && v.iter().all(|c| crate::real::is_finite(*c)) {
+        Ok(())
+    } else {
+        Err(crate::ControlError::NonFinite {
+            t: crate::real::to_f64(t),
+            what,
+        })
+    }
+}
