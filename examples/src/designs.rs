@@ -142,8 +142,8 @@ impl Design {
             _ => [NotReported, NotReported],
         }
     }
-    /// The configurations of Table 1 (eight: (9) and (21) with `mu = 1` and `0.75`, [13], [31],
-    /// [12], [1]) and Fig. 7 ((19)): nine in all.
+    /// The configurations of Table 1 (eight: (9) and (21) with `mu = 1` and `0.75`, \[13\], \[31\],
+    /// \[12\], \[1\]) and Fig. 7 ((19)): nine in all.
     pub fn all() -> Vec<Design> {
         let (th, rej, rst) = (
             PForm::ThetaDot,
