@@ -445,4 +445,8 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for FunnelMap<T, N> {
     fn origin(&self, _t: T) -> SVector<T, N> {
         SVector::zeros()
     }
+
+    fn bounds(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        Some((self.lower(t), self.upper(t)))
+    }
 }

@@ -136,4 +136,8 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for LogisticBox<T, N> {
     fn origin(&self, _t: T) -> SVector<T, N> {
         self.zeta0
     }
+
+    fn bounds(&self, _t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        Some((self.delta1, self.delta2))
+    }
 }

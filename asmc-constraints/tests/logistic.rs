@@ -190,3 +190,13 @@ fn identity_map_is_the_identity() {
     );
     assert_eq!(ConstraintMap::<f64, 2>::origin(&m, 0.0), Vector2::zeros());
 }
+
+#[test]
+fn bounds_report_the_enforced_box() {
+    let m = paper_box();
+    assert_eq!(
+        m.bounds(3.0),
+        Some((Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)))
+    );
+    assert_eq!(ConstraintMap::<f64, 2>::bounds(&IdentityMap, 0.0), None);
+}

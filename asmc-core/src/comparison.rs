@@ -263,6 +263,10 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
     /// `surface` = `int_0^t eps dt`, `reference` = nothing, `gain` = the gain law's state.
     type State = ControllerState<SVector<T, N>, (), G::State>;
 
+    fn constraint(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        self.map.bounds(t)
+    }
+
     fn initial_state(&self, t0: T, x0: &SVector<T, N>) -> Result<Self::State, ControlError> {
         check_finite(t0, x0, "measurement x")?;
         // The law is defined only inside the funnel: reject an initial state outside it.

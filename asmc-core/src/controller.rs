@@ -94,6 +94,13 @@ pub trait FeedbackController<T: Real, const N: usize> {
         Ok(())
     }
 
+    /// The box the controller keeps `x` in at time `t`, if any (its constraint map's
+    /// [`ConstraintMap::bounds`]). For reports and figures; `None` by default.
+    fn constraint(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        let _ = t;
+        None
+    }
+
     /// One sample of a discrete controller: evaluates at `(t, x)` and advances the state by one
     /// forward-Euler step of length `dt`, as a deployed loop does. Returns the evaluation and
     /// the next state.
@@ -451,5 +458,9 @@ where
     fn check_step(&self, dt: T) -> Result<(), ParamError> {
         self.gain.check_step(dt)?;
         self.reference.check_step(dt)
+    }
+
+    fn constraint(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        self.map.bounds(t)
     }
 }

@@ -41,6 +41,13 @@ pub trait ConstraintMap<T: Real, const N: usize> {
     fn contains(&self, x: &SVector<T, N>, t: T) -> bool {
         self.to_unconstrained(x, t).is_ok()
     }
+
+    /// The open box `(lower, upper)` the map keeps `x` in at time `t`, if it is a box (the
+    /// identity keeps nothing: `None`, the default). For reports and figures.
+    fn bounds(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        let _ = t;
+        None
+    }
 }
 
 impl<T: Real, const N: usize, M: ConstraintMap<T, N> + ?Sized> ConstraintMap<T, N> for &M {
@@ -64,5 +71,8 @@ impl<T: Real, const N: usize, M: ConstraintMap<T, N> + ?Sized> ConstraintMap<T, 
     }
     fn contains(&self, x: &SVector<T, N>, t: T) -> bool {
         (**self).contains(x, t)
+    }
+    fn bounds(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        (**self).bounds(t)
     }
 }

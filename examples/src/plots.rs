@@ -610,6 +610,45 @@ fn draw_image_errors(
         }
         labels.push(label);
     }
+    // A controller whose bound moves (a prescribed-performance funnel) gets it drawn too.
+    let first = r.trace.iter().find_map(|s| s.bounds);
+    let moving = r
+        .trace
+        .iter()
+        .filter_map(|s| s.bounds)
+        .any(|b| Some(b) != first);
+    if moving {
+        for k in 0..2 {
+            let label = format!("{} funnel of the controller", names[k]);
+            for (i, side) in [0usize, 1].into_iter().enumerate() {
+                let pts: Vec<(f64, f64)> = r
+                    .trace
+                    .iter()
+                    .filter_map(|s| s.bounds.map(|b| (s.t, b[side][k])))
+                    .filter(|p| p.1.is_finite())
+                    .collect();
+                let series = chart
+                    .draw_series(DashedLineSeries::new(
+                        pts.iter().copied(),
+                        4,
+                        4,
+                        colors[k].mix(0.6).stroke_width(1),
+                    ))
+                    .map_err(other)?;
+                if i == 0 {
+                    let c = colors[k];
+                    series.label(label.as_str()).legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (4, 0)], c.mix(0.6).stroke_width(1))
+                            + PathElement::new(vec![(8, 0), (12, 0)], c.mix(0.6).stroke_width(1))
+                            + PathElement::new(vec![(16, 0), (20, 0)], c.mix(0.6).stroke_width(1))
+                    });
+                }
+                obstacles.extend(pts);
+            }
+            labels.push(label);
+        }
+    }
     if let Some(l) = loss_marker(&mut chart, r, yr, true)? {
         labels.push(l);
     }

@@ -119,6 +119,9 @@ pub struct TraceRow {
     pub gain: f64,
     /// Whether the reference was restarted at this sample.
     pub restarted: bool,
+    /// The box `[lower, upper]` the controller keeps `x` in at this sample (a funnel moves),
+    /// if it enforces one (`None` for law (19) and the barrier designs without a map).
+    pub bounds: Option<[[f64; 2]; 2]>,
 }
 
 /// Table 1's metrics over the final window, at the controller's samples.
@@ -228,6 +231,7 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
             e: v2(&g.e),
             gain: to_f64(g.gain.magnitude(&g.e)),
             restarted: g.restarted,
+            bounds: ctrl.constraint(s.t).map(|(lo, hi)| [v2(&lo), v2(&hi)]),
         });
     };
     let outcome = run_sampled(

@@ -204,3 +204,28 @@ fn paper_figures() {
     .unwrap();
     println!("law9 40 s: {} -> {:?}", r.stop_detail, files);
 }
+
+#[test]
+fn a_moving_funnel_is_drawn_and_recorded() {
+    let spec = RunSpec {
+        t_end: 25.0,
+        ..RunSpec::paper(Scenario::Constant, ActuatorMode::Lag, 1)
+    };
+    let ppc = run_design::<f64>(&Design::Ppc1, &GainOverrides::default(), &spec).unwrap();
+    let b0 = ppc.trace[0].bounds.unwrap();
+    let b_last = ppc.trace.last().unwrap().bounds.unwrap();
+    // The funnel starts as the box and shrinks.
+    assert!((b0[0][0] - LOWER[0]).abs() < 1e-12 && (b0[1][1] - UPPER[1]).abs() < 1e-12);
+    assert!(b_last[1][1] < b0[1][1]);
+    let svg = run_figure_svg(&ppc, LOWER, UPPER, &FigureOptions::default()).unwrap();
+    assert!(svg.contains("funnel of the controller"));
+    // A fixed box is recorded but not drawn twice; law (19) enforces no box at all.
+    let law9 =
+        run_design::<f64>(&Design::Law9 { mu: 1.0 }, &GainOverrides::default(), &spec).unwrap();
+    assert!(law9.trace.iter().all(|s| s.bounds == Some([LOWER, UPPER])));
+    let svg9 = run_figure_svg(&law9, LOWER, UPPER, &FigureOptions::default()).unwrap();
+    assert!(!svg9.contains("funnel of the controller"));
+    let law19 =
+        run_design::<f64>(&Design::Law19 { mu: 1.0 }, &GainOverrides::default(), &spec).unwrap();
+    assert!(law19.trace.iter().all(|s| s.bounds.is_none()));
+}
