@@ -1,6 +1,8 @@
 mod common;
 use asmc_constraints::{IdentityMap, LogisticBox};
-use asmc_core::sim::{run_continuous, run_sampled, ContinuousConfig, Recorder, SampledConfig};
+use asmc_core::sim::{
+    run_continuous, run_sampled, ContinuousConfig, Recorder, SampledConfig, Stop,
+};
 use asmc_core::{leakage_law, FnModel, LeakageLawParams, PerfectSensor};
 use nalgebra::{Matrix2, Vector2};
 
@@ -33,7 +35,11 @@ fn law9_sampled_and_continuous_run() {
         &SampledConfig::new(20.0, 100.0),
     )
     .unwrap();
-    println!("{out:?} last {:?}", rec.rows.last().unwrap().x);
+    assert_eq!(out.stop, Stop::Completed);
+    assert_eq!(rec.rows.len(), 2001);
+    let last = rec.rows.last().unwrap().x;
+    // From |x| = 0.78 the error settles near 0.015 under a 0.2 perturbation (measured 0.0142).
+    assert!(last.norm() < 0.03, "sampled: {last}");
     let mut rec2 = Recorder::default();
     let out2 = run_continuous(
         &plant,
@@ -43,7 +49,13 @@ fn law9_sampled_and_continuous_run() {
         &ContinuousConfig::new(20.0, 0.01),
     )
     .unwrap();
-    println!("{out2:?} last {:?}", rec2.rows.last().unwrap().x);
+    assert_eq!(out2.stop, Stop::Completed);
+    let last2 = rec2.rows.last().unwrap().x;
+    // 100 Hz forward Euler against the continuous loop: first order in 1/fs (measured 7e-5).
+    assert!(
+        (last - last2).norm() < 1e-3,
+        "sampled {last} vs continuous {last2}"
+    );
     let l19 = leakage_law(&model, IdentityMap, &p).unwrap();
     let out3 = run_sampled(
         &plant,
@@ -54,5 +66,7 @@ fn law9_sampled_and_continuous_run() {
         &SampledConfig::new(20.0, 100.0),
     )
     .unwrap();
-    println!("{out3:?}");
+    // The identity map has no walls: (19) runs the whole horizon on this mild plant too.
+    assert_eq!(out3.stop, Stop::Completed);
+    assert_eq!(out3.samples, 2001);
 }

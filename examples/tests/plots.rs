@@ -179,6 +179,7 @@ fn paper_figures() {
         let spec = RunSpec::paper(scenario, ActuatorMode::Lag, 1);
         let r = run_design::<f64>(&design, &GainOverrides::default(), &spec).unwrap();
         let files = write_run_figures(&r, LOWER, UPPER, &dir, stem).unwrap();
+        assert!(files.iter().all(|f| f.exists()), "{files:?}");
         println!("{}: {} -> {:?}", stem, r.stop_detail, files);
     }
     let r = lost_run();
