@@ -1,0 +1,187 @@
+//! Theorem 2's certificate for the barrier law (21): the Lyapunov candidate `W = e^T e/2`
+//! with `e = sigma - kappa`, its constants (`eps_t`, `varrho`, `iota`, `Tc`, note 3's `q*`), the
+//! generator's `p* = sup p ||kappa||`, and the claims (barrier, the proof's bound, (26), (27)
+//! as printed and with note 2's correction).
+
+use super::{
+    controller_sigma_rate, Certificate, ClaimSink, ClaimSpec, FlowPoint, PerturbationScale,
+};
+use asmc_core::{
+    generator::{GeneratorState, TimeBaseGenerator},
+    BarrierGain, ConstraintMap, Controller, ControllerParams, ControllerState, Model, PiSurface,
+    Reference, UnitVector,
+};
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+/// The barrier law (21) as composed in asmc-core: PI surface, time-base generator, barrier
+/// gain, unit vector.
+pub type Barrier<const N: usize, Mo, Ma> = Controller<
+    Mo,
+    Ma,
+    PiSurface<f64, N>,
+    TimeBaseGenerator<f64>,
+    BarrierGain<f64>,
+    UnitVector,
+    ControllerParams<f64, N>,
+>;
+
+/// The constants of Theorem 2.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Theorem2Constants {
+    /// The barrier `eps_t`.
+    pub eps_t: f64,
+    /// `varrho`.
+    pub varrho: f64,
+    /// `iota`.
+    pub iota: f64,
+    /// `Tc`.
+    pub tc: f64,
+    /// `q*` (note 3).
+    pub q_star: f64,
+}
+
+/// Theorem 2's certificate for law (21): `W = 0.5 e^T e`, `Wdot = e^T (sigma_dot - kappa_dot)`.
+///
+/// Claims: 0 `T2.barrier`: `||e|| < eps_t` always (strict: a point with `||e|| = eps_t`
+/// fails, no tolerance); 1 `T2.proof_bound`:
+/// `||e|| <= eps_t q~/(varrho + q~)`, `q~ = max(p*, q*)`, `p* = sup p ||kappa||` (computed from
+/// the generator along the run's own `kappa(0) = sigma(0)`); 2 `T2.27.note2`:
+/// `||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)||` for `t >= Tc` (note 2); 3 `T2.27.printed`:
+/// the same with `varrho/(1+varrho)` as printed; 4 `T2.26`: `Wdot <= 0` where
+/// `||e|| >= eps_t q~/(varrho + q~)`.
+#[derive(Debug, Clone, Copy)]
+pub struct Theorem2<'a, const N: usize, Mo, Ma> {
+    law: &'a Barrier<N, Mo, Ma>,
+    /// The constants.
+    pub k: Theorem2Constants,
+}
+
+/// Theorem 2's claims.
+pub const THEOREM2_CLAIMS: [ClaimSpec; 5] = [
+    ClaimSpec::new(
+        "T2.barrier",
+        "||e|| < eps_t for all t (strict, zero tolerance)",
+    )
+    .bound()
+    .strict(),
+    ClaimSpec::new(
+        "T2.proof_bound",
+        "||e|| <= eps_t q~/(varrho + q~), q~ = max(p*, q*)",
+    )
+    .bound(),
+    ClaimSpec::new(
+        "T2.27.note2",
+        "||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)|| for t >= Tc",
+    )
+    .bound(),
+    ClaimSpec::new(
+        "T2.27.printed",
+        "||sigma|| <= eps_t + varrho/(1+varrho) ||sigma(0)|| for t >= Tc (as printed)",
+    )
+    .bound(),
+    ClaimSpec::new("T2.26", "Wdot <= 0 where ||e|| >= eps_t q~/(varrho + q~)"),
+];
+
+impl<'a, const N: usize, Mo, Ma> Theorem2<'a, N, Mo, Ma>
+where
+    Mo: Model<f64, N>,
+    Ma: ConstraintMap<f64, N> + PerturbationScale,
+{
+    /// The certificate for `law` under the stated assumptions.
+    pub fn new(law: &'a Barrier<N, Mo, Ma>, a: &crate::plant::Assumptions) -> Self {
+        let k = Theorem2Constants {
+            eps_t: law.gain.eps_t(),
+            varrho: law.gain.varrho(),
+            iota: law.reference.iota(),
+            tc: law.reference.tc(),
+            q_star: a.q_star(law.map.lambda_inv_norm()),
+        };
+        Self { law, k }
+    }
+
+    /// `p* = sup_t p(t) ||kappa(t)||` for `kappa(0) = kappa0`, by integrating the scalar
+    /// generator `phi' = -p phi` (RK4, 4000 steps over `[0, horizon]`): valid for either form of `p`.
+    pub fn p_star(&self, kappa0: f64, horizon: f64) -> f64 {
+        let g = &self.law.reference;
+        let n = 4000;
+        let h = horizon / n as f64;
+        let mut phi = kappa0;
+        let mut sup: f64 = 0.0;
+        for i in 0..n {
+            let t = i as f64 * h;
+            sup = sup.max(g.p(t) * phi);
+            let k1 = -g.p(t) * phi;
+            let k2 = -g.p(t + h / 2.0) * (phi + h / 2.0 * k1);
+            let k3 = -g.p(t + h / 2.0) * (phi + h / 2.0 * k2);
+            let k4 = -g.p(t + h) * (phi + h * k3);
+            phi += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        sup.max(g.p(horizon) * phi)
+    }
+}
+
+/// Theorem 2's per-trajectory memory.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Theorem2Memory {
+    /// `t0`.
+    pub t0: f64,
+    /// `||sigma(0)||`.
+    pub sigma0: f64,
+    /// `q~ = max(p*, q*)`.
+    pub q_tilde: f64,
+}
+
+type BarState<const N: usize> = ControllerState<SVector<f64, N>, GeneratorState<f64, N>, ()>;
+
+impl<const N: usize, Mo, Ma> Certificate<N> for Theorem2<'_, N, Mo, Ma>
+where
+    Mo: Model<f64, N>,
+    Ma: ConstraintMap<f64, N> + PerturbationScale,
+{
+    type State = BarState<N>;
+    type Memory = Theorem2Memory;
+
+    fn claims(&self) -> &[ClaimSpec] {
+        &THEOREM2_CLAIMS
+    }
+    fn lyapunov(&self, p: &FlowPoint<'_, N, Self::State>) -> f64 {
+        0.5 * p.eval.signals.e.norm_squared()
+    }
+    fn lyapunov_rate(&self, p: &FlowPoint<'_, N, Self::State>) -> f64 {
+        let sdot = controller_sigma_rate(self.law, p);
+        let kdot = self.law.reference.rate(p.t, &p.eval.state.reference);
+        p.eval.signals.e.dot(&(sdot - kdot))
+    }
+    fn start(&self, p: &FlowPoint<'_, N, Self::State>) -> Theorem2Memory {
+        let s0 = p.eval.signals.sigma.norm();
+        let horizon = 2.0 * self.k.tc;
+        let p_star = self.p_star(s0, horizon);
+        Theorem2Memory {
+            t0: p.t,
+            sigma0: s0,
+            q_tilde: p_star.max(self.k.q_star),
+        }
+    }
+    fn check(
+        &self,
+        p: &FlowPoint<'_, N, Self::State>,
+        m: &mut Theorem2Memory,
+        sink: &mut ClaimSink,
+    ) {
+        let k = &self.k;
+        let g = &p.eval.signals;
+        let en = g.e.norm();
+        sink.check(0, en, k.eps_t);
+        let thr = k.eps_t * m.q_tilde / (k.varrho + m.q_tilde);
+        sink.check(1, en, thr);
+        if p.t - m.t0 >= k.tc {
+            let sn = g.sigma.norm();
+            sink.check(2, sn, k.eps_t + k.iota / (1.0 + k.iota) * m.sigma0);
+            sink.check(3, sn, k.eps_t + k.varrho / (1.0 + k.varrho) * m.sigma0);
+        }
+        if en >= thr {
+            sink.check(4, self.lyapunov_rate(p), 0.0);
+        }
+    }
+}
