@@ -1,12 +1,12 @@
 //! Cases (a plant, a box, an initial state, gains and a horizon, all parameters) and the
 //! paper's laws verified on them through the public API.
 
-use crate::certificate::{Leakage, Theorem1, Theorem2};
+use crate::certificate::{Certificate, Leakage, Theorem1, Theorem2};
 use crate::check::{check_trajectory, CheckConfig, TrajectoryReport};
 use crate::plant::{BoxParams, KnownModel, PlantParams};
 use asmc_constraints::{IdentityMap, LogisticBox};
-use asmc_core::ParamError;
 use asmc_core::{barrier_law, leakage_law, BarrierLaw, BarrierLawParams, LeakageLawParams};
+use asmc_core::{FeedbackController, ParamError};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 use std::ops::RangeInclusive;
@@ -153,6 +153,29 @@ fn config<const N: usize, G>(c: &Case<N, G>, base: &CheckConfig<N>) -> CheckConf
     cfg
 }
 
+/// Checks `cert` for `law` on the case's plant from its `x(0)`, over its horizon and box, and
+/// files the result under the law's name: the common tail of every `verify_law*`.
+fn report<const N: usize, G, C, K>(
+    c: &Case<N, G>,
+    base: &CheckConfig<N>,
+    name: &str,
+    law: &C,
+    cert: &K,
+) -> Result<Report<N, G>, ParamError>
+where
+    G: Clone,
+    C: FeedbackController<f64, N>,
+    K: Certificate<N, State = C::State>,
+{
+    let plant = c.plant.plant();
+    let tr = check_trajectory(&plant, law, cert, plant.state(c.x0()), &config(c, base))?;
+    Ok(Report {
+        law: name.into(),
+        case: c.clone(),
+        trajectory: tr,
+    })
+}
+
 /// Verifies Theorem 1's claims (and invariance of the box) for law (9) on a case.
 pub fn verify_law9<const N: usize>(
     c: &Case<N, LeakageLawParams<f64, N>>,
@@ -160,13 +183,7 @@ pub fn verify_law9<const N: usize>(
 ) -> Result<Report<N, LeakageLawParams<f64, N>>, ParamError> {
     let law = law9(c)?;
     let cert = Theorem1::new(&law, &c.plant.assumptions());
-    let plant = c.plant.plant();
-    let tr = check_trajectory(&plant, &law, &cert, plant.state(c.x0()), &config(c, base))?;
-    Ok(Report {
-        law: "(9)".into(),
-        case: c.clone(),
-        trajectory: tr,
-    })
+    report(c, base, "(9)", &law, &cert)
 }
 
 /// Verifies Theorem 1's claims for law (19) (with `alpha* = alpha_bar`) and invariance of the
@@ -177,13 +194,7 @@ pub fn verify_law19<const N: usize>(
 ) -> Result<Report<N, LeakageLawParams<f64, N>>, ParamError> {
     let law = law19(c)?;
     let cert = Theorem1::new(&law, &c.plant.assumptions());
-    let plant = c.plant.plant();
-    let tr = check_trajectory(&plant, &law, &cert, plant.state(c.x0()), &config(c, base))?;
-    Ok(Report {
-        law: "(19)".into(),
-        case: c.clone(),
-        trajectory: tr,
-    })
+    report(c, base, "(19)", &law, &cert)
 }
 
 /// Verifies Theorem 2's claims (and invariance of the box) for law (21) on a case.
@@ -193,11 +204,5 @@ pub fn verify_law21<const N: usize>(
 ) -> Result<Report<N, BarrierLawParams<f64, N>>, ParamError> {
     let law = law21(c)?;
     let cert = Theorem2::new(&law, &c.plant.assumptions());
-    let plant = c.plant.plant();
-    let tr = check_trajectory(&plant, &law, &cert, plant.state(c.x0()), &config(c, base))?;
-    Ok(Report {
-        law: "(21)".into(),
-        case: c.clone(),
-        trajectory: tr,
-    })
+    report(c, base, "(21)", &law, &cert)
 }
