@@ -248,14 +248,7 @@ impl ClaimSink {
     /// [`ClaimSink::check`], returning the error for an index outside the open claims (which is
     /// also recorded).
     pub fn try_check(&mut self, i: usize, lhs: f64, rhs: f64) -> Result<(), ClaimIndexError> {
-        if i >= self.open {
-            let e = ClaimIndexError {
-                index: i,
-                claims: self.open,
-            };
-            self.error.get_or_insert(e);
-            return Err(e);
-        }
+        self.open_index(i)?;
         let margin = rhs - lhs;
         let ok = if self.strict[i] {
             margin > 0.0
@@ -276,6 +269,12 @@ impl ClaimSink {
         lhs: f64,
         rhs: f64,
     ) -> Result<(), ClaimIndexError> {
+        self.open_index(i)?;
+        self.record(i, holds, lhs, rhs);
+        Ok(())
+    }
+    /// `Ok` if claim `i` is open; otherwise records (the first) and returns the error.
+    fn open_index(&mut self, i: usize) -> Result<(), ClaimIndexError> {
         if i >= self.open {
             let e = ClaimIndexError {
                 index: i,
@@ -284,7 +283,6 @@ impl ClaimSink {
             self.error.get_or_insert(e);
             return Err(e);
         }
-        self.record(i, holds, lhs, rhs);
         Ok(())
     }
     fn record(&mut self, i: usize, ok: bool, lhs: f64, rhs: f64) {
