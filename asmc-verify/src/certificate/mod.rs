@@ -352,8 +352,9 @@ pub trait Certificate<const N: usize> {
 }
 
 /// `sigma_dot = chi_dot + drift(chi)` with `chi_dot = J^{-1} (xdot - partial_t x)` for a map
-/// whose origin `zeta0` is constant: the exact rate of the sliding variable of a composed
-/// [`Controller`] from the plant's `xdot`.
+/// whose origin `zeta0` is constant: the exact rate of the sliding variable (7) of a composed
+/// [`Controller`] from the plant's `xdot`, through the map (4)/(5) `x = Xi(zeta, t)` with
+/// diagonal Jacobian `J = partial_zeta Xi`.
 pub fn sigma_rate<const N: usize, Ma, S>(
     map: &Ma,
     surface: &S,
@@ -385,7 +386,7 @@ where
     sigma_rate(&law.map, &law.surface, p.t, &g.zeta, &g.chi, &p.xdot)
 }
 
-/// The smallest eigenvalue of a symmetric matrix.
+/// The smallest eigenvalue of a symmetric matrix (`lambda_min(Gamma)` of Theorem 1's `omega1`).
 pub fn lambda_min<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
     let d = DMatrix::from_column_slice(N, N, m.as_slice());
     d.symmetric_eigenvalues().min()

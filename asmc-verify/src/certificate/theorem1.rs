@@ -14,7 +14,7 @@ use asmc_core::{
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
-/// The constants of Theorem 1 (with note 3's `q*`).
+/// The constants of Theorem 1's inequality (17) and its ultimate bound (with note 3's `q*`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Theorem1Constants {
     /// `q* = alpha* + beta_hi/beta_lo - 1`.
@@ -132,7 +132,8 @@ pub struct Theorem1<'a, const N: usize, Mo, Ma> {
     pub k: Theorem1Constants,
 }
 
-/// Theorem 1's claims.
+/// Theorem 1's claims, indexed as [`Theorem1`] documents them: (17) as printed, outside the
+/// layer and with the layer term (note 4), and the envelopes and ultimate bounds.
 pub const THEOREM1_CLAIMS: [ClaimSpec; 8] = [
     ClaimSpec::new(
         "T1.17.printed",
@@ -204,7 +205,8 @@ where
     }
 }
 
-/// Theorem 1's per-trajectory memory.
+/// Theorem 1's per-trajectory memory: what the envelopes and ultimate bounds of (17) need of
+/// the run so far.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Theorem1Memory {
     /// `V(0)`.

@@ -26,7 +26,8 @@ pub type Barrier<const N: usize, Mo, Ma> = Controller<
     ControllerParams<f64, N>,
 >;
 
-/// The constants of Theorem 2.
+/// The constants of Theorem 2 for law (21): the barrier gain's `eps_t` and `varrho`, the
+/// time-base generator's `iota` and `Tc`, and note 3's `q*`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Theorem2Constants {
     /// The barrier `eps_t`.
@@ -57,7 +58,8 @@ pub struct Theorem2<'a, const N: usize, Mo, Ma> {
     pub k: Theorem2Constants,
 }
 
-/// Theorem 2's claims.
+/// Theorem 2's claims, indexed as [`Theorem2`] documents them: the barrier, the proof's bound,
+/// (27) with note 2's constant and as printed, and (26).
 pub const THEOREM2_CLAIMS: [ClaimSpec; 5] = [
     ClaimSpec::new(
         "T2.barrier",
@@ -121,7 +123,8 @@ where
     }
 }
 
-/// Theorem 2's per-trajectory memory.
+/// Theorem 2's per-trajectory memory: the run's start, `||sigma(0)||` for (27) and `q~` for
+/// the proof's bound and (26).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Theorem2Memory {
     /// `t0`.
