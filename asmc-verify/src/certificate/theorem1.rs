@@ -125,6 +125,8 @@ pub type Leakage<const N: usize, Mo, Ma> = Controller<
 /// running maximum is taken over the checked (record) points, so between records it can
 /// under-estimate the continuous-time sup: a failure of claim 6 or 7 may come from that
 /// sampling, a pass cannot come from it being too large.
+///
+/// [`ClaimReport::a_posteriori`]: super::ClaimReport::a_posteriori
 #[derive(Debug, Clone, Copy)]
 pub struct Theorem1<'a, const N: usize, Mo, Ma> {
     law: &'a Leakage<N, Mo, Ma>,
