@@ -1,18 +1,335 @@
-//! The continuous-time driver.
+//! The continuous-time loop: [`ContinuousSimulator`] and its one-call driver
+//! [`run_continuous`].
 
-use super::config::{last_index, ContinuousConfig};
+use super::config::ContinuousConfig;
 use super::integrate::{integrate, StepStats};
-use super::monitor::output_checked;
-use super::observe::{Observer, Sample};
+use super::monitor::{output_checked, BoxMonitor};
+use super::observe::{Observer, ObserverRef, Sample};
+use super::progress::{Progress, Status};
 use super::stop::{Outcome, Stop};
 use crate::controller::{Evaluation, FeedbackController};
 use crate::error::ParamError;
 use crate::plant::Plant;
-use crate::real::{c, to_f64, Real};
+use crate::real::{to_f64, Real};
 use nalgebra::SVector;
 
-/// Runs a continuous-time closed loop: the controller is evaluated at every integrator stage
-/// ([`FeedbackController::evaluate_stage`]) and its states are integrated with the plant.
+/// The true output and the controller's evaluation at one accepted point.
+type Evaluated<T, const N: usize, S> = (SVector<T, N>, Evaluation<T, N, S>);
+
+/// A continuous-time closed loop that can be advanced in pieces: the controller is evaluated
+/// at every integrator stage ([`FeedbackController::evaluate_stage`]) and its states are
+/// integrated with the plant's (see the [module docs](super) and [`run_continuous`]).
+///
+/// It holds the loop's state explicitly between calls: the time and record index, the plant's
+/// and the controller's states, the counters, the integrator's step-size memory and the
+/// evaluation made at the end of the last accepted step (reused at the next record instant),
+/// so that a run advanced in several pieces is bit-for-bit the run made in one.
+///
+/// The simulator rests at record instants `t_k = t0 + k record_dt`, with the observation at
+/// `t_k` pending: [`advance_to(t)`](Self::advance_to) observes every record instant before `t`
+/// and integrates up to the last `t_k <= t`; a target at or after `t_end` ends the run.
+///
+/// ```
+/// use asmc_core::sim::{ContinuousConfig, ContinuousSimulator, Status, Stop};
+/// use asmc_core::{leakage_law, FnModel, LeakageLawParams, OutputLost, Plant};
+/// use nalgebra::{Matrix1, Vector1};
+///
+/// /// `xdot = -0.2 + u`, the command latched in the state.
+/// struct Drifting;
+/// impl Plant<f64, 1> for Drifting {
+///     type State = (Vector1<f64>, Vector1<f64>);
+///     fn derivative(&self, _t: f64, s: &Self::State) -> Self::State {
+///         (Vector1::new(-0.2) + s.1, Vector1::zeros())
+///     }
+///     fn apply_command(&self, _t: f64, s: &Self::State, u: &Vector1<f64>) -> Self::State {
+///         (s.0, *u)
+///     }
+///     fn output(&self, _t: f64, s: &Self::State) -> Result<Vector1<f64>, OutputLost> {
+///         Ok(s.0)
+///     }
+/// }
+///
+/// let model = FnModel::new(|_x: &Vector1<f64>| Matrix1::identity(), |_x: &Vector1<f64>| 0.0, 1.0)?;
+/// let mut p = LeakageLawParams::paper();
+/// p.gamma = Matrix1::new(1.0);
+/// let law = leakage_law(model, asmc_constraints::IdentityMap, &p)?;
+/// let cfg = ContinuousConfig::new(2.0, 0.1);
+/// let x0 = (Vector1::new(0.5), Vector1::zeros());
+/// let mut times = Vec::new();
+/// let observer = |s: &asmc_core::sim::Sample<'_, f64, 1, _, _>| times.push(s.t);
+/// let mut sim = ContinuousSimulator::new(&Drifting, &law, observer, x0, &cfg)?;
+///
+/// assert_eq!(sim.advance_to(1.0)?, Status::Reached);
+/// assert_eq!((sim.record_index(), sim.samples()), (10, 10));
+/// let Status::Ended(out) = sim.advance_to(2.0)? else { unreachable!() };
+/// assert_eq!((out.stop, out.samples), (Stop::Completed, 21));
+/// drop(sim);
+/// assert_eq!(times.len(), 21);
+/// # Ok::<(), asmc_core::ParamError>(())
+/// ```
+#[derive(Debug)]
+pub struct ContinuousSimulator<'a, T, const N: usize, P, C, O>
+where
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+{
+    plant: &'a P,
+    ctrl: &'a C,
+    observer: O,
+    cfg: ContinuousConfig<T, N>,
+    progress: Progress<T>,
+    plant_state: P::State,
+    /// `None` only when the run ended at initialisation.
+    ctrl_state: Option<C::State>,
+    /// The evaluation made after the last accepted step, with its time: at a record instant
+    /// already, so it is reused there rather than evaluated twice (transitions are idempotent).
+    at_step_end: Option<(T, Evaluated<T, N, C::State>)>,
+}
+
+/// Evaluates the controller at an accepted point `(t, plant, controller)`, with the true
+/// output, taking its discrete transitions.
+fn evaluate_at<T, const N: usize, P, C>(
+    plant: &P,
+    ctrl: &C,
+    monitor: &Option<BoxMonitor<T, N>>,
+    t: T,
+    ps: &P::State,
+    cs: &C::State,
+) -> Result<Evaluated<T, N, C::State>, Stop>
+where
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+{
+    let x = output_checked(plant, monitor, t, ps)?;
+    let ev = ctrl.evaluate(t, &x, cs).map_err(Stop::Controller)?;
+    Ok((x, ev))
+}
+
+impl<'a, T, const N: usize, P, C, O> ContinuousSimulator<'a, T, N, P, C, O>
+where
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+    O: Observer<T, N, P::State, C::State>,
+{
+    /// Checks the settings (the plant's input must be memoryless,
+    /// [`Plant::memoryless_input`]), starts the observer and initialises the controller from
+    /// the true output at `t0`. Returns `Err` only for invalid settings; a run that cannot start
+    /// is ended at once, with that [`Stop`] in its [`outcome`](Self::outcome).
+    pub fn new(
+        plant: &'a P,
+        ctrl: &'a C,
+        observer: O,
+        x0: P::State,
+        cfg: &ContinuousConfig<T, N>,
+    ) -> Result<Self, ParamError> {
+        cfg.check()?;
+        if !plant.memoryless_input() {
+            return Err(ParamError::new(
+                "plant",
+                "a plant with input memory (delay)",
+                "a memoryless input for continuous-time control",
+            ));
+        }
+        let mut sim = Self {
+            plant,
+            ctrl,
+            observer,
+            cfg: *cfg,
+            progress: Progress::new(cfg.t0, cfg.t_end, cfg.record_dt),
+            plant_state: x0,
+            ctrl_state: None,
+            at_step_end: None,
+        };
+        let t = cfg.t0;
+        sim.observer.start(t, &sim.plant_state);
+        let x = match output_checked(plant, &cfg.monitor, t, &sim.plant_state) {
+            Ok(x) => x,
+            Err(stop) => {
+                sim.end(stop, t);
+                return Ok(sim);
+            }
+        };
+        match ctrl.initial_state(t, &x) {
+            Ok(cs) => sim.ctrl_state = Some(cs),
+            Err(e) => {
+                sim.end(Stop::Controller(e), t);
+            }
+        }
+        Ok(sim)
+    }
+
+    /// Advances to the last record instant `t_k <= t` (observing every one before it), or to
+    /// the end of the run if `t >= t_end`, stopping early at a stop event. Can be called again
+    /// with a later target; once the run has ended it returns [`Status::Ended`] again.
+    ///
+    /// `Err` for a NaN target or one before [`time`](Self::time).
+    pub fn advance_to(&mut self, t: T) -> Result<Status, ParamError> {
+        let (k_target, to_end) = self.progress.target(t)?;
+        while self.progress.outcome.is_none() && (self.progress.k < k_target || to_end) {
+            self.step();
+        }
+        Ok(self.progress.status())
+    }
+
+    /// Runs to the end (as `advance_to(t_end)`) and returns the outcome.
+    pub fn finish(&mut self) -> Outcome {
+        loop {
+            if let Some(outcome) = self.step() {
+                return outcome;
+            }
+        }
+    }
+
+    /// One record and the integration to the next, unless the run has ended; the outcome once
+    /// it has. (The controller state is missing only when the start failed, which ended the
+    /// run.)
+    fn step(&mut self) -> Option<Outcome> {
+        if self.progress.outcome.is_none() {
+            if let Some(mut cs) = self.ctrl_state {
+                let r = self.record_and_integrate(&mut cs);
+                self.ctrl_state = Some(cs);
+                if let Err((stop, t)) = r {
+                    self.end(stop, t);
+                }
+            }
+        }
+        self.progress.outcome
+    }
+
+    /// Observes record instant `k` and, unless it is the last, integrates to `t_{k+1}`.
+    /// `Err((stop, t))` when the run ends here.
+    fn record_and_integrate(&mut self, cs: &mut C::State) -> Result<(), (Stop, T)> {
+        let plant = self.plant;
+        let ctrl = self.ctrl;
+        let monitor = &self.cfg.monitor;
+        let k = self.progress.k;
+        let t = self.progress.t;
+        let reused = self
+            .at_step_end
+            .take()
+            .filter(|(te, _)| *te == t)
+            .map(|(_, r)| r);
+        let (x, ev) = match reused {
+            Some(r) => r,
+            None => {
+                evaluate_at(plant, ctrl, monitor, t, &self.plant_state, cs).map_err(|s| (s, t))?
+            }
+        };
+        *cs = ev.state;
+        let flow = self.observer.observe(&Sample {
+            t,
+            plant: &self.plant_state,
+            x,
+            measured: x,
+            eval: &ev,
+        });
+        self.progress.samples += 1;
+        if flow.is_break() {
+            return Err((Stop::Observer { t: to_f64(t) }, t));
+        }
+        if k == self.progress.last {
+            return Err((Stop::Completed, t));
+        }
+        let t_next = self.progress.grid_time(k + 1);
+        let at_step_end = &mut self.at_step_end;
+        let (ps, next_cs) = integrate(
+            &self.cfg.integrator,
+            t,
+            t_next,
+            (self.plant_state.clone(), *cs),
+            &mut self.progress.h,
+            &mut self.progress.stats,
+            |tt, s: &(P::State, C::State)| {
+                let x = output_checked(plant, monitor, tt, &s.0)?;
+                let ev = ctrl
+                    .evaluate_stage(tt, &x, &s.1)
+                    .map_err(Stop::Controller)?;
+                let latched = plant.apply_command(tt, &s.0, &ev.u);
+                Ok((plant.derivative(tt, &latched), ev.derivative))
+            },
+            // Discrete transitions (phase switches, restarts) are taken after every step.
+            |tt, s: &mut (P::State, C::State)| {
+                let (x, ev) = evaluate_at(plant, ctrl, monitor, tt, &s.0, &s.1)?;
+                // Report a change only when a transition was taken, so that Dopri5 keeps its
+                // first-same-as-last stage otherwise.
+                let changed = ev.state != s.1;
+                s.1 = ev.state;
+                *at_step_end = Some((tt, (x, ev)));
+                Ok(changed)
+            },
+        )
+        .map_err(|s| (s, t_next))?;
+        self.plant_state = ps;
+        *cs = next_cs;
+        self.progress.k = k + 1;
+        self.progress.t = t_next;
+        Ok(())
+    }
+
+    fn end(&mut self, stop: Stop, t: T) -> Outcome {
+        let outcome = self.progress.end(stop, t);
+        self.observer.finish(&outcome);
+        outcome
+    }
+
+    /// The current time: the record instant `t_k` whose observation is pending (after the run
+    /// has ended, the last instant reached before the stop).
+    pub fn time(&self) -> T {
+        self.progress.t
+    }
+    /// The index `k` of the pending record instant.
+    pub fn record_index(&self) -> usize {
+        self.progress.k
+    }
+    /// The plant's state at [`time`](Self::time).
+    pub fn plant_state(&self) -> &P::State {
+        &self.plant_state
+    }
+    /// The controller's state at [`time`](Self::time) (after the transitions of the last
+    /// accepted step); `None` if the run ended at initialisation.
+    pub fn controller_state(&self) -> Option<&C::State> {
+        self.ctrl_state.as_ref()
+    }
+    /// Observations made so far.
+    pub fn samples(&self) -> usize {
+        self.progress.samples
+    }
+    /// The integrator's counters so far.
+    pub fn step_stats(&self) -> StepStats {
+        self.progress.stats
+    }
+    /// The adaptive integrator's step-size memory (zero before its first step, and for RK4).
+    pub fn step_size(&self) -> T {
+        self.progress.h
+    }
+    /// The settings of the run.
+    pub fn config(&self) -> &ContinuousConfig<T, N> {
+        &self.cfg
+    }
+    /// How the run ended, once it has.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.progress.outcome
+    }
+    /// The observer.
+    pub fn observer(&self) -> &O {
+        &self.observer
+    }
+    /// The observer, mutably.
+    pub fn observer_mut(&mut self) -> &mut O {
+        &mut self.observer
+    }
+    /// Gives back the observer.
+    pub fn into_observer(self) -> O {
+        self.observer
+    }
+}
+
+/// Runs a continuous-time closed loop to the end in one call (a [`ContinuousSimulator`]): the
+/// controller is evaluated at every integrator stage ([`FeedbackController::evaluate_stage`])
+/// and its states are integrated with the plant.
 /// Discrete transitions of the controller (phase switches) are taken after every accepted step.
 /// A trial stage outside the controller's domain (a box wall, a barrier) makes Dopri5 reject and
 /// shorten the step; reaching it at an accepted point stops the run. A barrier is therefore a
@@ -34,99 +351,5 @@ where
     C: FeedbackController<T, N>,
     O: Observer<T, N, P::State, C::State>,
 {
-    cfg.check()?;
-    if !plant.memoryless_input() {
-        return Err(ParamError::new(
-            "plant",
-            "a plant with input memory (delay)",
-            "a memoryless input for continuous-time control",
-        ));
-    }
-    let mut stats = StepStats::default();
-    let mut h = T::zero();
-    let mut samples = 0usize;
-    let finish = |stop: Stop, t: T, samples: usize, stats: StepStats| Outcome {
-        t_end: stop.time().unwrap_or(to_f64(t)),
-        stop,
-        samples,
-        steps: stats,
-    };
-    let monitor = &cfg.monitor;
-    let mut t = cfg.t0;
-    let x = match output_checked(plant, monitor, t, &x0) {
-        Ok(x) => x,
-        Err(s) => return Ok(finish(s, t, 0, stats)),
-    };
-    let cs = match ctrl.initial_state(t, &x) {
-        Ok(s) => s,
-        Err(e) => return Ok(finish(Stop::Controller(e), t, 0, stats)),
-    };
-    let mut y = (x0, cs);
-    let last = last_index(cfg.t0, cfg.t_end, cfg.record_dt);
-    let mut k = 0usize;
-    // Evaluate the controller at (t, y): the true output and the evaluation.
-    type Eval<T, const N: usize, S> = (SVector<T, N>, Evaluation<T, N, S>);
-    let eval_at = |tt: T, s: &(P::State, C::State)| -> Result<Eval<T, N, C::State>, Stop> {
-        let x = output_checked(plant, monitor, tt, &s.0)?;
-        let ev = ctrl.evaluate(tt, &x, &s.1).map_err(Stop::Controller)?;
-        Ok((x, ev))
-    };
-    // The evaluation made after the last accepted step of the previous segment is at this
-    // record point already: reuse it rather than evaluating twice (transitions are idempotent).
-    let mut at_step_end: Option<(T, Eval<T, N, C::State>)> = None;
-    loop {
-        let reused = at_step_end
-            .take()
-            .filter(|(te, _)| *te == t)
-            .map(|(_, r)| r);
-        let (x, ev) = match reused.map_or_else(|| eval_at(t, &y), Ok) {
-            Ok(r) => r,
-            Err(s) => return Ok(finish(s, t, samples, stats)),
-        };
-        y.1 = ev.state;
-        observer.observe(&Sample {
-            t,
-            plant: &y.0,
-            x,
-            measured: x,
-            eval: &ev,
-        });
-        samples += 1;
-        if k == last {
-            return Ok(finish(Stop::Completed, t, samples, stats));
-        }
-        let t_next = cfg.t0 + cfg.record_dt * c::<T>((k + 1) as f64);
-        let r = integrate(
-            &cfg.integrator,
-            t,
-            t_next,
-            y.clone(),
-            &mut h,
-            &mut stats,
-            |tt, s: &(P::State, C::State)| {
-                let x = output_checked(plant, monitor, tt, &s.0)?;
-                let ev = ctrl
-                    .evaluate_stage(tt, &x, &s.1)
-                    .map_err(Stop::Controller)?;
-                let latched = plant.apply_command(tt, &s.0, &ev.u);
-                Ok((plant.derivative(tt, &latched), ev.derivative))
-            },
-            // Discrete transitions (phase switches, restarts) are taken after every step.
-            |tt, s: &mut (P::State, C::State)| {
-                let (x, ev) = eval_at(tt, s)?;
-                // Report a change only when a transition was taken, so that Dopri5 keeps its
-                // first-same-as-last stage otherwise.
-                let changed = ev.state != s.1;
-                s.1 = ev.state;
-                at_step_end = Some((tt, (x, ev)));
-                Ok(changed)
-            },
-        );
-        match r {
-            Ok(yn) => y = yn,
-            Err(s) => return Ok(finish(s, t_next, samples, stats)),
-        }
-        t = t_next;
-        k += 1;
-    }
+    Ok(ContinuousSimulator::new(plant, ctrl, ObserverRef(observer), x0, cfg)?.finish())
 }

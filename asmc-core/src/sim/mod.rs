@@ -14,13 +14,15 @@ mod continuous;
 mod integrate;
 mod monitor;
 mod observe;
+mod progress;
 mod sampled;
 mod stop;
 
 pub use config::{ContinuousConfig, ControllerUpdate, SampledConfig};
-pub use continuous::run_continuous;
+pub use continuous::{run_continuous, ContinuousSimulator};
 pub use integrate::{integrate, Integrator, StepStats};
 pub use monitor::BoxMonitor;
-pub use observe::{Observer, Record, Recorder, Sample};
-pub use sampled::run_sampled;
+pub use observe::{IntoControlFlow, Observer, Record, Recorder, Sample};
+pub use progress::Status;
+pub use sampled::{run_sampled, SampledSimulator};
 pub use stop::{Outcome, Stop};

@@ -1,7 +1,9 @@
 //! Observers of a run: [`Sample`], [`Observer`], and the [`Recorder`] that keeps [`Record`]s.
 
+use super::stop::Outcome;
 use crate::controller::Evaluation;
 use crate::real::Real;
+use core::ops::ControlFlow;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -20,21 +22,89 @@ pub struct Sample<'a, T: Real, const N: usize, PS, CS> {
     pub eval: &'a Evaluation<T, N, CS>,
 }
 
-/// Receives every observation of a run.
+/// What an observer's `observe` may return: `()` (go on) or a [`ControlFlow`], whose `Break`
+/// stops the run with [`Stop::Observer`](super::Stop::Observer).
+pub trait IntoControlFlow {
+    /// As a [`ControlFlow`]: `Continue` to go on, `Break` to stop the run.
+    fn into_control_flow(self) -> ControlFlow<()>;
+}
+
+impl IntoControlFlow for () {
+    #[inline]
+    fn into_control_flow(self) -> ControlFlow<()> {
+        ControlFlow::Continue(())
+    }
+}
+
+impl IntoControlFlow for ControlFlow<()> {
+    #[inline]
+    fn into_control_flow(self) -> ControlFlow<()> {
+        self
+    }
+}
+
+/// Receives every observation of a run, and may stop it.
+///
+/// `()` observes nothing; a closure `|s: &Sample<..>| { .. }` returning `()` or a
+/// [`ControlFlow<()>`] is an observer; so is a pair `(A, B)` of observers (both see every
+/// observation; the run stops if either breaks).
 pub trait Observer<T: Real, const N: usize, PS, CS> {
-    /// Called at every sample (sampled mode) or record time (continuous mode).
-    fn observe(&mut self, s: &Sample<'_, T, N, PS, CS>);
+    /// Called once when the run starts, with the start time and the initial plant state, before
+    /// the first measurement. The default does nothing.
+    fn start(&mut self, t0: T, plant: &PS) {
+        let _ = (t0, plant);
+    }
+    /// Called at every sample (sampled mode) or record time (continuous mode). `Break` stops the
+    /// run after this observation ([`Stop::Observer`](super::Stop::Observer)).
+    fn observe(&mut self, s: &Sample<'_, T, N, PS, CS>) -> ControlFlow<()>;
+    /// Called once when the run ends (completed or stopped), with its outcome. The default does
+    /// nothing.
+    fn finish(&mut self, outcome: &Outcome) {
+        let _ = outcome;
+    }
 }
 
 impl<T: Real, const N: usize, PS, CS> Observer<T, N, PS, CS> for () {
-    fn observe(&mut self, _s: &Sample<'_, T, N, PS, CS>) {}
+    #[inline]
+    fn observe(&mut self, _s: &Sample<'_, T, N, PS, CS>) -> ControlFlow<()> {
+        ControlFlow::Continue(())
+    }
 }
 
-impl<T: Real, const N: usize, PS, CS, F: FnMut(&Sample<'_, T, N, PS, CS>)> Observer<T, N, PS, CS>
-    for F
+impl<T, const N: usize, PS, CS, F, R> Observer<T, N, PS, CS> for F
+where
+    T: Real,
+    F: FnMut(&Sample<'_, T, N, PS, CS>) -> R,
+    R: IntoControlFlow,
 {
-    fn observe(&mut self, s: &Sample<'_, T, N, PS, CS>) {
-        self(s)
+    #[inline]
+    fn observe(&mut self, s: &Sample<'_, T, N, PS, CS>) -> ControlFlow<()> {
+        self(s).into_control_flow()
+    }
+}
+
+impl<T, const N: usize, PS, CS, A, B> Observer<T, N, PS, CS> for (A, B)
+where
+    T: Real,
+    A: Observer<T, N, PS, CS>,
+    B: Observer<T, N, PS, CS>,
+{
+    fn start(&mut self, t0: T, plant: &PS) {
+        self.0.start(t0, plant);
+        self.1.start(t0, plant);
+    }
+    fn observe(&mut self, s: &Sample<'_, T, N, PS, CS>) -> ControlFlow<()> {
+        let a = self.0.observe(s);
+        let b = self.1.observe(s);
+        if a.is_break() || b.is_break() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+    fn finish(&mut self, outcome: &Outcome) {
+        self.0.finish(outcome);
+        self.1.finish(outcome);
     }
 }
 
@@ -67,7 +137,7 @@ pub struct Recorder<T: Real, const N: usize> {
 }
 
 impl<T: Real, const N: usize, PS, CS> Observer<T, N, PS, CS> for Recorder<T, N> {
-    fn observe(&mut self, s: &Sample<'_, T, N, PS, CS>) {
+    fn observe(&mut self, s: &Sample<'_, T, N, PS, CS>) -> ControlFlow<()> {
         let g = &s.eval.signals;
         self.rows.push(Record {
             t: s.t,
@@ -79,5 +149,27 @@ impl<T: Real, const N: usize, PS, CS> Observer<T, N, PS, CS> for Recorder<T, N> 
             gain: g.gain.magnitude(&g.e),
             u: s.eval.u,
         });
+        ControlFlow::Continue(())
+    }
+}
+
+/// A borrowed observer, so that the one-call drivers can lend their `&mut` observer to a
+/// simulator that owns its observer.
+pub(crate) struct ObserverRef<'o, O>(pub &'o mut O);
+
+impl<T: Real, const N: usize, PS, CS, O: Observer<T, N, PS, CS>> Observer<T, N, PS, CS>
+    for ObserverRef<'_, O>
+{
+    #[inline]
+    fn start(&mut self, t0: T, plant: &PS) {
+        self.0.start(t0, plant);
+    }
+    #[inline]
+    fn observe(&mut self, s: &Sample<'_, T, N, PS, CS>) -> ControlFlow<()> {
+        self.0.observe(s)
+    }
+    #[inline]
+    fn finish(&mut self, outcome: &Outcome) {
+        self.0.finish(outcome);
     }
 }

@@ -1,15 +1,371 @@
-//! The sampled (zero-order-hold) driver.
+//! The sampled (zero-order-hold) loop: [`SampledSimulator`] and its one-call driver
+//! [`run_sampled`].
 
-use super::config::{last_index, ControllerUpdate, SampledConfig};
+use super::config::{ControllerUpdate, SampledConfig};
 use super::integrate::{integrate, Integrator, StepStats};
 use super::monitor::output_checked;
-use super::observe::{Observer, Sample};
+use super::observe::{Observer, ObserverRef, Sample};
+use super::progress::{Progress, Status};
 use super::stop::{Outcome, Stop};
 use crate::controller::FeedbackController;
 use crate::error::ParamError;
 use crate::plant::{Plant, Sensor};
-use crate::real::{c, to_f64, Real};
+use crate::real::{to_f64, Real};
 use crate::state::StateSpace;
+use nalgebra::SVector;
+
+/// A sampled closed loop that can be advanced in pieces: a controller sampling at `fs` through
+/// a [`Sensor`], its command held over a continuous plant (see the [module docs](super) for the
+/// loop).
+///
+/// It holds the loop's state explicitly between calls: the time and sample index, the plant's
+/// and the controller's states, the counters and the integrator's step-size memory, so that a
+/// run advanced in several pieces is bit-for-bit the run made in one
+/// ([`run_sampled`] is `new` + [`finish`](Self::finish)).
+///
+/// The simulator rests at sample instants `t_k = t0 + k / fs`, with the sample at `t_k` pending:
+/// [`advance_to(t)`](Self::advance_to) takes every sample before `t` and integrates up to the
+/// last instant `t_k <= t`, without ever splitting a hold interval; a target at or after
+/// `t_end` takes the last sample and ends the run.
+///
+/// ```
+/// use asmc_core::sim::{SampledConfig, SampledSimulator, Recorder, Status, Stop};
+/// use asmc_core::{leakage_law, FnModel, LeakageLawParams, OutputLost, PerfectSensor, Plant};
+/// use nalgebra::{Matrix1, Vector1};
+///
+/// /// `xdot = -0.2 + u`, the held command latched in the state.
+/// struct Drifting;
+/// impl Plant<f64, 1> for Drifting {
+///     type State = (Vector1<f64>, Vector1<f64>);
+///     fn derivative(&self, _t: f64, s: &Self::State) -> Self::State {
+///         (Vector1::new(-0.2) + s.1, Vector1::zeros())
+///     }
+///     fn apply_command(&self, _t: f64, s: &Self::State, u: &Vector1<f64>) -> Self::State {
+///         (s.0, *u)
+///     }
+///     fn output(&self, _t: f64, s: &Self::State) -> Result<Vector1<f64>, OutputLost> {
+///         Ok(s.0)
+///     }
+/// }
+///
+/// let model = FnModel::new(|_x: &Vector1<f64>| Matrix1::identity(), |_x: &Vector1<f64>| 0.0, 1.0)?;
+/// let mut p = LeakageLawParams::paper();
+/// p.gamma = Matrix1::new(1.0);
+/// let law = leakage_law(model, asmc_constraints::IdentityMap, &p)?;
+/// let cfg = SampledConfig::new(2.0, 50.0);
+/// let x0 = (Vector1::new(0.5), Vector1::zeros());
+/// let mut sim = SampledSimulator::new(&Drifting, &law, PerfectSensor, Recorder::default(), x0, &cfg)?;
+///
+/// // First piece: samples 0..=49 taken, resting at t = 1 with the sample there pending.
+/// assert_eq!(sim.advance_to(1.0)?, Status::Reached);
+/// assert_eq!((sim.time(), sim.sample_index(), sim.samples()), (1.0, 50, 50));
+/// let x_mid = sim.plant_state().0[0];
+/// assert!(x_mid.abs() < 0.5);
+///
+/// // Second piece, to the end: the same run as one `run_sampled`.
+/// let Status::Ended(out) = sim.advance_to(2.0)? else { unreachable!() };
+/// assert_eq!(out.stop, Stop::Completed);
+/// assert_eq!(out.samples, 101);
+/// assert_eq!(sim.observer().rows.len(), 101);
+/// # Ok::<(), asmc_core::ParamError>(())
+/// ```
+#[derive(Debug)]
+pub struct SampledSimulator<'a, T, const N: usize, P, C, Se, O>
+where
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+{
+    plant: &'a P,
+    ctrl: &'a C,
+    sensor: Se,
+    observer: O,
+    cfg: SampledConfig<T, N>,
+    progress: Progress<T>,
+    plant_state: P::State,
+    /// `None` only when the run ended at initialisation.
+    ctrl_state: Option<C::State>,
+    /// The measurement taken at `t0` to initialise the controller, used by sample 0.
+    first_measurement: Option<SVector<T, N>>,
+}
+
+impl<'a, T, const N: usize, P, C, Se, O> SampledSimulator<'a, T, N, P, C, Se, O>
+where
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+    Se: Sensor<T, N>,
+    O: Observer<T, N, P::State, C::State>,
+{
+    /// Checks the settings, starts the observer, measures the plant at `t0` and initialises the
+    /// controller. Returns `Err` only for invalid settings; a run that cannot start (output lost,
+    /// controller error at `t0`) is ended at once, with that [`Stop`] in its
+    /// [`outcome`](Self::outcome).
+    pub fn new(
+        plant: &'a P,
+        ctrl: &'a C,
+        sensor: Se,
+        observer: O,
+        x0: P::State,
+        cfg: &SampledConfig<T, N>,
+    ) -> Result<Self, ParamError> {
+        cfg.check()?;
+        plant.check_sampling(cfg.fs)?;
+        let period = T::one() / cfg.fs;
+        if cfg.update == ControllerUpdate::ForwardEuler {
+            ctrl.check_step(period)?;
+        }
+        let mut sim = Self {
+            plant,
+            ctrl,
+            sensor,
+            observer,
+            cfg: *cfg,
+            progress: Progress::new(cfg.t0, cfg.t_end, period),
+            plant_state: x0,
+            ctrl_state: None,
+            first_measurement: None,
+        };
+        let t = cfg.t0;
+        sim.observer.start(t, &sim.plant_state);
+        let x = match output_checked(plant, &cfg.monitor, t, &sim.plant_state) {
+            Ok(x) => x,
+            Err(stop) => {
+                sim.end(stop, t);
+                return Ok(sim);
+            }
+        };
+        let xm = sim.sensor.measure(t, &x);
+        match ctrl.initial_state(t, &xm) {
+            Ok(cs) => {
+                sim.ctrl_state = Some(cs);
+                sim.first_measurement = Some(xm);
+            }
+            Err(e) => {
+                sim.end(Stop::Controller(e), t);
+            }
+        }
+        Ok(sim)
+    }
+
+    /// Advances to the last sample instant `t_k <= t` (taking every sample before it), or to the
+    /// end of the run if `t >= t_end`, stopping early at a stop event. Can be called again with
+    /// a later target; once the run has ended it returns [`Status::Ended`] again.
+    ///
+    /// `Err` for a NaN target or one before [`time`](Self::time).
+    pub fn advance_to(&mut self, t: T) -> Result<Status, ParamError> {
+        let (k_target, to_end) = self.progress.target(t)?;
+        while self.progress.outcome.is_none() && (self.progress.k < k_target || to_end) {
+            self.step();
+        }
+        Ok(self.progress.status())
+    }
+
+    /// Runs to the end (as `advance_to(t_end)`) and returns the outcome.
+    pub fn finish(&mut self) -> Outcome {
+        loop {
+            if let Some(outcome) = self.step() {
+                return outcome;
+            }
+        }
+    }
+
+    /// One sample and its hold, unless the run has ended; the outcome once it has. (The
+    /// controller state is missing only when the start failed, which ended the run.)
+    fn step(&mut self) -> Option<Outcome> {
+        if self.progress.outcome.is_none() {
+            if let Some(mut cs) = self.ctrl_state {
+                let r = self.sample_and_hold(&mut cs);
+                self.ctrl_state = Some(cs);
+                if let Err((stop, t)) = r {
+                    self.end(stop, t);
+                }
+            }
+        }
+        self.progress.outcome
+    }
+
+    /// Takes sample `k` and, unless it is the last, integrates its hold interval to `t_{k+1}`.
+    /// `Err((stop, t))` when the run ends here.
+    fn sample_and_hold(&mut self, cs: &mut C::State) -> Result<(), (Stop, T)> {
+        let plant = self.plant;
+        let ctrl = self.ctrl;
+        let monitor = &self.cfg.monitor;
+        let period = self.progress.dt;
+        let k = self.progress.k;
+        let t = self.progress.grid_time(k);
+        let x = output_checked(plant, monitor, t, &self.plant_state).map_err(|s| (s, t))?;
+        let meas = match self.first_measurement.take() {
+            Some(m) => m,
+            None => self.sensor.measure(t, &x),
+        };
+        let res = match self.cfg.update {
+            ControllerUpdate::ForwardEuler => ctrl.step(t, &meas, cs, period),
+            ControllerUpdate::IntegratedOverHold => {
+                ctrl.evaluate(t, &meas, cs).map(|ev| (ev, ev.state))
+            }
+        };
+        let (ev, next_cs) = res.map_err(|e| (Stop::Controller(e), t))?;
+        let flow = self.observer.observe(&Sample {
+            t,
+            plant: &self.plant_state,
+            x,
+            measured: meas,
+            eval: &ev,
+        });
+        self.progress.samples += 1;
+        if flow.is_break() {
+            return Err((Stop::Observer { t: to_f64(t) }, t));
+        }
+        if k == self.progress.last {
+            return Err((Stop::Completed, t));
+        }
+        let t_next = self.progress.grid_time(k + 1);
+        let ps = plant.apply_command(t, &self.plant_state, &ev.u);
+        let (h, stats) = (&mut self.progress.h, &mut self.progress.stats);
+        let method = &self.cfg.integrator;
+        let (ps, next_cs) = match self.cfg.update {
+            ControllerUpdate::ForwardEuler => {
+                let ps = integrate_with_events(
+                    plant,
+                    method,
+                    t,
+                    t_next,
+                    ps,
+                    |s| s,
+                    |s| s,
+                    h,
+                    stats,
+                    |tt, s| Ok(plant.derivative(tt, s)),
+                    |tt, s: &mut P::State| output_checked(plant, monitor, tt, s).map(|_| false),
+                );
+                (ps.map_err(|s| (s, t_next))?, next_cs)
+            }
+            ControllerUpdate::IntegratedOverHold => integrate_with_events(
+                plant,
+                method,
+                t,
+                t_next,
+                (ps, next_cs),
+                |s| &s.0,
+                |s| &mut s.0,
+                h,
+                stats,
+                |tt, s: &(P::State, C::State)| {
+                    let x = output_checked(plant, monitor, tt, &s.0)?;
+                    let ev = ctrl
+                        .evaluate_stage(tt, &x, &s.1)
+                        .map_err(Stop::Controller)?;
+                    Ok((plant.derivative(tt, &s.0), ev.derivative))
+                },
+                |tt, s: &mut (P::State, C::State)| {
+                    output_checked(plant, monitor, tt, &s.0).map(|_| false)
+                },
+            )
+            .map_err(|s| (s, t_next))?,
+        };
+        self.plant_state = ps;
+        *cs = next_cs;
+        self.progress.k = k + 1;
+        self.progress.t = t_next;
+        Ok(())
+    }
+
+    fn end(&mut self, stop: Stop, t: T) -> Outcome {
+        let outcome = self.progress.end(stop, t);
+        self.observer.finish(&outcome);
+        outcome
+    }
+
+    /// The current time: the sample instant `t_k` whose sample is pending (after the run has
+    /// ended, the last instant reached before the stop).
+    pub fn time(&self) -> T {
+        self.progress.t
+    }
+    /// The index `k` of the pending sample.
+    pub fn sample_index(&self) -> usize {
+        self.progress.k
+    }
+    /// The plant's state at [`time`](Self::time), the command of the previous sample latched.
+    pub fn plant_state(&self) -> &P::State {
+        &self.plant_state
+    }
+    /// The controller's state for the pending sample; `None` if the run ended at
+    /// initialisation.
+    pub fn controller_state(&self) -> Option<&C::State> {
+        self.ctrl_state.as_ref()
+    }
+    /// Samples taken (and observed) so far.
+    pub fn samples(&self) -> usize {
+        self.progress.samples
+    }
+    /// The integrator's counters so far.
+    pub fn step_stats(&self) -> StepStats {
+        self.progress.stats
+    }
+    /// The adaptive integrator's step-size memory (zero before its first step, and for RK4).
+    pub fn step_size(&self) -> T {
+        self.progress.h
+    }
+    /// The settings of the run.
+    pub fn config(&self) -> &SampledConfig<T, N> {
+        &self.cfg
+    }
+    /// How the run ended, once it has.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.progress.outcome
+    }
+    /// The observer.
+    pub fn observer(&self) -> &O {
+        &self.observer
+    }
+    /// The observer, mutably.
+    pub fn observer_mut(&mut self) -> &mut O {
+        &mut self.observer
+    }
+    /// The sensor.
+    pub fn sensor(&self) -> &Se {
+        &self.sensor
+    }
+    /// Gives back the sensor and the observer.
+    pub fn into_parts(self) -> (Se, O) {
+        (self.sensor, self.observer)
+    }
+}
+
+/// A borrowed sensor, so that [`run_sampled`] can lend its `&mut` sensor to the simulator.
+struct SensorRef<'s, Se>(&'s mut Se);
+
+impl<T: Real, const N: usize, Se: Sensor<T, N>> Sensor<T, N> for SensorRef<'_, Se> {
+    #[inline]
+    fn measure(&mut self, t: T, x: &SVector<T, N>) -> SVector<T, N> {
+        self.0.measure(t, x)
+    }
+}
+
+/// Runs a sampled (ZOH) controller over a continuous plant from plant state `x0`: a
+/// [`SampledSimulator`] run to the end in one call.
+///
+/// Returns `Err` only for invalid settings; how the run ended (completed, constraint violated,
+/// output lost, controller error, observer) is the [`Outcome`]'s `stop`.
+pub fn run_sampled<T, const N: usize, P, C, Se, O>(
+    plant: &P,
+    ctrl: &C,
+    sensor: &mut Se,
+    observer: &mut O,
+    x0: P::State,
+    cfg: &SampledConfig<T, N>,
+) -> Result<Outcome, ParamError>
+where
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+    Se: Sensor<T, N>,
+    O: Observer<T, N, P::State, C::State>,
+{
+    let (sensor, observer) = (SensorRef(sensor), ObserverRef(observer));
+    Ok(SampledSimulator::new(plant, ctrl, sensor, observer, x0, cfg)?.finish())
+}
 
 /// Integrates a plant-side segment `[ta, tb]`, splitting at plant events.
 #[allow(clippy::too_many_arguments)]
@@ -49,141 +405,5 @@ where
             }
             None => return Ok(y),
         }
-    }
-}
-
-/// Runs a sampled (ZOH) controller over a continuous plant from plant state `x0`.
-///
-/// Returns `Err` only for invalid settings; how the run ended (completed, constraint violated,
-/// output lost, controller error) is the [`Outcome`]'s `stop`.
-pub fn run_sampled<T, const N: usize, P, C, Se, O>(
-    plant: &P,
-    ctrl: &C,
-    sensor: &mut Se,
-    observer: &mut O,
-    x0: P::State,
-    cfg: &SampledConfig<T, N>,
-) -> Result<Outcome, ParamError>
-where
-    T: Real,
-    P: Plant<T, N>,
-    C: FeedbackController<T, N>,
-    Se: Sensor<T, N>,
-    O: Observer<T, N, P::State, C::State>,
-{
-    cfg.check()?;
-    plant.check_sampling(cfg.fs)?;
-    let period = T::one() / cfg.fs;
-    if cfg.update == ControllerUpdate::ForwardEuler {
-        ctrl.check_step(period)?;
-    }
-    let mut stats = StepStats::default();
-    let mut h = T::zero();
-    let mut samples = 0usize;
-    let mut ps = x0;
-    let mut t = cfg.t0;
-    let finish = |stop: Stop, t: T, samples: usize, stats: StepStats| Outcome {
-        t_end: stop.time().unwrap_or(to_f64(t)),
-        stop,
-        samples,
-        steps: stats,
-    };
-
-    let x = match output_checked(plant, &cfg.monitor, t, &ps) {
-        Ok(x) => x,
-        Err(s) => return Ok(finish(s, t, 0, stats)),
-    };
-    let xm = sensor.measure(t, &x);
-    let mut cs = match ctrl.initial_state(t, &xm) {
-        Ok(s) => s,
-        Err(e) => return Ok(finish(Stop::Controller(e), t, 0, stats)),
-    };
-    let last = last_index(cfg.t0, cfg.t_end, period);
-    let mut k: usize = 0;
-    let mut xm = Some(xm);
-    loop {
-        t = cfg.t0 + period * c::<T>(k as f64);
-        let x = match output_checked(plant, &cfg.monitor, t, &ps) {
-            Ok(x) => x,
-            Err(s) => return Ok(finish(s, t, samples, stats)),
-        };
-        let meas = xm.take().unwrap_or_else(|| sensor.measure(t, &x));
-        let res = match cfg.update {
-            ControllerUpdate::ForwardEuler => ctrl.step(t, &meas, &cs, period),
-            ControllerUpdate::IntegratedOverHold => {
-                ctrl.evaluate(t, &meas, &cs).map(|ev| (ev, ev.state))
-            }
-        };
-        let (ev, next_cs) = match res {
-            Ok(r) => r,
-            Err(e) => return Ok(finish(Stop::Controller(e), t, samples, stats)),
-        };
-        observer.observe(&Sample {
-            t,
-            plant: &ps,
-            x,
-            measured: meas,
-            eval: &ev,
-        });
-        samples += 1;
-        if k == last {
-            return Ok(finish(Stop::Completed, t, samples, stats));
-        }
-        let t_next = cfg.t0 + period * c::<T>((k + 1) as f64);
-        ps = plant.apply_command(t, &ps, &ev.u);
-        let monitor = &cfg.monitor;
-        match cfg.update {
-            ControllerUpdate::ForwardEuler => {
-                let r = integrate_with_events(
-                    plant,
-                    &cfg.integrator,
-                    t,
-                    t_next,
-                    ps,
-                    |s| s,
-                    |s| s,
-                    &mut h,
-                    &mut stats,
-                    |tt, s| Ok(plant.derivative(tt, s)),
-                    |tt, s: &mut P::State| output_checked(plant, monitor, tt, s).map(|_| false),
-                );
-                match r {
-                    Ok(p) => ps = p,
-                    Err(s) => return Ok(finish(s, t_next, samples, stats)),
-                }
-                cs = next_cs;
-            }
-            ControllerUpdate::IntegratedOverHold => {
-                let r = integrate_with_events(
-                    plant,
-                    &cfg.integrator,
-                    t,
-                    t_next,
-                    (ps, next_cs),
-                    |s| &s.0,
-                    |s| &mut s.0,
-                    &mut h,
-                    &mut stats,
-                    |tt, s: &(P::State, C::State)| {
-                        let x = output_checked(plant, monitor, tt, &s.0)?;
-                        let ev = ctrl
-                            .evaluate_stage(tt, &x, &s.1)
-                            .map_err(Stop::Controller)?;
-                        Ok((plant.derivative(tt, &s.0), ev.derivative))
-                    },
-                    |tt, s: &mut (P::State, C::State)| {
-                        output_checked(plant, monitor, tt, &s.0).map(|_| false)
-                    },
-                );
-                match r {
-                    Ok((p, cstate)) => {
-                        ps = p;
-                        cs = cstate;
-                    }
-                    Err(s) => return Ok(finish(s, t_next, samples, stats)),
-                }
-            }
-        }
-        k += 1;
     }
 }

@@ -39,6 +39,12 @@ pub enum Stop {
     },
     /// The controller returned an error.
     Controller(ControlError),
+    /// An observer asked to stop ([`Observer::observe`](super::Observer::observe) returned
+    /// `Break`).
+    Observer {
+        /// Time of the observation after which the run stopped.
+        t: f64,
+    },
 }
 
 impl Stop {
@@ -48,7 +54,8 @@ impl Stop {
             Stop::Completed => None,
             Stop::ConstraintViolated { t, .. }
             | Stop::OutputLost { t, .. }
-            | Stop::NonFinite { t, .. } => Some(t),
+            | Stop::NonFinite { t, .. }
+            | Stop::Observer { t } => Some(t),
             Stop::Controller(e) => Some(e.time()),
         }
     }
@@ -63,6 +70,7 @@ impl Stop {
             Stop::Controller(ControlError::OutsideConstraint { .. }) => "outside_constraint",
             Stop::Controller(ControlError::SingularRegressor { .. }) => "singular_regressor",
             Stop::Controller(_) => "controller_error",
+            Stop::Observer { .. } => "observer",
         }
     }
 }
@@ -83,6 +91,7 @@ impl core::fmt::Display for Stop {
             Stop::OutputLost { t, reason } => write!(f, "t = {t:.3}: output lost ({reason})"),
             Stop::NonFinite { t, what } => write!(f, "t = {t:.3}: {what} not finite"),
             Stop::Controller(e) => write!(f, "{e}"),
+            Stop::Observer { t } => write!(f, "t = {t:.3}: stopped by an observer"),
         }
     }
 }

@@ -1,0 +1,103 @@
+//! Where a run is: the clock, the grid of sample (or record) instants and the counters that
+//! both simulators keep between calls to `advance_to`, and [`Status`].
+
+use super::config::last_index;
+use super::integrate::StepStats;
+use super::stop::{Outcome, Stop};
+use crate::error::ParamError;
+use crate::real::{c, to_f64, Real};
+
+/// What [`advance_to`](super::SampledSimulator::advance_to) reached.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Status {
+    /// The target was reached (to the last grid instant at or before it); the run goes on.
+    Reached,
+    /// The run has ended: completed, or stopped early by a stop event.
+    Ended(Outcome),
+}
+
+/// The hybrid loop's clock and counters.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Progress<T: Real> {
+    /// First grid instant.
+    pub t0: T,
+    /// End of the run.
+    pub t_end: T,
+    /// Grid spacing: the sample period or the record period.
+    pub dt: T,
+    /// Index of the last grid instant `t0 + k dt <= t_end`.
+    pub last: usize,
+    /// Index of the next grid instant to process (its sample or record is pending).
+    pub k: usize,
+    /// The current time: the grid instant `k`.
+    pub t: T,
+    /// Observations made.
+    pub samples: usize,
+    /// Integrator counters.
+    pub stats: StepStats,
+    /// The adaptive integrator's step-size memory, carried from one segment to the next.
+    pub h: T,
+    /// Set once the run has ended.
+    pub outcome: Option<Outcome>,
+}
+
+impl<T: Real> Progress<T> {
+    /// At `t0`, nothing done yet, on the grid `t0 + k dt <= t_end`.
+    pub fn new(t0: T, t_end: T, dt: T) -> Self {
+        Self {
+            t0,
+            t_end,
+            dt,
+            last: last_index(t0, t_end, dt),
+            k: 0,
+            t: t0,
+            samples: 0,
+            stats: StepStats::default(),
+            h: T::zero(),
+            outcome: None,
+        }
+    }
+
+    /// The grid instant `t0 + k dt`.
+    pub fn grid_time(&self, k: usize) -> T {
+        self.t0 + self.dt * c::<T>(k as f64)
+    }
+
+    /// The grid index up to which `advance_to(target)` runs, and whether it runs to the end
+    /// (taking the last sample). Rejects a NaN target and one before the current time.
+    pub fn target(&self, target: T) -> Result<(usize, bool), ParamError> {
+        let (k, to_end) = if target >= self.t_end {
+            (self.last, true)
+        } else if target >= self.t0 {
+            (last_index(self.t0, target, self.dt).min(self.last), false)
+        } else {
+            (0, false)
+        };
+        if !(target >= self.t0) || k < self.k {
+            return Err(ParamError::new(
+                "t",
+                to_f64(target),
+                format!(">= the current time {}", to_f64(self.t)),
+            ));
+        }
+        Ok((k, to_end))
+    }
+
+    /// Ends the run with `stop` seen at `t` and returns the outcome (the caller tells its
+    /// observer).
+    pub fn end(&mut self, stop: Stop, t: T) -> Outcome {
+        let outcome = Outcome {
+            t_end: stop.time().unwrap_or(to_f64(t)),
+            stop,
+            samples: self.samples,
+            steps: self.stats,
+        };
+        self.outcome = Some(outcome);
+        outcome
+    }
+
+    /// The status now: ended with its outcome, or not.
+    pub fn status(&self) -> Status {
+        self.outcome.map_or(Status::Reached, Status::Ended)
+    }
+}
