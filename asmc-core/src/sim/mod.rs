@@ -1,13 +1,37 @@
 //! Hybrid simulation: a sampled controller with zero-order hold over a continuous plant, and a
 //! continuous-time mode in which the controller's states are integrated with the plant.
 //!
-//! Sampled mode, per sample `k` at `t_k = t0 + k/fs`: the plant's output is measured (through a
-//! [`Sensor`]), the controller is evaluated, the command is latched into the plant, and the hold
+//! # The hybrid loop
+//!
+//! Sampled mode ([`SampledSimulator`], [`run_sampled`]), per sample `k` at `t_k = t0 + k/fs`:
+//! the plant's output is measured (through a [`Sensor`](crate::Sensor)), the controller is
+//! evaluated, the observer sees the sample, the command is latched into the plant, and the hold
 //! interval `[t_k, t_k+1]` is integrated on its own (split at plant events), so no integrator
 //! stage ever sees the next command. The controller's states advance by one forward-Euler step
 //! per sample ([`ControllerUpdate::ForwardEuler`], what a deployed discrete controller does) or,
 //! as an explicit alternative, are integrated with the plant over the hold with the true state
 //! ([`ControllerUpdate::IntegratedOverHold`], an analogue integrator behind a sampled command).
+//!
+//! Continuous mode ([`ContinuousSimulator`], [`run_continuous`]): the controller is evaluated at
+//! every integrator stage and its states are integrated with the plant's; discrete transitions
+//! (phase switches, restarts) are taken after every accepted step; the observer sees the loop at
+//! the record instants `t_k = t0 + k record_dt`, where the integrator also stops.
+//!
+//! In both modes a [`BoxMonitor`] may check the output after every integrator step, and the
+//! step-size memory of the adaptive integrator ([`Integrator::Dopri5`]) is carried from one
+//! segment to the next. A run ends at its last grid instant `t_k <= t_end`
+//! ([`Stop::Completed`]) or earlier at a stop event: a violated monitor, a lost output, a
+//! non-finite state, a controller error, or an [`Observer`] that breaks. How it ended is an
+//! [`Outcome`]; an `Err` is only ever an invalid setting.
+//!
+//! # Advancing in pieces
+//!
+//! A simulator value holds the loop's whole state between calls (time, grid index, plant and
+//! controller states, counters, step-size memory, the evaluation at the last step's end), and
+//! rests only at grid instants, with that instant's sample or record pending, so that a hold
+//! interval or record segment is never split: `advance_to(t1)`, `advance_to(t2)`, ... gives
+//! exactly, bit for bit, the run of one `advance_to(t_end)`. The one-call drivers
+//! [`run_sampled`] and [`run_continuous`] are such a simulator run to its end.
 
 mod config;
 mod continuous;
