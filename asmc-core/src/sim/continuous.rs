@@ -165,7 +165,9 @@ where
     /// the end of the run if `t >= t_end`, stopping early at a stop event. Can be called again
     /// with a later target; once the run has ended it returns [`Status::Ended`] again.
     ///
-    /// `Err` for a NaN target or one before [`time`](Self::time).
+    /// "At or before `t`" uses the relative tolerance that decides the run's last grid instant,
+    /// so `advance_to(1.0)` reaches the instant meant to be `t = 1` even where `t0 + k dt`
+    /// rounds to just above it. `Err` for a NaN target or one before [`time`](Self::time).
     pub fn advance_to(&mut self, t: T) -> Result<Status, ParamError> {
         let (k_target, to_end) = self.progress.target(t)?;
         while self.progress.outcome.is_none() && (self.progress.k < k_target || to_end) {
