@@ -1,75 +1,187 @@
-//! A small argument parser: `--name value` pairs, with a usage message on any error.
+//! The command lines of the programs, declared once with clap's derive API: the options of
+//! `formation` ([`FormationArgs`]) and `table1` ([`Table1Args`]), shared by the two cargo
+//! examples and the `asmc` binary ([`AsmcCli`]: `asmc run ...`, `asmc table1 ...`). The help
+//! text (`--help`), the usage line of an error and the accepted values all come from here.
 
-/// Parsed `--name value` pairs in order.
-#[derive(Debug, Clone, Default)]
-pub struct Args {
-    pairs: Vec<(String, String)>,
+use crate::designs::Design;
+use asmc_core::{BarrierPolicy, PForm};
+use asmc_plants::formation::ActuatorMode;
+use clap::builder::NonEmptyStringValueParser;
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// The controller of `--law`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LawArg {
+    /// Law (9): logistic box, PI surface, leakage gain.
+    #[value(name = "9")]
+    Law9,
+    /// Law (19): law (9) without the constraint map.
+    #[value(name = "19")]
+    Law19,
+    /// Law (21): time-base generator and barrier gain.
+    #[value(name = "21")]
+    Law21,
+    /// Barrier-function ASMC of ref. 12.
+    #[value(name = "bf12")]
+    Bf12,
+    /// Prescribed-time prescribed-bound ASMC of ref. 13.
+    #[value(name = "ptpb13")]
+    Ptpb13,
+    /// Prescribed-performance control of ref. 1.
+    #[value(name = "ppc1")]
+    Ppc1,
+    /// Adaptive PI with performance constraints of ref. 31.
+    #[value(name = "api31")]
+    Api31,
 }
 
-impl Args {
-    /// Parses `--name value` (and `--name=value`); `flags` lists the names that take no value.
-    pub fn parse(args: impl IntoIterator<Item = String>, flags: &[&str]) -> Result<Self, String> {
-        let mut pairs = Vec::new();
-        let mut it = args.into_iter();
-        while let Some(a) = it.next() {
-            let name = a
-                .strip_prefix("--")
-                .ok_or_else(|| format!("unexpected argument `{a}`"))?;
-            if let Some((k, v)) = name.split_once('=') {
-                pairs.push((k.to_string(), v.to_string()));
-            } else if flags.contains(&name) {
-                pairs.push((name.to_string(), String::new()));
-            } else {
-                let v = it.next().ok_or_else(|| format!("--{name} needs a value"))?;
-                pairs.push((name.to_string(), v));
-            }
-        }
-        Ok(Self { pairs })
-    }
-    /// Fails on names not in `known`.
-    pub fn only(&self, known: &[&str]) -> Result<(), String> {
-        match self
-            .pairs
-            .iter()
-            .find(|(k, _)| !known.contains(&k.as_str()))
-        {
-            Some((k, _)) => Err(format!("unknown option --{k}")),
-            None => Ok(()),
+impl LawArg {
+    /// The `--law` spelling, as [`Design::parse`] takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            LawArg::Law9 => "9",
+            LawArg::Law19 => "19",
+            LawArg::Law21 => "21",
+            LawArg::Bf12 => "bf12",
+            LawArg::Ptpb13 => "ptpb13",
+            LawArg::Ppc1 => "ppc1",
+            LawArg::Api31 => "api31",
         }
     }
-    /// The last value of `name`.
-    pub fn get(&self, name: &str) -> Option<&str> {
-        self.pairs
-            .iter()
-            .rev()
-            .find(|(k, _)| k == name)
-            .map(|(_, v)| v.as_str())
+    /// Whether the law has a surface exponent `mu` (laws (9), (19), (21)).
+    pub fn takes_mu(self) -> bool {
+        matches!(self, LawArg::Law9 | LawArg::Law19 | LawArg::Law21)
     }
-    /// Every value of `name`, in order.
-    pub fn all<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a str> + 'a {
-        self.pairs
-            .iter()
-            .filter(move |(k, _)| k == name)
-            .map(|(_, v)| v.as_str())
+    /// Whether the law has a time-base generator `p(t)` (law (21)).
+    pub fn takes_p_form(self) -> bool {
+        self == LawArg::Law21
     }
-    /// Whether flag `name` is present.
-    pub fn flag(&self, name: &str) -> bool {
-        self.pairs.iter().any(|(k, _)| k == name)
+    /// Whether the law has a barrier, so a barrier policy (laws (21), \[12\], \[13\]).
+    pub fn takes_policy(self) -> bool {
+        matches!(self, LawArg::Law21 | LawArg::Bf12 | LawArg::Ptpb13)
     }
-    /// Parses the value of `name` or returns `default`.
-    pub fn parse_or<V: std::str::FromStr>(&self, name: &str, default: V) -> Result<V, String> {
-        match self.get(name) {
-            None => Ok(default),
-            Some(s) => s
-                .parse()
-                .map_err(|_| format!("--{name}: cannot parse `{s}`")),
+}
+
+/// The built-in scenarios of `--scenario`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ScenarioArg {
+    /// Constant leader velocity (examples/scenarios/constant.json).
+    Constant,
+    /// A velocity step at 39 s (examples/scenarios/varying.json).
+    Varying,
+}
+
+impl ScenarioArg {
+    /// The scenario's name, as [`crate::scenario::ScenarioFile::named`] takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenarioArg::Constant => "constant",
+            ScenarioArg::Varying => "varying",
         }
     }
+}
+
+/// The actuator model of `--actuator` (the spellings [`ActuatorMode`]'s `FromStr` accepts).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ActuatorArg {
+    /// First-order lag behind an input delay, unit gain.
+    Lag,
+    /// No lag, no delay: velocity = beta(t) * command.
+    #[value(alias = "beta")]
+    Gain,
+    /// Lag and delay, with beta(t) on the delayed command.
+    #[value(name = "lag+beta", aliases = ["lagbeta", "lag-beta", "lag_beta"])]
+    LagBeta,
+}
+
+impl From<ActuatorArg> for ActuatorMode {
+    fn from(a: ActuatorArg) -> Self {
+        match a {
+            ActuatorArg::Lag => ActuatorMode::Lag,
+            ActuatorArg::Gain => ActuatorMode::Gain,
+            ActuatorArg::LagBeta => ActuatorMode::LagBeta,
+        }
+    }
+}
+
+/// The generator form of `--p-form` (law (21)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PFormArg {
+    /// p = theta_dot / (1 - theta + iota) (note 1: Lemma 2 holds).
+    Thetadot,
+    /// p = theta / (1 - theta + iota), as printed in (20).
+    Printed,
+}
+
+impl From<PFormArg> for PForm {
+    fn from(p: PFormArg) -> Self {
+        match p {
+            PFormArg::Thetadot => PForm::ThetaDot,
+            PFormArg::Printed => PForm::Printed,
+        }
+    }
+}
+
+/// The barrier policy of `--policy`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PolicyArg {
+    /// Stop the run at the barrier.
+    Reject,
+    /// Restart the reference (Remark 8).
+    Restart,
+}
+
+impl From<PolicyArg> for BarrierPolicy {
+    fn from(p: PolicyArg) -> Self {
+        match p {
+            PolicyArg::Reject => BarrierPolicy::Reject,
+            PolicyArg::Restart => BarrierPolicy::RestartReference,
+        }
+    }
+}
+
+/// `on` or `off` (`--noise`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OnOff {
+    /// Noise on the measured image point.
+    On,
+    /// The exact image point.
+    Off,
+}
+
+/// The output of `formation`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum FormationFormat {
+    /// A few lines for a person.
+    #[default]
+    Text,
+    /// One JSON object.
+    Json,
+}
+
+/// The output of `table1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum TableFormat {
+    /// The table in Markdown and a summary line.
+    #[default]
+    Markdown,
+    /// The rows with every run, as JSON.
+    Json,
+}
+
+/// Velocity limits `|b_cmd| <= B` (m/s), `|w_cmd| <= W` (rad/s), from `B,W`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// `B > 0` (m/s).
+    pub b_max: f64,
+    /// `W > 0` (rad/s).
+    pub w_max: f64,
 }
 
 /// Parses `B,W`, the velocity limits `|b_cmd| <= B` (m/s), `|w_cmd| <= W` (rad/s), both `> 0`.
 pub fn parse_limits(s: &str) -> Result<(f64, f64), String> {
-    let bad = || format!("--limits: expected B,W with B, W > 0 (m/s, rad/s), got `{s}`");
+    let bad = || format!("expected B,W with B, W > 0 (m/s, rad/s), got `{s}`");
     let (b, w) = s.split_once(',').ok_or_else(bad)?;
     let b: f64 = b.trim().parse().map_err(|_| bad())?;
     let w: f64 = w.trim().parse().map_err(|_| bad())?;
@@ -80,9 +192,187 @@ pub fn parse_limits(s: &str) -> Result<(f64, f64), String> {
     }
 }
 
+fn limits_value(s: &str) -> Result<Limits, String> {
+    parse_limits(s).map(|(b_max, w_max)| Limits { b_max, w_max })
+}
+
+/// A `NAME=VALUE` gain override of `--gain`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GainArg {
+    /// The gain's name.
+    pub name: String,
+    /// Its value.
+    pub value: f64,
+}
+
+fn gain_value(s: &str) -> Result<GainArg, String> {
+    let mut g = crate::GainOverrides::default();
+    g.push_arg(s)?;
+    let (name, value) = g.entries()[0].clone();
+    Ok(GainArg { name, value })
+}
+
+fn non_empty_path(s: &str) -> Result<PathBuf, String> {
+    if s.is_empty() {
+        Err("a path is required, got an empty string".into())
+    } else {
+        Ok(PathBuf::from(s))
+    }
+}
+
+/// One formation run (Sec. V): `formation [OPTIONS]`, or `asmc run [OPTIONS]`.
+#[derive(Debug, Clone, Parser)]
+#[command(name = "formation", version, about = "One formation run (Sec. V)", long_about = None)]
+pub struct FormationArgs {
+    /// Controller.
+    #[arg(long, value_enum, default_value = "9")]
+    pub law: LawArg,
+    /// Generator p(t) of (20) for law (21) [default: thetadot, note 1]
+    #[arg(long, value_enum)]
+    pub p_form: Option<PFormArg>,
+    /// At a barrier (laws 21, bf12, ptpb13) [default: reject; restart for ptpb13, Remark 8]
+    #[arg(long, value_enum)]
+    pub policy: Option<PolicyArg>,
+    /// Built-in scenario: examples/scenarios/NAME.json [default: constant]
+    #[arg(long, value_enum, conflicts_with = "scenario_file")]
+    pub scenario: Option<ScenarioArg>,
+    /// Scenario file (plant and run settings, see asmc_examples::scenario)
+    #[arg(long, value_name = "FILE", value_parser = non_empty_path)]
+    pub scenario_file: Option<PathBuf>,
+    /// Gains file (e.g. examples/gains/paper.json); --gain wins over it
+    #[arg(long, value_name = "FILE", value_parser = non_empty_path)]
+    pub gains_file: Option<PathBuf>,
+    /// Surface exponent, 0 < mu <= 1 (laws 9, 19, 21) [default: 1]
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
+    pub mu: Option<f64>,
+    /// Noise seed
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub seed: u64,
+    /// Measurement noise [default: the scenario's, on]
+    #[arg(long, value_enum)]
+    pub noise: Option<OnOff>,
+    /// Actuator model [default: the scenario's, lag]
+    #[arg(long, value_enum, ignore_case = true)]
+    pub actuator: Option<ActuatorArg>,
+    /// Velocity limits of the follower's drive, m/s and rad/s [default: none]
+    #[arg(long, value_name = "B,W", value_parser = limits_value)]
+    pub limits: Option<Limits>,
+    /// Override a gain (repeatable), e.g. --gain rho=100
+    #[arg(long, value_name = "NAME=VALUE", value_parser = gain_value)]
+    pub gain: Vec<GainArg>,
+    /// Run length in s [default: the scenario's, 120]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub t_end: Option<f64>,
+    /// Controller rate in Hz [default: the scenario's, 30]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    pub fs: Option<f64>,
+    /// Write the trace as CSV
+    #[arg(long, value_name = "FILE", value_parser = NonEmptyStringValueParser::new())]
+    pub csv: Option<String>,
+    /// Write the run's figure (SVG) into DIR
+    #[arg(long, value_name = "DIR", value_parser = non_empty_path)]
+    pub plots: Option<PathBuf>,
+    /// Output
+    #[arg(long, value_enum, default_value_t)]
+    pub format: FormationFormat,
+}
+
+impl FormationArgs {
+    /// The configuration chosen by `--law`, `--mu`, `--p-form` and `--policy`. An option the
+    /// law does not have (`--law bf12 --mu 5`) is refused, naming the option and the law.
+    pub fn design(&self) -> Result<Design, String> {
+        let law = self.law;
+        let refuse = |option: &str, applies: &str| {
+            Err(format!(
+                "--{option} does not apply to --law {}: it applies to {applies}",
+                law.name()
+            ))
+        };
+        if self.mu.is_some() && !law.takes_mu() {
+            return refuse("mu", "laws 9, 19 and 21");
+        }
+        if self.p_form.is_some() && !law.takes_p_form() {
+            return refuse("p-form", "law 21");
+        }
+        if self.policy.is_some() && !law.takes_policy() {
+            return refuse("policy", "laws 21, bf12 and ptpb13");
+        }
+        Design::parse(
+            law.name(),
+            self.mu.unwrap_or(1.0),
+            self.p_form.unwrap_or(PFormArg::Thetadot).into(),
+            self.policy.map(Into::into),
+        )
+    }
+    /// The `--gain` overrides in order.
+    pub fn gain_overrides(&self) -> crate::GainOverrides {
+        let mut g = crate::GainOverrides::default();
+        for a in &self.gain {
+            g.set(&a.name, a.value);
+        }
+        g
+    }
+}
+
+/// The most noise seeds `table1 --seeds` takes (a run is kept in memory with its trace).
+pub const MAX_SEEDS: u64 = 10_000;
+
+/// The Table 1 reproduction: `table1 [OPTIONS]`, or `asmc table1 [OPTIONS]`.
+#[derive(Debug, Clone, Parser)]
+#[command(name = "table1", version, about = "The Table 1 reproduction: every configuration, scenario and seed", long_about = None)]
+pub struct Table1Args {
+    /// Noise seeds per configuration: seeds 1..=N
+    #[arg(long, value_name = "N", default_value_t = 5,
+          value_parser = clap::value_parser!(u64).range(1..=MAX_SEEDS))]
+    pub seeds: u64,
+    /// Parallel runs; results do not depend on it [default: available cores]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub jobs: Option<u64>,
+    /// Actuator model [default: each scenario's, lag]
+    #[arg(long, value_enum, ignore_case = true)]
+    pub actuator: Option<ActuatorArg>,
+    /// A built-in scenario (repeatable); with neither this nor --scenario-file: constant, varying
+    #[arg(long, value_enum)]
+    pub scenario: Vec<ScenarioArg>,
+    /// A scenario file (repeatable, after the built-ins)
+    #[arg(long, value_name = "FILE", value_parser = non_empty_path)]
+    pub scenario_file: Vec<PathBuf>,
+    /// Gains file (e.g. examples/gains/paper.json)
+    #[arg(long, value_name = "FILE", value_parser = non_empty_path)]
+    pub gains_file: Option<PathBuf>,
+    /// Velocity limits of the follower's drive (m/s, rad/s) [default: none]
+    #[arg(long, value_name = "B,W", value_parser = limits_value)]
+    pub limits: Option<Limits>,
+    /// Write the figure (SVG) of seed 1 of every configuration and scenario into DIR
+    #[arg(long, value_name = "DIR", value_parser = non_empty_path)]
+    pub plots: Option<PathBuf>,
+    /// Output
+    #[arg(long, value_enum, default_value_t)]
+    pub format: TableFormat,
+}
+
+/// The `asmc` binary: both programs as subcommands.
+#[derive(Debug, Clone, Parser)]
+#[command(name = "asmc", version, about = "Adaptive sliding-mode control of a visual leader-follower formation", long_about = None)]
+pub struct AsmcCli {
+    /// The program to run.
+    #[command(subcommand)]
+    pub command: AsmcCommand,
+}
+
+/// The subcommands of `asmc`.
+#[derive(Debug, Clone, Subcommand)]
+pub enum AsmcCommand {
+    /// One formation run (the `formation` example).
+    Run(FormationArgs),
+    /// The Table 1 reproduction (the `table1` example).
+    Table1(Table1Args),
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::CommandFactory;
 
     #[test]
     fn limits_parse_and_reject() {
@@ -94,16 +384,47 @@ mod tests {
     }
 
     #[test]
-    fn args_parse_pairs_and_reject_unknown() {
-        let a = Args::parse(
-            ["--law", "9", "--gain=rho=1", "--gain", "eta=2"].map(String::from),
-            &[],
-        )
+    fn the_commands_are_well_formed() {
+        FormationArgs::command().debug_assert();
+        Table1Args::command().debug_assert();
+        AsmcCli::command().debug_assert();
+    }
+
+    #[test]
+    fn repeated_and_inline_values_parse() {
+        let a = FormationArgs::try_parse_from([
+            "formation",
+            "--law",
+            "21",
+            "--gain=rho=1",
+            "--gain",
+            "eta=-2",
+            "--mu",
+            "-0.5",
+        ])
         .unwrap();
-        assert_eq!(a.get("law"), Some("9"));
-        assert_eq!(a.all("gain").collect::<Vec<_>>(), vec!["rho=1", "eta=2"]);
-        assert!(a.only(&["law"]).is_err());
-        assert!(Args::parse(["--law"].map(String::from), &[]).is_err());
-        assert!(Args::parse(["law"].map(String::from), &[]).is_err());
+        assert_eq!(a.law, LawArg::Law21);
+        let g: Vec<(String, f64)> = a.gain.iter().map(|g| (g.name.clone(), g.value)).collect();
+        assert_eq!(g, vec![("rho".into(), 1.0), ("eta".into(), -2.0)]);
+        assert_eq!(a.mu, Some(-0.5));
+        assert!(FormationArgs::try_parse_from(["formation", "--law"]).is_err());
+        assert!(FormationArgs::try_parse_from(["formation", "law"]).is_err());
+        assert!(FormationArgs::try_parse_from(["formation", "--mu", "--seed", "3"]).is_err());
+    }
+
+    #[test]
+    fn options_a_law_does_not_have_are_refused() {
+        for (args, option) in [
+            (&["--law", "bf12", "--mu", "5"][..], "--mu"),
+            (&["--law", "9", "--p-form", "printed"][..], "--p-form"),
+            (&["--law", "9", "--policy", "restart"][..], "--policy"),
+        ] {
+            let a = FormationArgs::try_parse_from(
+                std::iter::once("formation").chain(args.iter().copied()),
+            )
+            .unwrap();
+            let e = a.design().unwrap_err();
+            assert!(e.contains(option) && e.contains(args[1]), "{e}");
+        }
     }
 }

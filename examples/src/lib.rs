@@ -1,10 +1,13 @@
 //! Shared code of the example programs: running any controller on the visual leader-follower
-//! formation (Sec. V), the Table 1 metrics, the designs by name, and argument parsing.
+//! formation (Sec. V), the Table 1 metrics, the designs by name, the command lines ([`cli`])
+//! and the programs themselves ([`program`]).
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod designs;
+pub mod output;
 pub mod plots;
+pub mod program;
 pub mod run;
 pub mod scenario;
 pub mod table;

@@ -1,0 +1,22 @@
+//! Both programs in one binary: `asmc run [OPTIONS]` (one formation run, the `formation`
+//! example) and `asmc table1 [OPTIONS]` (the Table 1 reproduction); `asmc help` lists them.
+
+use asmc_examples::cli::{AsmcCli, AsmcCommand};
+use asmc_examples::program::{exit_code, formation, table1};
+use clap::{CommandFactory, Parser};
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = AsmcCli::parse();
+    let (name, result) = match &cli.command {
+        AsmcCommand::Run(a) => ("run", formation(a)),
+        AsmcCommand::Table1(a) => ("table1", table1(a)),
+    };
+    let mut cmd = AsmcCli::command();
+    let mut sub = cmd
+        .find_subcommand_mut(name)
+        .expect("every subcommand is declared")
+        .clone()
+        .bin_name(format!("asmc {name}"));
+    exit_code(result, &mut sub)
+}

@@ -1,0 +1,233 @@
+//! The two programs' work after argument parsing: one formation run ([`formation`]) and the
+//! Table 1 reproduction ([`table1`]), shared by the cargo examples and the `asmc` binary.
+//! Each returns a [`ProgramError`] that says how to exit ([`ProgramError::report`]).
+
+use crate::cli::{FormationArgs, FormationFormat, Table1Args, TableFormat};
+use crate::designs::run_design;
+use crate::output::{formation_json, formation_text, write_trace_csv};
+use crate::scenario::{figure_stem, GainsFile, ScenarioFile};
+use crate::table::{markdown, run_table_files, write_table_figures};
+use crate::{Design, GainOverrides, RunSpec};
+use asmc_plants::formation::ActuatorMode;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Why a program stopped.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ProgramError {
+    /// Bad arguments, files or settings: printed with the usage line, exit status 2.
+    Usage(String),
+    /// An output could not be written: exit status 1.
+    Output(String),
+}
+
+impl ProgramError {
+    /// Prints the error (a usage error with `cmd`'s usage line) and gives the exit status.
+    pub fn report(&self, cmd: &mut clap::Command) -> ExitCode {
+        match self {
+            ProgramError::Usage(msg) => {
+                let _ = cmd
+                    .error(clap::error::ErrorKind::ValueValidation, msg)
+                    .print();
+                ExitCode::from(2)
+            }
+            ProgramError::Output(msg) => {
+                eprintln!("error: {msg}");
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+/// The exit status of a program's result, printing its error.
+pub fn exit_code(result: Result<(), ProgramError>, cmd: &mut clap::Command) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => e.report(cmd),
+    }
+}
+
+fn usage(e: impl ToString) -> ProgramError {
+    ProgramError::Usage(e.to_string())
+}
+
+/// One run as the `formation` options choose it.
+#[derive(Debug, Clone)]
+pub struct FormationRun {
+    /// The configuration.
+    pub design: Design,
+    /// The gains file's overrides, then `--gain`'s.
+    pub gains: GainOverrides,
+    /// The scenario, with `--actuator` and `--limits` applied.
+    pub scenario: ScenarioFile,
+    /// The run's settings, with `--seed`, `--noise`, `--t-end` and `--fs` applied.
+    pub spec: RunSpec,
+}
+
+impl FormationRun {
+    /// Reads the files and checks the options; every error names the option.
+    pub fn from_args(a: &FormationArgs) -> Result<Self, String> {
+        let design = a.design()?;
+        let file_gains = match &a.gains_file {
+            Some(path) => GainsFile::load(path)
+                .map_err(|e| format!("--gains-file {}: {e}", path.display()))?,
+            None => GainsFile::default(),
+        };
+        let gains = file_gains.overrides_then(&design, &a.gain_overrides());
+        let mut scenario = match (&a.scenario_file, a.scenario) {
+            (Some(path), _) => ScenarioFile::load(path)
+                .map_err(|e| format!("--scenario-file {}: {e}", path.display()))?,
+            (None, name) => ScenarioFile::named(name.map_or("constant", |n| n.name()))
+                .map_err(|e| format!("--scenario: {e}"))?,
+        };
+        if let Some(m) = a.actuator {
+            scenario = scenario.with_actuator(m.into());
+        }
+        if let Some(l) = a.limits {
+            scenario = scenario.with_limits(l.b_max, l.w_max);
+        }
+        let mut spec = scenario.spec(a.seed);
+        if let Some(noise) = a.noise {
+            spec.noise = noise == crate::cli::OnOff::On;
+        }
+        spec.t_end = a.t_end.unwrap_or(spec.t_end);
+        spec.fs = a.fs.unwrap_or(spec.fs);
+        spec.validate()
+            .map_err(|e| format!("run settings (--t-end, --fs or the scenario's `run`): {e}"))?;
+        Ok(Self {
+            design,
+            gains,
+            scenario,
+            spec,
+        })
+    }
+}
+
+/// The `formation` program: one run, its report on stdout, the CSV trace and the figure.
+pub fn formation(a: &FormationArgs) -> Result<(), ProgramError> {
+    let o = FormationRun::from_args(a).map_err(usage)?;
+    let r = run_design::<f64>(&o.design, &o.gains, &o.spec).map_err(usage)?;
+    if let Some(path) = &a.csv {
+        write_trace_csv(Path::new(path), &r.trace)
+            .map_err(|e| ProgramError::Output(format!("cannot write {path}: {e}")))?;
+    }
+    if let Some(dir) = &a.plots {
+        let (lo, hi) = o.scenario.image_box();
+        let stem = figure_stem(&r.design, &o.scenario.name, o.spec.seed);
+        let paths = crate::plots::write_run_figures(&r, lo, hi, dir, &stem).map_err(|e| {
+            let dir = dir.display();
+            ProgramError::Output(format!("cannot write figures into {dir}: {e}"))
+        })?;
+        for p in paths {
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    match a.format {
+        FormationFormat::Json => println!("{}", formation_json(&r, &o.scenario.name, &o.spec)),
+        FormationFormat::Text => print!("{}", formation_text(&r, &o.scenario.name, &o.spec)),
+    }
+    Ok(())
+}
+
+/// The item if every item is the same.
+fn common(items: impl IntoIterator<Item = String>) -> Option<String> {
+    let v: Vec<String> = items.into_iter().collect();
+    v.first().filter(|f| v.iter().all(|x| x == *f)).cloned()
+}
+
+/// The scenarios of `table1`: `--scenario` names, then `--scenario-file`s, with `--limits`;
+/// with neither option both built-ins.
+pub fn table_scenarios(a: &Table1Args) -> Result<Vec<ScenarioFile>, String> {
+    let mut scenarios = Vec::new();
+    for name in &a.scenario {
+        scenarios.push(ScenarioFile::named(name.name()).map_err(|e| format!("--scenario: {e}"))?);
+    }
+    for path in &a.scenario_file {
+        let p = path.display();
+        scenarios.push(ScenarioFile::load(path).map_err(|e| format!("--scenario-file {p}: {e}"))?);
+    }
+    if scenarios.is_empty() {
+        for name in ["constant", "varying"] {
+            scenarios.push(ScenarioFile::named(name).map_err(|e| e.to_string())?);
+        }
+    }
+    if let Some(l) = a.limits {
+        scenarios = scenarios
+            .into_iter()
+            .map(|s| s.with_limits(l.b_max, l.w_max))
+            .collect();
+    }
+    Ok(scenarios)
+}
+
+/// The summary line under the Markdown table.
+fn table_summary(
+    rows: &[crate::table::Row],
+    scenarios: &[ScenarioFile],
+    a: &Table1Args,
+    wall: f64,
+    jobs: usize,
+) -> String {
+    let mode = match a.actuator {
+        Some(m) => ActuatorMode::from(m).name().to_string(),
+        None => common(
+            scenarios
+                .iter()
+                .map(|s| s.plant.actuator.mode.name().into()),
+        )
+        .unwrap_or_else(|| "per scenario".into()),
+    };
+    let timing = common(scenarios.iter().map(|s| {
+        let r = &s.run;
+        format!(
+            "{} s at {} Hz each; metrics over the last {} s",
+            r.t_end, r.fs, r.window
+        )
+    }))
+    .unwrap_or_else(|| "timing per scenario".into());
+    format!(
+        "{} runs ({} configurations x {} scenarios x {} seeds), actuator {mode}, {timing}; wall time {wall:.2} s on {jobs} jobs.",
+        rows.iter().map(|r| r.runs.len()).sum::<usize>(),
+        rows.len() / scenarios.len(),
+        scenarios.len(),
+        a.seeds,
+    )
+}
+
+/// The `table1` program: every configuration on every scenario and seed, as Markdown or JSON,
+/// and the figures of seed 1.
+pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
+    let scenarios = table_scenarios(a).map_err(usage)?;
+    let gains = match &a.gains_file {
+        Some(path) => GainsFile::load(path)
+            .map_err(|e| usage(format!("--gains-file {}: {e}", path.display())))?,
+        None => GainsFile::default(),
+    };
+    let available = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let requested = a
+        .jobs
+        .map_or(available, |j| usize::try_from(j).unwrap_or(usize::MAX));
+    let designs = Design::all();
+    let runs = designs.len() * scenarios.len() * a.seeds as usize;
+    let jobs = requested.min(runs).max(1);
+    let seeds: Vec<u64> = (1..=a.seeds).collect();
+    let actuator = a.actuator.map(ActuatorMode::from);
+    let started = Instant::now();
+    let rows =
+        run_table_files(&designs, &scenarios, &seeds, actuator, &gains, jobs).map_err(usage)?;
+    let wall = started.elapsed().as_secs_f64();
+    if let Some(dir) = &a.plots {
+        let written = write_table_figures(&rows, 1, dir)
+            .map_err(|e| usage(format!("--plots {}: {e}", dir.display())))?;
+        eprintln!("wrote {} figures into {}", written.len(), dir.display());
+    }
+    match a.format {
+        TableFormat::Json => println!("{}", serde_json::to_string_pretty(&rows).map_err(usage)?),
+        TableFormat::Markdown => {
+            println!("{}", markdown(&rows));
+            println!("{}", table_summary(&rows, &scenarios, a, wall, jobs));
+        }
+    }
+    Ok(())
+}
