@@ -1,5 +1,5 @@
 //! The Table 1 reproduction: every configuration, both scenarios, several noise seeds, run in
-//! parallel with results independent of the job count.
+//! parallel (rayon) with results independent of the job count.
 
 use crate::designs::run_design;
 use crate::designs::PaperEntry;
@@ -7,10 +7,9 @@ use crate::scenario::{figure_stem, image_box, GainsFile, ScenarioFile};
 use crate::{Design, RunResult};
 use asmc_core::ParamError;
 use asmc_plants::formation::{ActuatorMode, Scenario};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 /// One row of the table: a design in a scenario, over seeds.
 #[derive(Debug, Clone, Serialize)]
@@ -84,7 +83,7 @@ impl std::fmt::Display for RunError {
 
 impl std::error::Error for RunError {}
 
-/// Runs `designs` x `scenarios` x `seeds` on `jobs` threads: each scenario's plant and run
+/// Runs `designs` x `scenarios` x `seeds` on `jobs` threads (at most one per run): each scenario's plant and run
 /// settings, the actuator mode `actuator` (or each file's own), and `gains` on top of the
 /// paper's. Each run depends only on its own inputs, so the result (or the first error, in
 /// table order) is the same whatever `jobs` is. Rows show the paper's values only for a
@@ -109,29 +108,34 @@ pub fn run_table_files(
             (0..scenarios.len()).flat_map(move |s| (0..seeds.len()).map(move |k| (d, s, k)))
         })
         .collect();
-    type Slot = Option<Result<RunResult, ParamError>>;
-    let results: Mutex<Vec<Slot>> = Mutex::new(vec![None; work.len()]);
-    let next = AtomicUsize::new(0);
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.max(1) {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&(d, s, k)) = work.get(i) else { break };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.clamp(1, work.len().max(1)))
+        .build()
+        .map_err(|e| RunError {
+            design: "(all)".into(),
+            scenario: "(all)".into(),
+            error: ParamError::new(
+                "jobs",
+                jobs as f64,
+                format!("a thread count the system allows ({e})"),
+            ),
+        })?;
+    // `collect` keeps the input order whatever thread ran each run.
+    let results: Vec<Result<RunResult, ParamError>> = pool.install(|| {
+        work.par_iter()
+            .map(|&(d, s, k)| {
                 let spec = scenarios[s].spec(seeds[k]);
-                let r = run_design::<f64>(&designs[d], &gains.overrides(&designs[d]), &spec);
-                results
-                    .lock()
-                    .expect("no worker panics while holding the lock")[i] = Some(r);
-            });
-        }
+                run_design::<f64>(&designs[d], &gains.overrides(&designs[d]), &spec)
+            })
+            .collect()
     });
-    let mut results = results.into_inner().expect("workers finished").into_iter();
+    let mut results = results.into_iter();
     let mut rows = Vec::new();
     for d in designs {
         for s in &scenarios {
             let mut runs = Vec::with_capacity(seeds.len());
             for _ in 0..seeds.len() {
-                match results.next().flatten().expect("every run was done") {
+                match results.next().expect("one result per run") {
                     Ok(r) => runs.push(r),
                     Err(error) => {
                         return Err(RunError {
