@@ -5,6 +5,7 @@
 
 pub mod cli;
 pub mod designs;
+pub mod file_error;
 pub mod output;
 pub mod plots;
 pub mod program;

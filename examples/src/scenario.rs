@@ -48,14 +48,12 @@
 
 use crate::designs::{check_gains, gain_defaults};
 use crate::{Design, GainOverrides, RunSpec};
-use asmc_core::{PForm, ParamError};
+use asmc_core::PForm;
 use asmc_plants::formation::{
-    ActuatorMode, ActuatorParams, FormationParams, FormationPlant, LeaderProfile, Scenario,
+    ActuatorMode, FormationParams, FormationPlant, LeaderProfile, Scenario,
 };
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 use std::collections::BTreeMap;
-use std::fmt;
 use std::path::Path;
 
 /// The shipped `constant` scenario file.
@@ -71,81 +69,8 @@ pub const BUILTIN: [(&str, &str); 2] = [("constant", CONSTANT_JSON), ("varying",
 /// The keys of a gains file, one per design family.
 pub const DESIGN_KEYS: [&str; 7] = ["law9", "law19", "law21", "bf12", "ptpb13", "ppc1", "api31"];
 
-/// Why a scenario or gains file was rejected.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum FileError {
-    /// The file could not be read.
-    Io {
-        /// The path.
-        path: String,
-        /// The system's message.
-        message: String,
-    },
-    /// Not valid JSON, or JSON that does not fit the format (serde_json's message).
-    Json {
-        /// Line (1-based).
-        line: usize,
-        /// Column (1-based).
-        column: usize,
-        /// What is wrong.
-        message: String,
-    },
-    /// A field that is unknown, missing, of the wrong type or out of range.
-    Field {
-        /// JSON path, e.g. `plant.actuator.tau` or `law9.eta`.
-        field: String,
-        /// The value given (JSON), or `(missing)`.
-        value: String,
-        /// The rule it breaks.
-        rule: String,
-    },
-}
-
-impl fmt::Display for FileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            FileError::Io { path, message } => write!(f, "cannot read {path}: {message}"),
-            FileError::Json {
-                line,
-                column,
-                message,
-            } => write!(
-                f,
-                "malformed JSON at line {line}, column {column}: {message}"
-            ),
-            FileError::Field { field, value, rule } => {
-                write!(f, "invalid `{field}` = {value}: must be {rule}")
-            }
-        }
-    }
-}
-
-impl std::error::Error for FileError {}
-
-impl FileError {
-    fn field(field: impl Into<String>, value: impl Into<String>, rule: impl Into<String>) -> Self {
-        FileError::Field {
-            field: field.into(),
-            value: value.into(),
-            rule: rule.into(),
-        }
-    }
-    fn param(field: impl Into<String>, e: ParamError) -> Self {
-        FileError::field(field, e.value, e.allowed)
-    }
-    fn json(e: serde_json::Error) -> Self {
-        let message = e.to_string();
-        let suffix = format!(" at line {} column {}", e.line(), e.column());
-        FileError::Json {
-            line: e.line(),
-            column: e.column(),
-            message: message
-                .strip_suffix(&suffix)
-                .unwrap_or(&message)
-                .to_string(),
-        }
-    }
-}
+pub use crate::file_error::FileError;
+use crate::file_error::{from_json, join};
 
 fn read(path: &Path) -> Result<String, FileError> {
     std::fs::read_to_string(path).map_err(|e| FileError::Io {
@@ -154,137 +79,175 @@ fn read(path: &Path) -> Result<String, FileError> {
     })
 }
 
-/// A value for an error message: compact JSON, cut at 60 characters.
-fn show(v: &Value) -> String {
-    let s = v.to_string();
-    if s.chars().count() > 60 {
-        format!("{}…", s.chars().take(60).collect::<String>())
-    } else {
-        s
-    }
-}
-
-fn join(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_string()
-    } else {
-        format!("{path}.{key}")
-    }
-}
-
-fn kind(v: &Value) -> &'static str {
-    match v {
-        Value::Null => "null",
-        Value::Bool(_) => "true or false",
-        Value::Number(_) => "a number",
-        Value::String(_) => "a string",
-        Value::Array(_) => "an array",
-        Value::Object(_) => "an object",
-    }
-}
-
-/// Checks `v` against reference values of the format (serialised valid instances): every key
-/// must occur in some reference, keys every reference has (with a non-null value) are
-/// required, and types, array lengths and enumerated strings must match. A `null` reference
-/// marks an optional value.
-fn check_shape(v: &Value, refs: &[&Value], path: &str) -> Result<(), FileError> {
-    let any_null = refs.iter().any(|r| r.is_null());
-    let refs: Vec<&Value> = refs.iter().copied().filter(|r| !r.is_null()).collect();
-    let Some(first) = refs.first() else {
-        return Ok(());
+/// The file form of the plant types (their serde form, with unknown fields refused), read
+/// into [`FormationParams`].
+mod text {
+    use super::RunSettings;
+    use asmc_plants::formation::{
+        ActuatorMode, ActuatorParams, BetaProfile, CameraParams, FormationParams, LeaderProfile,
+        Pose, RelativePose,
     };
-    if v.is_null() && any_null {
-        return Ok(());
-    }
-    let rule_of = |r: &Value| match r {
-        Value::Array(a) => format!("an array of {} {}s", a.len(), kind_word(a.first())),
-        other => kind(other).to_string(),
-    };
-    match (first, v) {
-        (Value::Object(_), Value::Object(obj)) => {
-            let objs: Vec<&serde_json::Map<String, Value>> =
-                refs.iter().filter_map(|r| r.as_object()).collect();
-            let mut known: Vec<&str> = Vec::new();
-            for o in &objs {
-                for k in o.keys() {
-                    if !known.contains(&k.as_str()) {
-                        known.push(k);
-                    }
-                }
-            }
-            for (k, sub) in obj {
-                let sub_refs: Vec<&Value> = objs.iter().filter_map(|o| o.get(k)).collect();
-                if sub_refs.is_empty() {
-                    let whose = if path.is_empty() {
-                        "a top-level field".to_string()
-                    } else {
-                        format!("a field of `{path}`")
-                    };
-                    return Err(FileError::field(
-                        join(path, k),
-                        show(sub),
-                        format!("{whose}: one of {}", known.join(", ")),
-                    ));
-                }
-                check_shape(sub, &sub_refs, &join(path, k))?;
-            }
-            for k in &known {
-                let required = objs.iter().all(|o| o.get(*k).is_some_and(|x| !x.is_null()));
-                if required && !obj.contains_key(*k) {
-                    let r = objs[0]
-                        .get(*k)
-                        .expect("required keys are in every reference");
-                    return Err(FileError::field(
-                        join(path, k),
-                        "(missing)",
-                        format!("given ({})", rule_of(r)),
-                    ));
-                }
-            }
-            Ok(())
-        }
-        (Value::Array(a), Value::Array(b)) => {
-            if a.len() != b.len() {
-                return Err(FileError::field(path, show(v), rule_of(first)));
-            }
-            for (i, x) in b.iter().enumerate() {
-                let sub: Vec<&Value> = refs
-                    .iter()
-                    .filter_map(|r| r.as_array().and_then(|a| a.get(i)))
-                    .collect();
-                check_shape(x, &sub, &format!("{path}[{i}]"))?;
-            }
-            Ok(())
-        }
-        (Value::Number(_), Value::Number(_)) | (Value::Bool(_), Value::Bool(_)) => Ok(()),
-        (Value::String(_), Value::String(s)) => {
-            let mut names: Vec<&str> = refs.iter().filter_map(|r| r.as_str()).collect();
-            names.sort_unstable();
-            names.dedup();
-            if names.len() > 1 && !names.contains(&s.as_str()) {
-                return Err(FileError::field(
-                    path,
-                    show(v),
-                    format!("one of {}", names.join(", ")),
-                ));
-            }
-            Ok(())
-        }
-        _ => Err(FileError::field(path, show(v), rule_of(first))),
-    }
-}
+    use nalgebra::Vector2;
+    use serde::Deserialize;
 
-fn kind_word(v: Option<&Value>) -> &'static str {
-    match v {
-        Some(Value::Number(_)) => "number",
-        Some(Value::String(_)) => "string",
-        Some(Value::Bool(_)) => "boolean",
-        _ => "value",
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub(super) struct ScenarioText {
+        name: String,
+        plant: PlantText,
+        run: RunSettings,
     }
-}
 
-fn parse_value(s: &str) -> Result<Value, FileError> {
-    serde_json::from_str(s).map_err(FileError::json)
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct PlantText {
+        camera: CameraText,
+        leader: LeaderText,
+        actuator: ActuatorText,
+        leader_start: PoseText,
+        initial: PoseText,
+        lose_outside_box: bool,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct CameraText {
+        z_i: f64,
+        pi_d: [f64; 2],
+        delta1: [f64; 2],
+        delta2: [f64; 2],
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    enum LeaderText {
+        Constant {
+            b: f64,
+            w: f64,
+        },
+        Step {
+            b0: f64,
+            w0: f64,
+            t_step: f64,
+            b1: f64,
+            w1: f64,
+        },
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct ActuatorText {
+        mode: ActuatorMode,
+        tau: f64,
+        delay: f64,
+        beta: BetaText,
+        #[serde(default)]
+        limits: Option<[f64; 2]>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct BetaText {
+        mean: f64,
+        amplitude: f64,
+        omega: f64,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct PoseText {
+        x: f64,
+        y: f64,
+        theta: f64,
+    }
+
+    fn v2(a: [f64; 2]) -> Vector2<f64> {
+        Vector2::new(a[0], a[1])
+    }
+
+    impl From<ScenarioText> for super::ScenarioFile {
+        fn from(f: ScenarioText) -> Self {
+            let p = f.plant;
+            let (cam, act, s, i) = (p.camera, p.actuator, p.leader_start, p.initial);
+            let plant = FormationParams {
+                camera: CameraParams {
+                    z_i: cam.z_i,
+                    pi_d: v2(cam.pi_d),
+                    delta1: v2(cam.delta1),
+                    delta2: v2(cam.delta2),
+                },
+                leader: match p.leader {
+                    LeaderText::Constant { b, w } => LeaderProfile::Constant { b, w },
+                    LeaderText::Step {
+                        b0,
+                        w0,
+                        t_step,
+                        b1,
+                        w1,
+                    } => LeaderProfile::Step {
+                        b0,
+                        w0,
+                        t_step,
+                        b1,
+                        w1,
+                    },
+                },
+                actuator: ActuatorParams {
+                    mode: act.mode,
+                    tau: act.tau,
+                    delay: act.delay,
+                    beta: BetaProfile {
+                        mean: act.beta.mean,
+                        amplitude: act.beta.amplitude,
+                        omega: act.beta.omega,
+                    },
+                    limits: act.limits.map(v2),
+                },
+                leader_start: Pose::new(s.x, s.y, s.theta),
+                initial: RelativePose::new(i.x, i.y, i.theta),
+                lose_outside_box: p.lose_outside_box,
+            };
+            Self {
+                name: f.name,
+                plant,
+                run: f.run,
+            }
+        }
+    }
+
+    /// A gains file: an object keyed by design, each an object of gain names and numbers.
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub(super) struct GainsText {
+        law9: Option<Gains>,
+        law19: Option<Gains>,
+        law21: Option<Gains>,
+        bf12: Option<Gains>,
+        ptpb13: Option<Gains>,
+        ppc1: Option<Gains>,
+        api31: Option<Gains>,
+    }
+
+    type Gains = std::collections::BTreeMap<String, f64>;
+
+    impl From<GainsText> for super::GainsFile {
+        fn from(g: GainsText) -> Self {
+            let keyed = [
+                ("law9", g.law9),
+                ("law19", g.law19),
+                ("law21", g.law21),
+                ("bf12", g.bf12),
+                ("ptpb13", g.ptpb13),
+                ("ppc1", g.ppc1),
+                ("api31", g.api31),
+            ];
+            let designs = keyed
+                .into_iter()
+                .filter_map(|(k, gains)| Some((k.to_string(), gains?)))
+                .collect();
+            Self { designs }
+        }
+    }
 }
 
 /// The run settings of a scenario file (the timing and noise of a [`RunSpec`]).
@@ -316,9 +279,10 @@ impl RunSettings {
     }
 }
 
-/// A scenario: a name, the plant and the run settings, as read from a scenario file.
+/// A scenario: a name, the plant and the run settings, as read from a scenario file (unknown
+/// fields are refused).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "text::ScenarioText")]
 pub struct ScenarioFile {
     /// Label in outputs (Table 1's "leader" column, figure names).
     pub name: String,
@@ -355,36 +319,11 @@ impl ScenarioFile {
     }
 
     /// Parses and checks a scenario file's text: JSON syntax, the fields (unknown, missing or
-    /// mistyped ones), then the values ([`Self::validate`]).
+    /// mistyped ones, by JSON path), then the values ([`Self::validate`]).
     pub fn parse(json: &str) -> Result<Self, FileError> {
-        let v = parse_value(json)?;
-        let refs: Vec<Value> = Self::references()
-            .iter()
-            .map(|r| serde_json::to_value(r).expect("a scenario serialises"))
-            .collect();
-        check_shape(&v, &refs.iter().collect::<Vec<_>>(), "")?;
-        let file: Self = serde_json::from_str(json).map_err(FileError::json)?;
+        let file: Self = from_json(json)?;
         file.validate()?;
         Ok(file)
-    }
-
-    /// Valid instances covering every variant and option of the format, for [`check_shape`].
-    fn references() -> Vec<Self> {
-        let run = RunSettings::of(&RunSpec::paper(Scenario::Constant, ActuatorMode::Lag, 1));
-        let mut with_limits = FormationParams::paper(Scenario::Constant, ActuatorMode::LagBeta);
-        with_limits.actuator = ActuatorParams::paper(ActuatorMode::LagBeta).with_limits(1.0, 1.0);
-        [
-            FormationParams::paper(Scenario::Constant, ActuatorMode::Lag),
-            FormationParams::paper(Scenario::Varying, ActuatorMode::Gain),
-            with_limits,
-        ]
-        .into_iter()
-        .map(|plant| Self {
-            name: String::new(),
-            plant,
-            run,
-        })
-        .collect()
     }
 
     /// Checks the values with the plant's own validators ([`FormationPlant::new`]) and the
@@ -484,7 +423,7 @@ fn leader_path(name: &str) -> String {
     format!("plant.leader.{field}")
 }
 
-/// The JSON path of an actuator parameter named as [`ActuatorParams::validate`] names it.
+/// The JSON path of an actuator parameter named as [`ActuatorParams::validate`](asmc_plants::formation::ActuatorParams::validate) names it.
 fn actuator_path(name: &str) -> String {
     const P: &str = "plant.actuator.";
     if name.contains("beta.") {
@@ -533,12 +472,19 @@ pub fn design_of_key(key: &str) -> Option<Design> {
     Design::parse(law, 1.0, PForm::ThetaDot, None).ok()
 }
 
-/// The gains of the designs, by design key and gain name.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+/// The gains of the designs, by design key and gain name (read from an object keyed by design,
+/// unknown keys refused; written as that object).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 #[serde(transparent)]
 pub struct GainsFile {
     /// Design key ([`DESIGN_KEYS`]) to gain name to value.
     pub designs: BTreeMap<String, BTreeMap<String, f64>>,
+}
+
+impl<'de> Deserialize<'de> for GainsFile {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        text::GainsText::deserialize(d).map(Self::from)
+    }
 }
 
 impl GainsFile {
@@ -552,39 +498,10 @@ impl GainsFile {
         Self::parse(&read(path.as_ref())?)
     }
 
-    /// Parses and checks a gains file's text: JSON syntax, design keys, numbers, then every
-    /// design's gains by building the design with them ([`Self::validate`]).
+    /// Parses and checks a gains file's text: JSON syntax, design keys, numbers (by JSON
+    /// path), then every design's gains by building the design with them ([`Self::validate`]).
     pub fn parse(json: &str) -> Result<Self, FileError> {
-        let v = parse_value(json)?;
-        let Value::Object(designs) = &v else {
-            return Err(FileError::field(
-                "(top level)",
-                show(&v),
-                format!("an object keyed by design: {}", DESIGN_KEYS.join(", ")),
-            ));
-        };
-        for (key, gains) in designs {
-            if !DESIGN_KEYS.contains(&key.as_str()) {
-                return Err(FileError::field(
-                    key.as_str(),
-                    show(gains),
-                    format!("a design key: one of {}", DESIGN_KEYS.join(", ")),
-                ));
-            }
-            let Value::Object(gains) = gains else {
-                return Err(FileError::field(
-                    key.as_str(),
-                    show(gains),
-                    "an object of gain names and values",
-                ));
-            };
-            for (name, g) in gains {
-                if !g.is_number() {
-                    return Err(FileError::field(join(key, name), show(g), "a number"));
-                }
-            }
-        }
-        let file: Self = serde_json::from_str(json).map_err(FileError::json)?;
+        let file: Self = from_json(json)?;
         file.validate()?;
         Ok(file)
     }
