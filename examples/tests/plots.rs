@@ -54,21 +54,22 @@ fn write_and_check(r: &RunResult, name: &str) -> String {
     for title in PANEL_TITLES {
         assert!(svg.contains(title), "missing panel title `{title}`");
     }
-    assert!(svg.contains(&r.design), "caption names the design");
-    assert!(
-        svg.contains(r.spec.scenario.name()),
-        "caption names the scenario"
+    let caption = format!(
+        "Controller {} \u{2014} {} leader velocity \u{2014} actuator {}",
+        r.design,
+        r.spec.scenario.name(),
+        r.spec.actuator.name()
     );
-    assert!(
-        svg.contains(&r.stop_reason),
-        "caption gives the stop reason"
-    );
+    assert!(svg.contains(&caption), "caption line 1: `{caption}`");
+    let stop = format!("stop: {}", r.stop_reason);
+    assert!(svg.contains(&stop), "caption line 2: `{stop}`");
     for label in [
         "leader", "follower", "\u{394}u", "\u{394}v", "\u{394}x", "\u{394}y",
     ] {
         assert!(svg.contains(label), "missing legend `{label}`");
     }
-    assert!(svg.contains("b_cmd") && svg.contains("_cmd (rad/s)"));
+    assert!(svg.contains("b_cmd (m/s)"), "axis of b_cmd");
+    assert!(svg.contains("\u{3C9}_cmd (rad/s)"), "axis of w_cmd");
     // Eight data series, each one polyline through (nearly) every sample: leader and follower
     // paths, Delta u, Delta v, Delta x, Delta y, b_cmd, w_cmd.
     let n = r.trace.len();
@@ -95,30 +96,24 @@ fn short_law9_run_has_four_panels_and_no_loss_marker() {
     );
 }
 
-/// Law (19) (no constraint map) with the time-varying actuator gain `beta(t)`: after the
-/// leader's velocity step at 39 s, `x` leaves the box (at 43.3 s for seed 1). Falls back on a
-/// run that loses the feature sooner should the plant or the law change.
+/// Law (19) (no constraint map) with the time-varying actuator gain `beta(t)`, seed 1: after
+/// the leader's velocity step at 39 s, `x` leaves the box through `delta2[0] = 0.4` at the
+/// controller sample of 43.33 s (1300 / 30 Hz).
 fn lost_run() -> RunResult {
-    let mut tries = Vec::new();
-    for (scenario, actuator, gain) in [
-        (Scenario::Varying, ActuatorMode::Gain, None),
-        (Scenario::Constant, ActuatorMode::Lag, Some(("Omega", 10.0))),
-    ] {
-        let mut gains = GainOverrides::default();
-        if let Some((k, v)) = gain {
-            gains.set(k, v);
-        }
-        let spec = RunSpec::paper(scenario, actuator, 1);
-        match run_design::<f64>(&Design::Law19 { mu: 1.0 }, &gains, &spec) {
-            Ok(r) if r.feature_lost_at.is_some() && r.trace.len() > 20 => return r,
-            Ok(r) => tries.push(format!(
-                "{scenario:?} {actuator:?} {gain:?}: {}",
-                r.stop_detail
-            )),
-            Err(e) => tries.push(format!("{scenario:?} {actuator:?} {gain:?}: {e}")),
-        }
-    }
-    panic!("no configuration lost the feature: {tries:?}");
+    let spec = RunSpec::paper(Scenario::Varying, ActuatorMode::Gain, 1);
+    let r =
+        run_design::<f64>(&Design::Law19 { mu: 1.0 }, &GainOverrides::default(), &spec).unwrap();
+    assert_eq!(r.stop_reason, "constraint_violated", "{}", r.stop_detail);
+    assert!(r.constraint_violated);
+    let tl = r.feature_lost_at.expect("the feature is lost");
+    assert!((tl - 1300.0 / 30.0).abs() < 1e-9, "lost at {tl}");
+    assert!(
+        r.stop_detail
+            .starts_with("t = 43.333: constraint violated, x[0] = 0.4"),
+        "{}",
+        r.stop_detail
+    );
+    r
 }
 
 #[test]
@@ -128,7 +123,10 @@ fn lost_run_shows_the_loss_marker() {
     assert!(!r.held());
     let svg = write_and_check(&r, "law19-lost");
     assert!(svg.contains(&format!("{LOSS_LABEL} (t = {tl:.2} s)")));
-    assert!(svg.contains("feature lost"));
+    assert!(
+        svg.contains("stop: constraint_violated \u{2014} t = 43.333"),
+        "the caption gives the stop"
+    );
 }
 
 #[test]
@@ -153,12 +151,41 @@ fn measured_points_are_optional() {
     assert_eq!(with.matches("<polygon").count(), 2 * 6 + 1);
 }
 
-/// Full-length figures of the paper's cases in `$ASMC_PLOTS_DIR` (default a temp dir):
-/// `cargo test -p asmc-examples --test plots -- --ignored`.
+/// Whether the tags of `svg` nest: every element opened is closed in order (`<?...?>`,
+/// comments and self-closing elements aside). Names the first mismatch.
+fn check_nesting(svg: &str) -> Result<(), String> {
+    let mut open: Vec<&str> = Vec::new();
+    let mut rest = svg;
+    while let Some(start) = rest.find('<') {
+        let after = &rest[start + 1..];
+        let end = after.find('>').ok_or("unterminated tag")?;
+        let tag = &after[..end];
+        rest = &after[end + 1..];
+        if tag.starts_with('?') || tag.starts_with('!') || tag.ends_with('/') {
+            continue;
+        }
+        if let Some(name) = tag.strip_prefix('/') {
+            match open.pop() {
+                Some(o) if o == name.trim() => {}
+                other => return Err(format!("</{name}> closes {other:?}")),
+            }
+        } else {
+            open.push(tag.split_whitespace().next().unwrap_or(tag));
+        }
+    }
+    match open.as_slice() {
+        [] => Ok(()),
+        left => Err(format!("unclosed {left:?}")),
+    }
+}
+
+/// The paper's cases (Figs. 3, 4 and 7, full length), the lost run and a 40 s run with the
+/// measured points, written into one directory: every file is a well-formed SVG with the four
+/// panels and its run's caption.
 #[test]
-#[ignore = "writes figures for inspection"]
-fn paper_figures() {
-    let dir = std::env::var_os("ASMC_PLOTS_DIR").map_or_else(|| temp_dir("paper"), PathBuf::from);
+fn paper_figures_are_written_as_well_formed_svgs() {
+    let dir = temp_dir("paper");
+    let mut runs = Vec::new();
     for (design, scenario, stem) in [
         (
             Design::Law9 { mu: 1.0 },
@@ -179,12 +206,11 @@ fn paper_figures() {
         let spec = RunSpec::paper(scenario, ActuatorMode::Lag, 1);
         let r = run_design::<f64>(&design, &GainOverrides::default(), &spec).unwrap();
         let files = write_run_figures(&r, LOWER, UPPER, &dir, stem).unwrap();
-        assert!(files.iter().all(|f| f.exists()), "{files:?}");
-        println!("{}: {} -> {:?}", stem, r.stop_detail, files);
+        runs.push((r, files));
     }
     let r = lost_run();
     let files = write_run_figures(&r, LOWER, UPPER, &dir, "law19_lost").unwrap();
-    println!("law19_lost: {} -> {:?}", r.stop_detail, files);
+    runs.push((r, files));
     let spec = RunSpec {
         t_end: 40.0,
         ..RunSpec::paper(Scenario::Varying, ActuatorMode::Lag, 1)
@@ -203,7 +229,46 @@ fn paper_figures() {
         &opts,
     )
     .unwrap();
-    println!("law9 40 s: {} -> {:?}", r.stop_detail, files);
+    runs.push((r, files));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "fig3_law9_constant.svg",
+            "fig4_law9_varying.svg",
+            "fig7_law19_constant.svg",
+            "law19_lost.svg",
+            "law9_varying_40s_measured.svg",
+        ],
+        "one SVG per figure, nothing else"
+    );
+    for (r, files) in &runs {
+        assert_eq!(files.len(), 1, "{files:?}");
+        let svg = std::fs::read_to_string(&files[0]).unwrap();
+        let name = files[0].display();
+        assert!(svg.trim_start().starts_with("<svg") || svg.trim_start().starts_with("<?xml"));
+        assert!(svg.trim_end().ends_with("</svg>"), "{name}: unterminated");
+        check_nesting(&svg).unwrap_or_else(|e| panic!("{name}: {e}"));
+        for title in PANEL_TITLES {
+            assert!(svg.contains(title), "{name}: missing panel `{title}`");
+        }
+        assert!(svg.contains(&r.design), "{name}: caption");
+        assert_eq!(svg.contains(LOSS_LABEL), !r.held(), "{name}: loss marker");
+    }
+    // The measured points are drawn only where asked for.
+    let circles = |k: usize| {
+        std::fs::read_to_string(&runs[k].1[0])
+            .unwrap()
+            .matches("<circle")
+            .count()
+    };
+    assert_eq!(circles(4), 2 * runs[4].0.trace.len());
+    assert_eq!(circles(0), 0);
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
