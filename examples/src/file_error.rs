@@ -91,9 +91,38 @@ impl FileError {
 /// Parses `json` (syntax errors: [`FileError::Json`] with line and column), then reads it as a
 /// `T`: a field that is unknown (`deny_unknown_fields`), missing or of the wrong type is a
 /// [`FileError::Field`] with its JSON path, the value given and the rule.
-pub fn from_json<T: DeserializeOwned>(json: &str) -> Result<T, FileError> {
+/// The top level must be an object (`what` says of what).
+pub fn from_json<T: DeserializeOwned>(json: &str, what: &str) -> Result<T, FileError> {
     let v: Value = serde_json::from_str(json).map_err(FileError::json)?;
+    if !v.is_object() {
+        return Err(FileError::field(
+            "(top level)",
+            show(&v),
+            format!("an object {what}"),
+        ));
+    }
     serde_path_to_error::deserialize(&v).map_err(|e| field_error(&v, &e))
+}
+
+/// Reads a struct from a JSON object only (serde's derive also takes an array of the fields
+/// in order, which a file format should not): `#[serde(deserialize_with = "object")]`. The
+/// fields are read through the same deserializer, so their errors keep their JSON paths.
+pub fn object<'de, D, T>(d: D) -> Result<T, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::Deserialize<'de>,
+{
+    struct ObjectOnly<T>(std::marker::PhantomData<T>);
+    impl<'de, T: serde::Deserialize<'de>> serde::de::Visitor<'de> for ObjectOnly<T> {
+        type Value = T;
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("an object")
+        }
+        fn visit_map<M: serde::de::MapAccess<'de>>(self, map: M) -> Result<T, M::Error> {
+            T::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+        }
+    }
+    d.deserialize_map(ObjectOnly(std::marker::PhantomData))
 }
 
 /// A value for an error message: compact JSON, cut at 60 characters.
@@ -181,9 +210,6 @@ fn field_error(root: &Value, e: &serde_path_to_error::Error<serde_json::Error>) 
         };
     }
     let rule = match message.rsplit_once(", expected ") {
-        Some((_, expected)) if expected.contains("fewer elements") => {
-            "an array with fewer elements (as many as the format's)".to_string()
-        }
         Some((_, expected)) => rule_of_expected(expected),
         None => message.clone(),
     };

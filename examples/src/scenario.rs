@@ -83,6 +83,7 @@ fn read(path: &Path) -> Result<String, FileError> {
 /// into [`FormationParams`].
 mod text {
     use super::RunSettings;
+    use crate::file_error::object;
     use asmc_plants::formation::{
         ActuatorMode, ActuatorParams, BetaProfile, CameraParams, FormationParams, LeaderProfile,
         Pose, RelativePose,
@@ -94,17 +95,23 @@ mod text {
     #[serde(deny_unknown_fields)]
     pub(super) struct ScenarioText {
         name: String,
+        #[serde(deserialize_with = "object")]
         plant: PlantText,
+        #[serde(deserialize_with = "object")]
         run: RunSettings,
     }
 
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
     struct PlantText {
+        #[serde(deserialize_with = "object")]
         camera: CameraText,
         leader: LeaderText,
+        #[serde(deserialize_with = "object")]
         actuator: ActuatorText,
+        #[serde(deserialize_with = "object")]
         leader_start: PoseText,
+        #[serde(deserialize_with = "object")]
         initial: PoseText,
         lose_outside_box: bool,
     }
@@ -113,9 +120,9 @@ mod text {
     #[serde(deny_unknown_fields)]
     struct CameraText {
         z_i: f64,
-        pi_d: [f64; 2],
-        delta1: [f64; 2],
-        delta2: [f64; 2],
+        pi_d: Pair,
+        delta1: Pair,
+        delta2: Pair,
     }
 
     #[derive(Deserialize)]
@@ -140,9 +147,10 @@ mod text {
         mode: ActuatorMode,
         tau: f64,
         delay: f64,
+        #[serde(deserialize_with = "object")]
         beta: BetaText,
         #[serde(default)]
-        limits: Option<[f64; 2]>,
+        limits: Option<Pair>,
     }
 
     #[derive(Deserialize)]
@@ -161,8 +169,37 @@ mod text {
         theta: f64,
     }
 
-    fn v2(a: [f64; 2]) -> Vector2<f64> {
-        Vector2::new(a[0], a[1])
+    /// Two numbers `[a, b]`; any other array or value is named as "an array of 2 numbers"
+    /// (serde's arrays name a wrong length only when it is too short).
+    struct Pair([f64; 2]);
+
+    impl<'de> Deserialize<'de> for Pair {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct Two;
+            impl<'de> serde::de::Visitor<'de> for Two {
+                type Value = Pair;
+                fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                    f.write_str("an array of 2 numbers")
+                }
+                fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                    self,
+                    mut seq: A,
+                ) -> Result<Pair, A::Error> {
+                    let mut v = Vec::with_capacity(2);
+                    while let Some(x) = seq.next_element::<f64>()? {
+                        v.push(x);
+                    }
+                    <[f64; 2]>::try_from(v.as_slice())
+                        .map(Pair)
+                        .map_err(|_| serde::de::Error::invalid_length(v.len(), &self))
+                }
+            }
+            d.deserialize_seq(Two)
+        }
+    }
+
+    fn v2(p: Pair) -> Vector2<f64> {
+        Vector2::new(p.0[0], p.0[1])
     }
 
     impl From<ScenarioText> for super::ScenarioFile {
@@ -321,7 +358,7 @@ impl ScenarioFile {
     /// Parses and checks a scenario file's text: JSON syntax, the fields (unknown, missing or
     /// mistyped ones, by JSON path), then the values ([`Self::validate`]).
     pub fn parse(json: &str) -> Result<Self, FileError> {
-        let file: Self = from_json(json)?;
+        let file: Self = from_json(json, "with name, plant and run")?;
         file.validate()?;
         Ok(file)
     }
@@ -501,7 +538,8 @@ impl GainsFile {
     /// Parses and checks a gains file's text: JSON syntax, design keys, numbers (by JSON
     /// path), then every design's gains by building the design with them ([`Self::validate`]).
     pub fn parse(json: &str) -> Result<Self, FileError> {
-        let file: Self = from_json(json)?;
+        let keys = DESIGN_KEYS.join(", ");
+        let file: Self = from_json(json, &format!("keyed by design: {keys}"))?;
         file.validate()?;
         Ok(file)
     }

@@ -583,3 +583,47 @@ fn table_figures_are_written_for_seed_one_of_every_row() {
     assert!(d.join("19_mu_1_c25_seed1.svg").is_file());
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn arrays_and_objects_are_read_only_in_their_own_form() {
+    let c = CONSTANT_JSON;
+    // Too long an array is named like too short a one.
+    let (f, v, r) = rejected(&edit(
+        c,
+        "\"pi_d\": [-0.016, 0.17]",
+        "\"pi_d\": [-0.016, 0.17, 1]",
+    ));
+    assert_eq!(
+        (f.as_str(), v.as_str()),
+        ("plant.camera.pi_d", "[-0.016,0.17,1]")
+    );
+    assert!(r.contains("array of 2 numbers"), "{r}");
+    let (f, v, r) = rejected(&edit(c, "\"limits\": null", "\"limits\": 5"));
+    assert_eq!((f.as_str(), v.as_str()), ("plant.actuator.limits", "5"));
+    assert!(r.contains("array of 2 numbers"), "{r}");
+    let (f, _, r) = rejected(&edit(
+        c,
+        "\"pi_d\": [-0.016, 0.17]",
+        "\"pi_d\": [-0.016, \"a\"]",
+    ));
+    assert_eq!(
+        (f.as_str(), r.as_str()),
+        ("plant.camera.pi_d[1]", "a number")
+    );
+    // serde's derive would also take a struct as an array of its fields in order: refused.
+    let (f, v, r) = rejected(&edit(
+        c,
+        "\"initial\": {\n      \"x\": 1.2,\n      \"y\": 0.2,\n      \"theta\": 0.0\n    }",
+        "\"initial\": [1.2, 0.2, 0.0]",
+    ));
+    assert_eq!(
+        (f.as_str(), v.as_str(), r.as_str()),
+        ("plant.initial", "[1.2,0.2,0.0]", "an object")
+    );
+    let (f, _, r) = rejected("[\"constant\"]");
+    assert_eq!(f, "(top level)");
+    assert!(r.contains("an object") && r.contains("plant"), "{r}");
+    let (f, _, r) = field_error(GainsFile::parse("[{\"rho\": 100}]").unwrap_err());
+    assert_eq!(f, "(top level)");
+    assert!(r.contains("law9"), "{r}");
+}
