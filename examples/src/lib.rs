@@ -11,6 +11,7 @@ pub mod plots;
 pub mod program;
 pub mod run;
 pub mod scenario;
+mod scenario_text;
 pub mod table;
 
 pub use designs::{Design, GainOverrides};
