@@ -13,8 +13,6 @@
 // Negated comparisons (`!(x > 0)`) are deliberate throughout: they reject NaN as well.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod barrier;
-pub mod comparison;
 pub mod controller;
 pub mod error;
 pub mod gain;
@@ -32,19 +30,21 @@ pub mod surface;
 pub mod switching;
 pub mod validate;
 
-pub use barrier::{
-    obeid_law, ptpb_law, BarrierGain, ObeidGain, ObeidLaw, ObeidParams, ObeidState, PtpbLaw,
-    PtpbParams,
-};
 pub use controller::{
     BarrierPolicy, Controller, ControllerParams, ControllerState, Evaluation, FeedbackController,
     InputMap, InputScaling, Signals, Step,
 };
 pub use error::{ControlError, ParamError};
-pub use gain::{GainContext, GainLaw, LeakageGain};
+pub use gain::{
+    AdaptivePiGain, BarrierGain, ConstantGain, GainContext, GainLaw, LeakageGain, ObeidGain,
+    ObeidState,
+};
 pub use generator::{GeneratorState, PForm, TimeBaseGenerator};
-pub use laws::{barrier_law, BarrierLaw, BarrierLawParams};
-pub use laws::{leakage_law, LeakageLaw, LeakageLawParams};
+pub use laws::{
+    adaptive_pi_law, barrier_law, leakage_law, obeid_law, ppc_law, ptpb_law, AdaptivePiLaw,
+    AdaptivePiParams, BarrierLaw, BarrierLawParams, FunnelPi, LeakageLaw, LeakageLawParams,
+    ObeidLaw, ObeidParams, PpcLaw, PpcParams, ProportionalForm, PtpbLaw, PtpbParams,
+};
 pub use map::ConstraintMap;
 pub use model::{FnModel, Model};
 pub use plant::{OutputLost, PerfectSensor, Plant, Sensor};
@@ -52,13 +52,7 @@ pub use real::Real;
 pub use reference::{Reference, ZeroReference};
 pub use state::StateSpace;
 pub use surface::{PiSurface, PlainSurface, SlidingSurface};
-pub use switching::{Gain, Saturation, Sign, Switching, UnitVector};
-
-// The comparison designs of Table 1 with performance constraints (reconstructions of [1], [31]).
-pub use comparison::{
-    adaptive_pi_law, ppc_law, AdaptivePiGain, AdaptivePiLaw, AdaptivePiParams, ConstantGain,
-    FunnelPi, PpcLaw, PpcParams, ProportionalForm,
-};
+pub use switching::{Gain, Linear, Saturation, Sign, Switching, UnitVector};
 
 /// The README's Rust examples, compiled and run as doctests so they cannot go stale.
 #[cfg(doctest)]

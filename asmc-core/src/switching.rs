@@ -117,3 +117,19 @@ impl<T: Real, const N: usize> Switching<T, N> for Sign {
         sign(e) * norm(e)
     }
 }
+
+/// The linear "switching" `s(e) = e`: `K s(e) = K e` for every [`Gain`] form, so a gain law
+/// can drive a linear (proportional) term.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Linear;
+
+impl<T: Real, const N: usize> Switching<T, N> for Linear {
+    #[inline]
+    fn switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        *e
+    }
+    #[inline]
+    fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        e * norm(e)
+    }
+}

@@ -1,13 +1,13 @@
 //! The comparison designs of Table 1 with performance constraints: the PPC of \[1\] and the
 //! adaptive PI of \[31\] (reconstructions), over the funnel map of `asmc-constraints`.
 use asmc_constraints::{ConstraintMap, FunnelMap, IdentityMap};
-use asmc_core::comparison::{ConstantGain, FunnelPi, Linear, ProportionalForm};
 use asmc_core::sim::{run_continuous, run_sampled, ContinuousConfig, Sample, SampledConfig, Stop};
 use asmc_core::{
     adaptive_pi_law, ppc_law, AdaptivePiParams, ControlError, ControllerState, FeedbackController,
     FnModel, Gain, GainContext, GainLaw, Model, OutputLost, PerfectSensor, Plant, PpcParams,
     Switching,
 };
+use asmc_core::{ConstantGain, FunnelPi, Linear, ProportionalForm};
 use nalgebra::{Matrix2, Vector2};
 use proptest::prelude::*;
 

@@ -147,12 +147,12 @@ fn the_other_laws_allocate_nothing_either() {
     let bf = obeid_law(model, asmc_constraints::IdentityMap, &ObeidParams::paper()).unwrap();
     assert_eq!(allocations_of(&bf), 0, "[12]");
     let (d1, d2) = (Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11));
-    let pp = asmc_core::comparison::PpcParams::paper();
+    let pp = asmc_core::laws::PpcParams::paper();
     let funnel = asmc_constraints::FunnelMap::from_box(d1, d2, pp.rho0, pp.rho_inf, pp.l).unwrap();
-    let ppc = asmc_core::comparison::ppc_law(model, funnel, &pp).unwrap();
+    let ppc = asmc_core::laws::ppc_law(model, funnel, &pp).unwrap();
     assert_eq!(allocations_of(&ppc), 0, "PPC [1]");
-    let pi = asmc_core::comparison::AdaptivePiParams::paper();
+    let pi = asmc_core::laws::AdaptivePiParams::paper();
     let funnel = asmc_constraints::FunnelMap::from_box(d1, d2, pi.eta0, pi.eta_inf, pi.a0).unwrap();
-    let api = asmc_core::comparison::adaptive_pi_law(model, funnel, &pi).unwrap();
+    let api = asmc_core::laws::adaptive_pi_law(model, funnel, &pi).unwrap();
     assert_eq!(allocations_of(&api), 0, "adaptive PI [31]");
 }

@@ -2,7 +2,7 @@
 //! every gain overridable by name.
 
 use asmc_constraints::{FunnelMap, IdentityMap, LogisticBox};
-use asmc_core::comparison::{adaptive_pi_law, ppc_law, AdaptivePiParams, PpcParams};
+use asmc_core::laws::{adaptive_pi_law, ppc_law, AdaptivePiParams, PpcParams};
 use asmc_core::real::{c, to_f64};
 use asmc_core::{
     barrier_law, leakage_law, BarrierLawParams, BarrierPolicy, FeedbackController,

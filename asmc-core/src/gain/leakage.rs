@@ -1,58 +1,12 @@
-//! Gain-adaptation laws.
+//! The leakage (sigma-modification) adaptive gain of law (9).
 
+use super::{GainContext, GainLaw};
 use crate::error::{ControlError, ParamError};
 use crate::real::Real;
 use crate::signals::norm;
-use crate::state::StateSpace;
 use crate::switching::Gain;
 use crate::validate;
-use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
-
-/// What a gain law sees at one evaluation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GainContext<T: Real, const N: usize> {
-    /// Time.
-    pub t: T,
-    /// The sliding variable `sigma`.
-    pub sigma: SVector<T, N>,
-    /// The error the robust term acts on, `e = sigma - kappa` (`= sigma` without a reference).
-    pub e: SVector<T, N>,
-    /// `h = max(alpha0(x), 1)` (Sec. III.A).
-    pub h: T,
-    /// `||f||` with `f = [g, -drift]`, in the Frobenius norm (paper note 6).
-    pub f_norm: T,
-}
-
-/// An adaptive (or state-dependent) gain with its own state.
-pub trait GainLaw<T: Real, const N: usize> {
-    /// The gain's state (an adaptive gain, a phase flag, or nothing).
-    type State: StateSpace<T> + Copy + PartialEq;
-    /// The state at the start of a run.
-    fn initial_state(&self) -> Self::State;
-    /// Discrete transitions taken at an evaluation before the gain is formed (a one-shot phase
-    /// switch). The default takes none.
-    #[inline]
-    fn update(&self, ctx: &GainContext<T, N>, state: &Self::State) -> Self::State {
-        let _ = ctx;
-        *state
-    }
-    /// The gain. A barrier gain evaluated beyond its barrier returns
-    /// [`ControlError::BarrierExceeded`].
-    fn gain(
-        &self,
-        ctx: &GainContext<T, N>,
-        state: &Self::State,
-    ) -> Result<Gain<T, N>, ControlError>;
-    /// The state's time derivative.
-    fn state_derivative(&self, ctx: &GainContext<T, N>, state: &Self::State) -> Self::State;
-    /// Checks that one forward-Euler step of length `dt` keeps the state admissible (a sampled
-    /// controller advances its states that way). The default accepts every step.
-    fn check_step(&self, dt: T) -> Result<(), ParamError> {
-        let _ = dt;
-        Ok(())
-    }
-}
 
 /// The leakage (sigma-modification) adaptive gain of law (9):
 /// `K = Kbar h ||f||`, `Kbar' = eta h ||sigma|| ||f|| - rho eta Kbar`, `Kbar(0) > 0`.

@@ -1,0 +1,235 @@
+//! The controller: one generic composition of a model, a constraint map, a sliding surface, a
+//! reference, a gain law and a switching function.
+
+use crate::error::{ControlError, ParamError};
+use crate::gain::{GainContext, GainLaw};
+use crate::map::ConstraintMap;
+use crate::model::{check_finite, invert_regressor, Model};
+use crate::real::{to_f64, Real};
+use crate::reference::Reference;
+use crate::signals::max_one;
+use crate::surface::SlidingSurface;
+use crate::switching::Switching;
+use crate::validate;
+use nalgebra::SVector;
+
+mod feedback;
+mod params;
+mod state;
+
+pub use feedback::{Evaluation, FeedbackController, Signals, Step};
+pub use params::{BarrierPolicy, ControllerParams, InputMap, InputScaling};
+pub use state::{ControllerState, StateOf};
+
+/// The composed controller:
+///
+/// ```text
+/// zeta = Psi^{-1}(x, t),  chi = zeta - zeta0,  sigma = S(chi, .),  e = sigma - kappa
+/// v = kappa_dot - Gamma e - K s(e) - drift(chi)
+/// u = c Phi(x)^{-1} J(zeta) v,   c = 1/beta_lo or 1
+/// ```
+///
+/// With the logistic box, the PI surface (7), no reference, the leakage gain and the
+/// saturation (10), this is law (9); with the identity map instead, law (19); with a time-base
+/// generator reference, the barrier gain and the unit vector, law (21).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Controller<Mo, Ma, S, R, G, W, P> {
+    /// What the controller knows of the plant.
+    pub model: Mo,
+    /// The constraint map.
+    pub map: Ma,
+    /// The sliding surface.
+    pub surface: S,
+    /// The reference for `sigma`.
+    pub reference: R,
+    /// The gain law.
+    pub gain: G,
+    /// The switching function.
+    pub switching: W,
+    /// Structural parameters.
+    pub params: P,
+}
+
+impl<T: Real, const N: usize, Mo, Ma, S, R, G, W>
+    Controller<Mo, Ma, S, R, G, W, ControllerParams<T, N>>
+where
+    Mo: Model<T, N>,
+    Ma: ConstraintMap<T, N>,
+    S: SlidingSurface<T, N>,
+    R: Reference<T, N>,
+    G: GainLaw<T, N>,
+    W: Switching<T, N>,
+{
+    /// The law, with or without discrete transitions (see
+    /// [`FeedbackController::evaluate_stage`]).
+    #[inline]
+    #[allow(clippy::type_complexity)] // the composed state's type, spelled once here
+    fn evaluate_with(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &StateOf<S, R, G, T, N>,
+        transitions: bool,
+    ) -> Result<Evaluation<T, N, StateOf<S, R, G, T, N>>, ControlError> {
+        check_finite(t, x, "measurement x")?;
+        let zeta = self.map.to_unconstrained(x, t)?;
+        let chi = zeta - self.map.origin(t);
+        let sigma = self.surface.sigma(&chi, &state.surface);
+        // [chi]^mu once for both the drift and the integral's rate.
+        let (drift, surface_rate) = self.surface.drift_and_rate(&chi, &state.surface);
+        let g = self.map.uncertainty_gain(&zeta, t);
+        // ||f|| for f = [g, -drift]: Frobenius norm (note 6), no n x (n+1) matrix needed.
+        let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
+        let h = max_one(self.model.alpha0(x));
+
+        let mut st = *state;
+        let mut restarted = false;
+        let mut kappa = self.reference.value(t, &st.reference);
+        let mut ctx = GainContext {
+            t,
+            sigma,
+            e: sigma - kappa,
+            h,
+            f_norm,
+        };
+        if transitions {
+            st.gain = self.gain.update(&ctx, &st.gain);
+        }
+        let gain = match self.gain.gain(&ctx, &st.gain) {
+            Ok(k) => k,
+            Err(ControlError::BarrierExceeded { .. })
+                if transitions && self.params.barrier == BarrierPolicy::RestartReference =>
+            {
+                st.reference = self.reference.restart(t, &sigma);
+                restarted = true;
+                kappa = self.reference.value(t, &st.reference);
+                ctx.e = sigma - kappa;
+                self.gain.gain(&ctx, &st.gain)?
+            }
+            Err(err) => return Err(err),
+        };
+        let e = ctx.e;
+        let robust = self.switching.apply(&gain, &e);
+        let v = self.reference.rate(t, &st.reference) - self.params.gamma * e - robust - drift;
+
+        let phi = self.model.regressor(x);
+        let phi_inv = invert_regressor(t, &phi, self.params.rcond_min)?;
+        let jac = self.map.jacobian(&zeta, t);
+        let scale = match self.params.scaling {
+            InputScaling::InverseBetaLo => T::one() / self.model.beta_lo(),
+            InputScaling::Unit => T::one(),
+        };
+        // For a time-varying map, zeta_dot = J^{-1} (xdot - dx/dt|zeta): feed the map's own
+        // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
+        let v_x = match self.params.input_map {
+            InputMap::Jacobian => jac.component_mul(&v),
+            InputMap::InverseJacobian => v.component_div(&jac),
+        } + self.map.time_derivative(&zeta, t);
+        let u = phi_inv * v_x * scale;
+        check_finite(t, &u, "control u")?;
+
+        let derivative = ControllerState {
+            surface: surface_rate,
+            reference: self.reference.state_derivative(t, &st.reference),
+            gain: self.gain.state_derivative(&ctx, &st.gain),
+        };
+        Ok(Evaluation {
+            u,
+            state: st,
+            derivative,
+            signals: Signals {
+                zeta,
+                chi,
+                sigma,
+                kappa,
+                e,
+                gain,
+                h,
+                f_norm,
+                v,
+                restarted,
+            },
+        })
+    }
+
+    /// Assembles a controller from validated parts, checking `Gamma` (symmetric positive
+    /// semi-definite) and `rcond_min` (in `(0, 1)`).
+    pub fn new(
+        model: Mo,
+        map: Ma,
+        surface: S,
+        reference: R,
+        gain: G,
+        switching: W,
+        params: ControllerParams<T, N>,
+    ) -> Result<Self, ParamError> {
+        validate::spsd("Gamma", &params.gamma)?;
+        let r = to_f64(params.rcond_min);
+        if !(r > 0.0 && r < 1.0) {
+            return Err(ParamError::new("rcond_min", r, "in (0, 1)"));
+        }
+        let _ = model.beta_lo();
+        Ok(Self {
+            model,
+            map,
+            surface,
+            reference,
+            gain,
+            switching,
+            params,
+        })
+    }
+}
+
+impl<T: Real, const N: usize, Mo, Ma, S, R, G, W> FeedbackController<T, N>
+    for Controller<Mo, Ma, S, R, G, W, ControllerParams<T, N>>
+where
+    Mo: Model<T, N>,
+    Ma: ConstraintMap<T, N>,
+    S: SlidingSurface<T, N>,
+    R: Reference<T, N>,
+    G: GainLaw<T, N>,
+    W: Switching<T, N>,
+{
+    type State = ControllerState<S::State, R::State, G::State>;
+
+    fn initial_state(&self, t0: T, x0: &SVector<T, N>) -> Result<Self::State, ControlError> {
+        check_finite(t0, x0, "measurement x")?;
+        let zeta = self.map.to_unconstrained(x0, t0)?;
+        let chi = zeta - self.map.origin(t0);
+        let surface = self.surface.initial_state();
+        let sigma = self.surface.sigma(&chi, &surface);
+        Ok(ControllerState {
+            surface,
+            reference: self.reference.initial_state(t0, &sigma),
+            gain: self.gain.initial_state(),
+        })
+    }
+
+    fn evaluate(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &Self::State,
+    ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
+        self.evaluate_with(t, x, state, true)
+    }
+
+    fn evaluate_stage(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &Self::State,
+    ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
+        self.evaluate_with(t, x, state, false)
+    }
+
+    fn check_step(&self, dt: T) -> Result<(), ParamError> {
+        self.gain.check_step(dt)?;
+        self.reference.check_step(dt)
+    }
+
+    fn constraint(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        self.map.bounds(t)
+    }
+}

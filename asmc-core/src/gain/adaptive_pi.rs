@@ -1,0 +1,73 @@
+//! The adaptive proportional gain of \[31\] (reconstruction).
+
+use super::{GainContext, GainLaw};
+use crate::error::{ControlError, ParamError};
+use crate::real::Real;
+use crate::signals::norm;
+use crate::switching::Gain;
+use crate::validate;
+use serde::{Deserialize, Serialize};
+
+/// `Khat' = gamma ||sigma||^2 - sigma_l Khat`, `Khat(0) = khat0 >= 0`, where `sigma` is the
+/// error the law acts on (`eps` in [`FunnelPi`]) and `sigma_l` the leakage (the paper's
+/// `sigma = 0.1`, renamed here to avoid the clash with the sliding variable).
+///
+/// With `khat0 >= 0`, `Khat` stays non-negative in continuous time (and under forward Euler
+/// for `sigma_l dt < 1`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AdaptivePiGain<T: Real> {
+    kp_bar: T,
+    gamma: T,
+    leakage: T,
+    khat0: T,
+}
+
+impl<T: Real> AdaptivePiGain<T> {
+    /// Validates `Kp_bar > 0`, `gamma > 0`, `sigma > 0` (leakage), `Khat(0) >= 0`.
+    ///
+    /// ```
+    /// use asmc_core::gain::AdaptivePiGain;
+    /// assert!(AdaptivePiGain::new(0.05, 0.05, 0.1, 0.0).is_ok());
+    /// assert_eq!(AdaptivePiGain::new(0.05, 0.05, 0.0, 0.0).unwrap_err().name, "sigma");
+    /// ```
+    pub fn new(kp_bar: T, gamma: T, leakage: T, khat0: T) -> Result<Self, ParamError> {
+        Ok(Self {
+            kp_bar: validate::positive("Kp_bar", kp_bar)?,
+            gamma: validate::positive("gamma", gamma)?,
+            leakage: validate::positive("sigma", leakage)?,
+            khat0: validate::non_negative("Khat(0)", khat0)?,
+        })
+    }
+    /// Nominal gain `Kp_bar`.
+    pub fn kp_bar(&self) -> T {
+        self.kp_bar
+    }
+    /// Adaptation rate `gamma`.
+    pub fn gamma(&self) -> T {
+        self.gamma
+    }
+    /// Leakage (the paper's `sigma` for \[31\]).
+    pub fn leakage(&self) -> T {
+        self.leakage
+    }
+    /// `Khat(0)`.
+    pub fn khat0(&self) -> T {
+        self.khat0
+    }
+}
+
+impl<T: Real, const N: usize> GainLaw<T, N> for AdaptivePiGain<T> {
+    type State = T;
+    fn initial_state(&self) -> T {
+        self.khat0
+    }
+    #[inline]
+    fn gain(&self, _ctx: &GainContext<T, N>, khat: &T) -> Result<Gain<T, N>, ControlError> {
+        Ok(Gain::Scalar(self.kp_bar + *khat))
+    }
+    #[inline]
+    fn state_derivative(&self, ctx: &GainContext<T, N>, khat: &T) -> T {
+        let n = norm(&ctx.sigma);
+        self.gamma * n * n - self.leakage * *khat
+    }
+}

@@ -1,0 +1,50 @@
+//! A non-adaptive per-channel gain (\[1\]'s `K1`).
+
+use super::{GainContext, GainLaw};
+use crate::error::{ControlError, ParamError};
+use crate::real::Real;
+use crate::switching::Gain;
+use crate::validate;
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+/// A non-adaptive gain `K = diag(k)` (per channel), e.g. \[1\]'s `K1`. Usable in any
+/// composition that takes a [`GainLaw`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConstantGain<T: Real, const N: usize> {
+    k: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> ConstantGain<T, N> {
+    /// Validates `k > 0` componentwise (reported as `K[i]`).
+    ///
+    /// ```
+    /// use asmc_core::gain::ConstantGain;
+    /// use nalgebra::Vector2;
+    /// assert!(ConstantGain::new(Vector2::new(0.1, 0.16)).is_ok());
+    /// assert!(ConstantGain::new(Vector2::new(0.1, 0.0)).is_err());
+    /// ```
+    pub fn new(k: SVector<T, N>) -> Result<Self, ParamError> {
+        Self::named("K", k)
+    }
+    pub(crate) fn named(name: &str, k: SVector<T, N>) -> Result<Self, ParamError> {
+        Ok(Self {
+            k: validate::positive_diag(name, &k)?,
+        })
+    }
+    /// The diagonal `k`.
+    pub fn k(&self) -> SVector<T, N> {
+        self.k
+    }
+}
+
+impl<T: Real, const N: usize> GainLaw<T, N> for ConstantGain<T, N> {
+    type State = ();
+    fn initial_state(&self) {}
+    #[inline]
+    fn gain(&self, _ctx: &GainContext<T, N>, _s: &()) -> Result<Gain<T, N>, ControlError> {
+        Ok(Gain::PerChannel(self.k))
+    }
+    #[inline]
+    fn state_derivative(&self, _ctx: &GainContext<T, N>, _s: &()) {}
+}

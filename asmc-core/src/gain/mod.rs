@@ -1,0 +1,80 @@
+//! Gain laws: the adaptive (or state-dependent) gain `K` of a law's robust term, with its state.
+//!
+//! One file per gain, named by the law it comes from:
+//!
+//! | gain | law | file |
+//! |---|---|---|
+//! | [`LeakageGain`] | (9), (19) | `leakage.rs` |
+//! | [`BarrierGain`] | (21), and \[13\] without the state-dependent factor | `barrier.rs` |
+//! | [`ObeidGain`], [`ObeidState`] | \[12\] | `obeid.rs` |
+//! | [`ConstantGain`] | \[1\] (`K1`) | `constant.rs` |
+//! | [`AdaptivePiGain`] | \[31\] | `adaptive_pi.rs` |
+//!
+//! A barrier gain is finite only strictly inside its barrier. Evaluated on or beyond it (which
+//! only a sampled loop, or an integrator's trial stage, can see: paper note 8) it returns
+//! [`ControlError::BarrierExceeded`], never a negative or clamped gain; the controller's
+//! [`BarrierPolicy`](crate::BarrierPolicy) decides what happens then (stop, or restart the
+//! reference, Remark 8).
+
+use crate::error::{ControlError, ParamError};
+use crate::real::Real;
+use crate::state::StateSpace;
+use crate::switching::Gain;
+use nalgebra::SVector;
+
+mod adaptive_pi;
+mod barrier;
+mod constant;
+mod leakage;
+mod obeid;
+
+pub use adaptive_pi::AdaptivePiGain;
+pub use barrier::BarrierGain;
+pub use constant::ConstantGain;
+pub use leakage::LeakageGain;
+pub use obeid::{ObeidGain, ObeidState};
+
+/// What a gain law sees at one evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainContext<T: Real, const N: usize> {
+    /// Time.
+    pub t: T,
+    /// The sliding variable `sigma`.
+    pub sigma: SVector<T, N>,
+    /// The error the robust term acts on, `e = sigma - kappa` (`= sigma` without a reference).
+    pub e: SVector<T, N>,
+    /// `h = max(alpha0(x), 1)` (Sec. III.A).
+    pub h: T,
+    /// `||f||` with `f = [g, -drift]`, in the Frobenius norm (paper note 6).
+    pub f_norm: T,
+}
+
+/// An adaptive (or state-dependent) gain with its own state.
+pub trait GainLaw<T: Real, const N: usize> {
+    /// The gain's state (an adaptive gain, a phase flag, or nothing).
+    type State: StateSpace<T> + Copy + PartialEq;
+    /// The state at the start of a run.
+    fn initial_state(&self) -> Self::State;
+    /// Discrete transitions taken at an evaluation before the gain is formed (a one-shot phase
+    /// switch). The default takes none.
+    #[inline]
+    fn update(&self, ctx: &GainContext<T, N>, state: &Self::State) -> Self::State {
+        let _ = ctx;
+        *state
+    }
+    /// The gain. A barrier gain evaluated beyond its barrier returns
+    /// [`ControlError::BarrierExceeded`].
+    fn gain(
+        &self,
+        ctx: &GainContext<T, N>,
+        state: &Self::State,
+    ) -> Result<Gain<T, N>, ControlError>;
+    /// The state's time derivative.
+    fn state_derivative(&self, ctx: &GainContext<T, N>, state: &Self::State) -> Self::State;
+    /// Checks that one forward-Euler step of length `dt` keeps the state admissible (a sampled
+    /// controller advances its states that way). The default accepts every step.
+    fn check_step(&self, dt: T) -> Result<(), ParamError> {
+        let _ = dt;
+        Ok(())
+    }
+}
