@@ -2,6 +2,7 @@
 //! \[1\] (PPC) and \[31\] (adaptive PI with performance constraints), see
 //! `references/comparison-controllers.md`.
 use asmc_core::real::{c, is_finite, to_f64};
+use asmc_core::validate;
 use asmc_core::{ConstraintMap, ControlError, ParamError, Real};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
@@ -109,11 +110,54 @@ impl<T: Real, const N: usize> From<FunnelMap<T, N>> for FunnelSpec<T, N> {
     }
 }
 
-fn finite_positive<T: Real>(name: String, v: T, rule: &str) -> Result<T, ParamError> {
-    if is_finite(v) && v > T::zero() {
-        Ok(v)
-    } else {
-        Err(ParamError::new(name, to_f64(v), rule))
+/// The performance function `rho(t) = (rho(0) - rho_inf) e^{-l t} + rho_inf` of a funnel, as
+/// plain parameters: the shape a design's funnel shrinks with, checked when a [`FunnelMap`] is
+/// built from it ([`FunnelMap::over_box`]).
+///
+/// The funnel belongs to the map, not to the law: the laws of \[1\] and \[31\]
+/// (`asmc_core::ppc_law`, `asmc_core::adaptive_pi_law`) take the map and never read its shape,
+/// so the shape is checked once, here.
+///
+/// ```
+/// use asmc_constraints::{FunnelMap, PerformanceFunction};
+/// use nalgebra::Vector2;
+/// let rho = PerformanceFunction::<f64>::ppc_paper();
+/// let f = FunnelMap::over_box(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11), &rho).unwrap();
+/// assert_eq!((f.rho0(), f.rho_inf(), f.l()), (1.0, 0.1, 0.2));
+/// let bad = PerformanceFunction { rho_inf: 0.0, ..rho };
+/// let err = FunnelMap::over_box(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11), &bad);
+/// assert_eq!(err.unwrap_err().name, "rho_inf");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PerformanceFunction<T> {
+    /// `rho(0) >= rho_inf`.
+    pub rho0: T,
+    /// `rho_inf > 0`.
+    pub rho_inf: T,
+    /// Decay rate `l >= 0` (`0`: a constant funnel).
+    pub l: T,
+}
+
+impl<T: Real> PerformanceFunction<T> {
+    /// The funnel of the PPC \[1\] in Table 1 (Sec. V.C prints `rho_inf = 0.1`, `l = 0.2`;
+    /// `rho(0) = 1`, not printed, is the reconstruction's choice: over a box, the funnel then
+    /// starts as the box).
+    pub fn ppc_paper() -> Self {
+        Self {
+            rho0: T::one(),
+            rho_inf: c(0.1),
+            l: c(0.2),
+        }
+    }
+
+    /// The funnel of the adaptive PI \[31\] in Table 1 (Sec. V.C prints `eta_0 = 0.5`,
+    /// `eta_inf = 0.25`, `a_0 = 0.5`, here `rho(0)`, `rho_inf`, `l`).
+    pub fn adaptive_pi_paper() -> Self {
+        Self {
+            rho0: c(0.5),
+            rho_inf: c(0.25),
+            l: c(0.5),
+        }
     }
 }
 
@@ -141,21 +185,19 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
         l: T,
     ) -> Result<Self, ParamError> {
         for k in 0..N {
-            finite_positive(
-                format!("c_lo[{k}]"),
+            validate::positive_as(
+                &format!("c_lo[{k}]"),
                 lower_scale[k],
                 "> 0 (the funnel must contain the origin)",
             )?;
-            finite_positive(
-                format!("c_up[{k}]"),
+            validate::positive_as(
+                &format!("c_up[{k}]"),
                 upper_scale[k],
                 "> 0 (the funnel must contain the origin)",
             )?;
         }
-        finite_positive("rho_inf".into(), rho_inf, "> 0")?;
-        if !(is_finite(l) && l >= T::zero()) {
-            return Err(ParamError::new("l", to_f64(l), ">= 0"));
-        }
+        validate::positive_as("rho_inf", rho_inf, "> 0")?;
+        validate::non_negative_as("l", l, ">= 0")?;
         if !(is_finite(rho0) && rho0 >= rho_inf) {
             return Err(ParamError::new(
                 "rho(0)",
@@ -198,23 +240,28 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
         l: T,
     ) -> Result<Self, ParamError> {
         for k in 0..N {
-            if !(is_finite(delta1[k]) && delta1[k] < T::zero()) {
-                return Err(ParamError::new(
-                    format!("delta1[{k}]"),
-                    to_f64(delta1[k]),
-                    "< 0 (the funnel must contain the origin)",
-                ));
-            }
-            if !(is_finite(delta2[k]) && delta2[k] > T::zero()) {
-                return Err(ParamError::new(
-                    format!("delta2[{k}]"),
-                    to_f64(delta2[k]),
-                    "> 0 (the funnel must contain the origin)",
-                ));
-            }
+            validate::negative_as(
+                &format!("delta1[{k}]"),
+                delta1[k],
+                "< 0 (the funnel must contain the origin)",
+            )?;
+            validate::positive_as(
+                &format!("delta2[{k}]"),
+                delta2[k],
+                "> 0 (the funnel must contain the origin)",
+            )?;
         }
-        let rho0 = finite_positive("rho(0)".into(), rho0, "> 0")?;
+        let rho0 = validate::positive_as("rho(0)", rho0, "> 0")?;
         Self::new(-delta1 / rho0, delta2 / rho0, rho0, rho_inf, l)
+    }
+
+    /// [`FunnelMap::from_box`] with the shape given as a [`PerformanceFunction`].
+    pub fn over_box(
+        delta1: SVector<T, N>,
+        delta2: SVector<T, N>,
+        rho: &PerformanceFunction<T>,
+    ) -> Result<Self, ParamError> {
+        Self::from_box(delta1, delta2, rho.rho0, rho.rho_inf, rho.l)
     }
 
     /// The symmetric funnel `|x_k| < rho(t)` of \[1\]'s template.

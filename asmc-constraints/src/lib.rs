@@ -8,8 +8,8 @@ mod funnel;
 mod identity;
 mod logistic;
 
-pub use funnel::{FunnelMap, FunnelSpec};
+pub use funnel::{FunnelMap, FunnelSpec, PerformanceFunction};
 pub use identity::IdentityMap;
-pub use logistic::LogisticBox;
+pub use logistic::{LogisticBox, LogisticBoxSpec};
 
 pub use asmc_core::ConstraintMap;

@@ -1,5 +1,5 @@
 use asmc_core::real::to_f64;
-use asmc_core::{ConstraintMap, ControlError, ParamError, Real};
+use asmc_core::{validate, ConstraintMap, ControlError, ParamError, Real};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -14,7 +14,15 @@ use serde::{Deserialize, Serialize};
 /// and (4) from the nearer wall (`delta2 - Lambda psi(-zeta)` for `zeta > 0`), so a state a few
 /// ulps from a wall round-trips instead of landing on it. A state on or outside the box is a
 /// [`ControlError::OutsideConstraint`], never a clamp.
+///
+/// Serialised as its [`LogisticBoxSpec`] (the corners only): deserialising goes through
+/// [`LogisticBox::new`], and `Lambda`, `zeta0` are recomputed, never read.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "LogisticBoxSpec<T, N>", into = "LogisticBoxSpec<T, N>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct LogisticBox<T: Real, const N: usize> {
     delta1: SVector<T, N>,
     delta2: SVector<T, N>,
@@ -35,20 +43,16 @@ impl<T: Real, const N: usize> LogisticBox<T, N> {
     /// ```
     pub fn new(delta1: SVector<T, N>, delta2: SVector<T, N>) -> Result<Self, ParamError> {
         for k in 0..N {
-            if !(asmc_core::real::is_finite(delta1[k]) && delta1[k] < T::zero()) {
-                return Err(ParamError::new(
-                    format!("delta1[{k}]"),
-                    to_f64(delta1[k]),
-                    "< 0 (the box must contain the origin)",
-                ));
-            }
-            if !(asmc_core::real::is_finite(delta2[k]) && delta2[k] > T::zero()) {
-                return Err(ParamError::new(
-                    format!("delta2[{k}]"),
-                    to_f64(delta2[k]),
-                    "> 0 (the box must contain the origin)",
-                ));
-            }
+            validate::negative_as(
+                &format!("delta1[{k}]"),
+                delta1[k],
+                "< 0 (the box must contain the origin)",
+            )?;
+            validate::positive_as(
+                &format!("delta2[{k}]"),
+                delta2[k],
+                "> 0 (the box must contain the origin)",
+            )?;
         }
         let lambda = delta2 - delta1;
         let zeta0 = delta1.zip_map(&delta2, |a, b| (-a).ln() - b.ln());
@@ -70,6 +74,36 @@ impl<T: Real, const N: usize> LogisticBox<T, N> {
     /// `diag(Lambda) = delta2 - delta1`.
     pub fn lambda(&self) -> SVector<T, N> {
         self.lambda
+    }
+}
+
+/// The serialised form of a [`LogisticBox`]: its corners. Deserialising goes through
+/// [`LogisticBox::new`], so a stored box is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct LogisticBoxSpec<T: Real, const N: usize> {
+    /// Lower corner `delta1 < 0`.
+    pub delta1: SVector<T, N>,
+    /// Upper corner `delta2 > 0`.
+    pub delta2: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> TryFrom<LogisticBoxSpec<T, N>> for LogisticBox<T, N> {
+    type Error = ParamError;
+    fn try_from(s: LogisticBoxSpec<T, N>) -> Result<Self, ParamError> {
+        LogisticBox::new(s.delta1, s.delta2)
+    }
+}
+
+impl<T: Real, const N: usize> From<LogisticBox<T, N>> for LogisticBoxSpec<T, N> {
+    fn from(b: LogisticBox<T, N>) -> Self {
+        Self {
+            delta1: b.delta1,
+            delta2: b.delta2,
+        }
     }
 }
 

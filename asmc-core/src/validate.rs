@@ -1,16 +1,73 @@
-//! Construction-time checks shared by every part: each returns a [`ParamError`] naming the
-//! parameter, its value and the rule.
+//! Construction-time checks shared by every crate: each returns a [`ParamError`] naming the
+//! parameter, its value and the rule, and the value itself when it passes.
+//!
+//! Two families: [`positive`], [`non_negative`], [`negative`] check finiteness first (a NaN is
+//! refused as "finite"), while [`positive_as`], [`non_negative_as`], [`negative_as`] refuse a
+//! non-finite value with the same rule as an out-of-range one (the rule's text is the caller's:
+//! "`< 0 (the box must contain the origin)`"). [`per_channel`] applies a scalar check to each
+//! component of a vector, naming it `name[i]`.
 
 use crate::error::ParamError;
-use crate::real::{to_f64, Real};
+use crate::real::{is_finite, to_f64, Real};
 use nalgebra::{SMatrix, SVector};
 
-fn finite<T: Real>(name: &str, v: T) -> Result<(), ParamError> {
-    if crate::real::is_finite(v) {
-        Ok(())
+/// `v` finite.
+pub fn finite<T: Real>(name: &str, v: T) -> Result<T, ParamError> {
+    if is_finite(v) {
+        Ok(v)
     } else {
         Err(ParamError::new(name, to_f64(v), "finite"))
     }
+}
+
+/// `v < 0` and finite.
+pub fn negative<T: Real>(name: &str, v: T) -> Result<T, ParamError> {
+    finite(name, v)?;
+    if v < T::zero() {
+        Ok(v)
+    } else {
+        Err(ParamError::new(name, to_f64(v), "< 0"))
+    }
+}
+
+/// `v > 0` and finite, else refused with `rule` (a non-finite value included).
+pub fn positive_as<T: Real>(name: &str, v: T, rule: &str) -> Result<T, ParamError> {
+    if is_finite(v) && v > T::zero() {
+        Ok(v)
+    } else {
+        Err(ParamError::new(name, to_f64(v), rule))
+    }
+}
+
+/// `v >= 0` and finite, else refused with `rule` (a non-finite value included).
+pub fn non_negative_as<T: Real>(name: &str, v: T, rule: &str) -> Result<T, ParamError> {
+    if is_finite(v) && v >= T::zero() {
+        Ok(v)
+    } else {
+        Err(ParamError::new(name, to_f64(v), rule))
+    }
+}
+
+/// `v < 0` and finite, else refused with `rule` (a non-finite value included).
+pub fn negative_as<T: Real>(name: &str, v: T, rule: &str) -> Result<T, ParamError> {
+    if is_finite(v) && v < T::zero() {
+        Ok(v)
+    } else {
+        Err(ParamError::new(name, to_f64(v), rule))
+    }
+}
+
+/// Every component of `v` by `check`, component `i` named `name[i]`; the first refusal is
+/// returned.
+pub fn per_channel<T: Real, const N: usize>(
+    name: &str,
+    v: &SVector<T, N>,
+    check: impl Fn(&str, T) -> Result<T, ParamError>,
+) -> Result<SVector<T, N>, ParamError> {
+    for i in 0..N {
+        check(&format!("{name}[{i}]"), v[i])?;
+    }
+    Ok(*v)
 }
 
 /// `v > 0` and finite.
@@ -44,21 +101,24 @@ pub fn in_half_open<T: Real>(name: &str, v: T, lo: f64, hi: f64) -> Result<T, Pa
     }
 }
 
+/// `lo < v < hi` (NaN fails the comparison, so it is refused with the same rule).
+pub fn in_open<T: Real>(name: &str, v: T, lo: f64, hi: f64) -> Result<T, ParamError> {
+    let x = to_f64(v);
+    if x > lo && x < hi {
+        Ok(v)
+    } else {
+        Err(ParamError::new(name, x, format!("in ({lo}, {hi})")))
+    }
+}
+
 /// Every component `> 0` (a diagonal positive-definite matrix given by its diagonal).
 pub fn positive_diag<T: Real, const N: usize>(
     name: &str,
     v: &SVector<T, N>,
 ) -> Result<SVector<T, N>, ParamError> {
-    for i in 0..N {
-        if !(crate::real::is_finite(v[i]) && v[i] > T::zero()) {
-            return Err(ParamError::new(
-                format!("{name}[{i}]"),
-                to_f64(v[i]),
-                "> 0 (diagonal positive definite)",
-            ));
-        }
-    }
-    Ok(*v)
+    per_channel(name, v, |n, x| {
+        positive_as(n, x, "> 0 (diagonal positive definite)")
+    })
 }
 
 /// Symmetric positive definite (checked by a Cholesky factorisation).
@@ -67,7 +127,7 @@ pub fn spd<T: Real, const N: usize>(
     m: &SMatrix<T, N, N>,
 ) -> Result<SMatrix<T, N, N>, ParamError> {
     let tol = T::default_epsilon().sqrt() * (T::one() + m.amax());
-    if !m.iter().all(|v| crate::real::is_finite(*v)) {
+    if !m.iter().all(|v| is_finite(*v)) {
         return Err(ParamError::new(name, "a non-finite entry", "finite"));
     }
     if (m - m.transpose()).amax() > tol {
@@ -91,7 +151,7 @@ pub fn spsd<T: Real, const N: usize>(
     if m.iter().all(|v| *v == T::zero()) {
         return Ok(*m);
     }
-    if !m.iter().all(|v| crate::real::is_finite(*v)) {
+    if !m.iter().all(|v| is_finite(*v)) {
         return Err(ParamError::new(name, "a non-finite entry", "finite"));
     }
     let tol = T::default_epsilon().sqrt() * (T::one() + m.amax());

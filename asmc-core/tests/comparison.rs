@@ -1,6 +1,6 @@
 //! The comparison designs of Table 1 with performance constraints: the PPC of \[1\] and the
 //! adaptive PI of \[31\] (reconstructions), over the funnel map of `asmc-constraints`.
-use asmc_constraints::{ConstraintMap, FunnelMap, IdentityMap};
+use asmc_constraints::{ConstraintMap, FunnelMap, IdentityMap, PerformanceFunction};
 use asmc_core::sim::{run_continuous, run_sampled, ContinuousConfig, Sample, SampledConfig, Stop};
 use asmc_core::{
     adaptive_pi_law, ppc_law, AdaptivePiParams, ControlError, ControllerState, FeedbackController,
@@ -46,12 +46,17 @@ fn model() -> impl Model<f64, 2> + Copy + std::fmt::Debug {
     FnModel::new(phi, |x: &Vector2<f64>| x.norm(), 0.5).unwrap()
 }
 
-fn ppc_funnel(p: &PpcParams<f64, 2>) -> FunnelMap<f64, 2> {
-    FunnelMap::from_box(D1.into(), D2.into(), p.rho0, p.rho_inf, p.l).unwrap()
+/// The funnel of \[1\] over `shape` (the paper's: [`PerformanceFunction::ppc_paper`]).
+fn funnel(shape: &PerformanceFunction<f64>) -> Result<FunnelMap<f64, 2>, asmc_core::ParamError> {
+    FunnelMap::over_box(D1.into(), D2.into(), shape)
 }
 
-fn pi_funnel(p: &AdaptivePiParams<f64>) -> FunnelMap<f64, 2> {
-    FunnelMap::from_box(D1.into(), D2.into(), p.eta0, p.eta_inf, p.a0).unwrap()
+fn ppc_funnel() -> FunnelMap<f64, 2> {
+    funnel(&PerformanceFunction::ppc_paper()).unwrap()
+}
+
+fn pi_funnel() -> FunnelMap<f64, 2> {
+    funnel(&PerformanceFunction::adaptive_pi_paper()).unwrap()
 }
 
 /// How far `x` is from the funnel's walls: `1 - max_k |xi_k|`, `xi_k = x_k / wall_k(t)` with
@@ -78,20 +83,26 @@ fn paper_gains_are_table_1s() {
     let p = PpcParams::<f64, 2>::paper();
     assert_eq!(p.k1, Vector2::new(0.1, 0.16));
     assert_eq!(p.k2, Vector2::new(0.0025, 0.001));
-    assert_eq!((p.rho0, p.rho_inf, p.l), (1.0, 0.1, 0.2));
+    let rho = PerformanceFunction::<f64>::ppc_paper();
+    assert_eq!((rho.rho0, rho.rho_inf, rho.l), (1.0, 0.1, 0.2));
     let q = AdaptivePiParams::<f64>::paper();
     assert_eq!(
         (q.kp_bar, q.beta, q.iota, q.sigma, q.gamma),
         (0.05, 0.1, 0.5, 0.1, 0.05)
     );
-    assert_eq!((q.eta0, q.eta_inf, q.a0, q.khat0), (0.5, 0.25, 0.5, 0.0));
-    assert!(p.validate().is_ok() && q.validate().is_ok());
+    let eta = PerformanceFunction::<f64>::adaptive_pi_paper();
+    assert_eq!(
+        (eta.rho0, eta.rho_inf, eta.l, q.khat0),
+        (0.5, 0.25, 0.5, 0.0)
+    );
+    assert!(ppc_law(model(), ppc_funnel(), &p).is_ok());
+    assert!(adaptive_pi_law::<f64, 2, _, _>(model(), pi_funnel(), &q).is_ok());
 }
 
 #[test]
 fn ppc_rejects_each_invalid_parameter_by_name() {
     let base = PpcParams::<f64, 2>::paper();
-    let f = ppc_funnel(&base);
+    let f = ppc_funnel();
     let cases: Vec<(PpcParams<f64, 2>, &str)> = vec![
         (
             PpcParams {
@@ -128,19 +139,25 @@ fn ppc_rejects_each_invalid_parameter_by_name() {
             },
             "K2[0]",
         ),
+    ];
+    for (p, name) in cases {
+        assert_eq!(ppc_law(model(), f, &p).unwrap_err().name, name);
+    }
+    // The funnel's shape is the map's: it is refused where the map is built.
+    let rho = PerformanceFunction::ppc_paper();
+    let shapes = [
         (
-            PpcParams {
+            PerformanceFunction {
                 rho_inf: 0.0,
-                ..base
+                ..rho
             },
             "rho_inf",
         ),
-        (PpcParams { l: -0.2, ..base }, "l"),
-        (PpcParams { rho0: 0.05, ..base }, "rho(0)"),
+        (PerformanceFunction { l: -0.2, ..rho }, "l"),
+        (PerformanceFunction { rho0: 0.05, ..rho }, "rho(0)"),
     ];
-    for (p, name) in cases {
-        assert_eq!(p.validate().unwrap_err().name, name);
-        assert_eq!(ppc_law(model(), f, &p).unwrap_err().name, name);
+    for (shape, name) in shapes {
+        assert_eq!(funnel(&shape).unwrap_err().name, name);
     }
     // Zero integral gain is allowed (a pure PPC).
     let p = PpcParams {
@@ -153,7 +170,7 @@ fn ppc_rejects_each_invalid_parameter_by_name() {
 #[test]
 fn adaptive_pi_rejects_each_invalid_parameter_by_name() {
     let base = AdaptivePiParams::<f64>::paper();
-    let f = pi_funnel(&base);
+    let f = pi_funnel();
     let cases: Vec<(AdaptivePiParams<f64>, &str)> = vec![
         (
             AdaptivePiParams {
@@ -185,18 +202,25 @@ fn adaptive_pi_rejects_each_invalid_parameter_by_name() {
             },
             "iota",
         ),
-        (
-            AdaptivePiParams {
-                eta_inf: 0.0,
-                ..base
-            },
-            "eta_inf",
-        ),
-        (AdaptivePiParams { a0: -0.5, ..base }, "a_0"),
-        (AdaptivePiParams { eta0: 0.2, ..base }, "eta_0"),
     ];
+    // The funnel's shape (`eta_0`, `eta_inf`, `a_0`) is the map's, `rho(0)`, `rho_inf`, `l`
+    // there: it is refused, under those names, where the map is built.
+    let eta = PerformanceFunction::adaptive_pi_paper();
+    let shapes = [
+        (
+            PerformanceFunction {
+                rho_inf: 0.0,
+                ..eta
+            },
+            "rho_inf",
+        ),
+        (PerformanceFunction { l: -0.5, ..eta }, "l"),
+        (PerformanceFunction { rho0: 0.2, ..eta }, "rho(0)"),
+    ];
+    for (shape, name) in shapes {
+        assert_eq!(funnel(&shape).unwrap_err().name, name);
+    }
     for (p, name) in cases {
-        assert_eq!(p.validate().unwrap_err().name, name);
         assert_eq!(
             adaptive_pi_law::<f64, 2, _, _>(model(), f, &p)
                 .unwrap_err()
@@ -240,7 +264,7 @@ proptest! {
     fn ppc_negative_gains_rejected(k in 0usize..2, which in 0usize..2, v in -1e3f64..-1e-12) {
         let mut p = PpcParams::<f64, 2>::paper();
         let name = if which == 0 { p.k1[k] = v; format!("K1[{k}]") } else { p.k2[k] = v; format!("K2[{k}]") };
-        let err = ppc_law(model(), ppc_funnel(&PpcParams::paper()), &p).unwrap_err();
+        let err = ppc_law(model(), ppc_funnel(), &p).unwrap_err();
         prop_assert_eq!(err.name, name);
     }
 
@@ -251,7 +275,7 @@ proptest! {
         let mut p = PpcParams::<f64, 2>::paper();
         p.k1 = Vector2::new(k1, 2.0 * k1);
         p.k2 = Vector2::new(k2, 0.5 * k2);
-        let f = ppc_funnel(&p);
+        let f = ppc_funnel();
         let law = ppc_law(model(), f, &p).unwrap();
         let wall = |k: usize, a: f64| if a >= 0.0 { a * f.upper(t)[k] } else { -a * f.lower(t)[k] };
         let x = Vector2::new(wall(0, x0), wall(1, x1));
@@ -273,7 +297,7 @@ proptest! {
 #[test]
 fn adaptive_pi_formula_and_adaptation() {
     let p = AdaptivePiParams::<f64>::paper();
-    let f = pi_funnel(&p);
+    let f = pi_funnel();
     let law = adaptive_pi_law(model(), f, &p).unwrap();
     let x = Vector2::new(0.2, -0.3);
     let st = ControllerState {
@@ -299,7 +323,7 @@ fn adaptive_pi_formula_and_adaptation() {
 fn ppc_pushes_harder_than_plain_near_a_wall() {
     // Same gain, same point: the gradient form multiplies by Q, which grows at the walls.
     let p = PpcParams::<f64, 2>::paper();
-    let f = ppc_funnel(&p);
+    let f = ppc_funnel();
     let ppc = ppc_law(model(), f, &p).unwrap();
     let plain = FunnelPi::new(
         model(),
@@ -321,7 +345,7 @@ fn ppc_pushes_harder_than_plain_near_a_wall() {
 #[test]
 fn runtime_conditions_are_typed_errors() {
     let p = PpcParams::<f64, 2>::paper();
-    let f = ppc_funnel(&p);
+    let f = ppc_funnel();
     let law = ppc_law(model(), f, &p).unwrap();
     // Initial state outside the funnel.
     assert!(matches!(
@@ -449,7 +473,7 @@ const X0: [f64; 2] = [-0.3, 0.09];
 #[test]
 fn ppc_with_paper_gains_keeps_the_funnel_in_continuous_time() {
     let p = PpcParams::<f64, 2>::paper();
-    let f = ppc_funnel(&p);
+    let f = ppc_funnel();
     let law = ppc_law(model(), f, &p).unwrap();
     let r = closed_loop(&law, &f, &PLANT, X0.into(), 60.0);
     println!("PPC: {r:?}");
@@ -463,7 +487,7 @@ fn ppc_with_paper_gains_keeps_the_funnel_in_continuous_time() {
 #[test]
 fn adaptive_pi_with_paper_gains_keeps_the_funnel_in_continuous_time() {
     let p = AdaptivePiParams::<f64>::paper();
-    let f = pi_funnel(&p);
+    let f = pi_funnel();
     let law = adaptive_pi_law(model(), f, &p).unwrap();
     let r = closed_loop(&law, &f, &PLANT, X0.into(), 60.0);
     println!("adaptive PI: {r:?}");
@@ -479,7 +503,7 @@ fn a_sampled_loop_can_lose_the_funnel_and_says_so() {
     // final v funnel, is far beyond the sampling's stability limit: the run stops with a typed
     // error (never a clamp or a panic).
     let p = PpcParams::<f64, 2>::paper();
-    let f = ppc_funnel(&p);
+    let f = ppc_funnel();
     let law = ppc_law(model(), f, &p).unwrap();
     let out = run_sampled(
         &PLANT,
@@ -540,7 +564,7 @@ fn f32_laws_run() {
 #[test]
 fn ppc_at_30_hz_outgrows_its_sampling_as_the_funnel_shrinks() {
     let p = PpcParams::<f64, 2>::paper();
-    let f = ppc_funnel(&p);
+    let f = ppc_funnel();
     let fs = 30.0;
     let beta_hi = PLANT.beta_min + 1.0;
     let loop_gain =
@@ -565,7 +589,7 @@ fn ppc_at_30_hz_outgrows_its_sampling_as_the_funnel_shrinks() {
         "{stop:?}"
     );
     let q = AdaptivePiParams::<f64>::paper();
-    let g = pi_funnel(&q);
+    let g = pi_funnel();
     let pi = adaptive_pi_law(model(), g, &q).unwrap();
     let stop = run_sampled(
         &PLANT,

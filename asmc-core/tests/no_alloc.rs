@@ -148,11 +148,13 @@ fn the_other_laws_allocate_nothing_either() {
     assert_eq!(allocations_of(&bf), 0, "[12]");
     let (d1, d2) = (Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11));
     let pp = asmc_core::laws::PpcParams::paper();
-    let funnel = asmc_constraints::FunnelMap::from_box(d1, d2, pp.rho0, pp.rho_inf, pp.l).unwrap();
+    let rho = asmc_constraints::PerformanceFunction::ppc_paper();
+    let funnel = asmc_constraints::FunnelMap::over_box(d1, d2, &rho).unwrap();
     let ppc = asmc_core::laws::ppc_law(model, funnel, &pp).unwrap();
     assert_eq!(allocations_of(&ppc), 0, "PPC [1]");
     let pi = asmc_core::laws::AdaptivePiParams::paper();
-    let funnel = asmc_constraints::FunnelMap::from_box(d1, d2, pi.eta0, pi.eta_inf, pi.a0).unwrap();
+    let eta = asmc_constraints::PerformanceFunction::adaptive_pi_paper();
+    let funnel = asmc_constraints::FunnelMap::over_box(d1, d2, &eta).unwrap();
     let api = asmc_core::laws::adaptive_pi_law(model, funnel, &pi).unwrap();
     assert_eq!(allocations_of(&api), 0, "adaptive PI [31]");
 }

@@ -549,12 +549,12 @@ where
         a: &crate::plant::Assumptions,
         fraction: f64,
     ) -> Self {
-        let q = a.q_star(law.map.lambda_inv_norm());
+        let q = a.q_star(law.map().lambda_inv_norm());
         let k = Theorem1Constants::new(
-            lambda_min(&law.params.gamma),
-            law.gain.eta(),
-            law.gain.rho(),
-            law.switching.eps(),
+            lambda_min(&law.params().gamma),
+            law.gain().eta(),
+            law.gain().rho(),
+            law.switching().eps(),
             q,
             fraction,
         );
@@ -597,8 +597,8 @@ where
     fn lyapunov_rate(&self, p: &FlowPoint<'_, N, Self::State>) -> f64 {
         let g = &p.eval.signals;
         let sdot = sigma_rate(
-            &self.law.map,
-            &self.law.surface,
+            self.law.map(),
+            self.law.surface(),
             p.t,
             &g.zeta,
             &g.chi,
@@ -755,11 +755,11 @@ where
     /// The certificate for `law` under the stated assumptions.
     pub fn new(law: &'a Barrier<N, Mo, Ma>, a: &crate::plant::Assumptions) -> Self {
         let k = Theorem2Constants {
-            eps_t: law.gain.eps_t(),
-            varrho: law.gain.varrho(),
-            iota: law.reference.iota(),
-            tc: law.reference.tc(),
-            q_star: a.q_star(law.map.lambda_inv_norm()),
+            eps_t: law.gain().eps_t(),
+            varrho: law.gain().varrho(),
+            iota: law.reference().iota(),
+            tc: law.reference().tc(),
+            q_star: a.q_star(law.map().lambda_inv_norm()),
         };
         Self { law, k }
     }
@@ -767,7 +767,7 @@ where
     /// `p* = sup_t p(t) ||kappa(t)||` for `kappa(0) = kappa0`, by integrating the scalar
     /// generator `phi' = -p phi` (RK4, 4000 steps over `[0, horizon]`): valid for either form of `p`.
     pub fn p_star(&self, kappa0: f64, horizon: f64) -> f64 {
-        let g = &self.law.reference;
+        let g = self.law.reference();
         let n = 4000;
         let h = horizon / n as f64;
         let mut phi = kappa0;
@@ -815,14 +815,14 @@ where
     fn lyapunov_rate(&self, p: &FlowPoint<'_, N, Self::State>) -> f64 {
         let g = &p.eval.signals;
         let sdot = sigma_rate(
-            &self.law.map,
-            &self.law.surface,
+            self.law.map(),
+            self.law.surface(),
             p.t,
             &g.zeta,
             &g.chi,
             &p.xdot,
         );
-        let kdot = self.law.reference.rate(p.t, &p.eval.state.reference);
+        let kdot = self.law.reference().rate(p.t, &p.eval.state.reference);
         g.e.dot(&(sdot - kdot))
     }
     fn start(&self, p: &FlowPoint<'_, N, Self::State>) -> Theorem2Memory {

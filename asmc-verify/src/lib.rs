@@ -55,11 +55,11 @@
 //!     fn lyapunov(&self, p: &FlowPoint<'_, 2, Self::State>) -> f64 { 0.5 * p.eval.signals.sigma.norm_squared() }
 //!     fn lyapunov_rate(&self, p: &FlowPoint<'_, 2, Self::State>) -> f64 {
 //!         let g = &p.eval.signals;
-//!         g.sigma.dot(&sigma_rate(&self.0.map, &self.0.surface, p.t, &g.zeta, &g.chi, &p.xdot))
+//!         g.sigma.dot(&sigma_rate(self.0.map(), self.0.surface(), p.t, &g.zeta, &g.chi, &p.xdot))
 //!     }
 //!     fn start(&self, _: &FlowPoint<'_, 2, Self::State>) {}
 //!     fn check(&self, p: &FlowPoint<'_, 2, Self::State>, _: &mut (), sink: &mut ClaimSink) {
-//!         let (g, lam) = (&p.eval.signals, lambda_min(&self.0.params.gamma));
+//!         let (g, lam) = (&p.eval.signals, lambda_min(&self.0.params().gamma));
 //!         sink.check(0, self.lyapunov_rate(p), g.sigma.norm() * (g.h * g.f_norm * self.1 - lam * g.sigma.norm()));
 //!     }
 //! }

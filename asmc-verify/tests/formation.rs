@@ -231,11 +231,11 @@ fn u_bound_21(
         .try_inverse()
         .map(|m| m.svd(false, false).singular_values.max())
         .unwrap_or(f64::INFINITY);
-    let jac = law.map.jacobian(&g.zeta, t);
+    let jac = law.map().jacobian(&g.zeta, t);
     let jmax = jac.abs().max();
-    let pk = law.reference.p(t) * g.kappa.norm();
+    let pk = law.reference().p(t) * g.kappa.norm();
     let drift = Vector2::from_fn(|k, _| omega[k] * g.chi[k].abs().powf(mu)).norm();
-    phi_inv_norm * jmax * (pk + q_tilde * g.h * g.f_norm + drift) / law.model.beta_lo()
+    phi_inv_norm * jmax * (pk + q_tilde * g.h * g.f_norm + drift) / law.model().beta_lo()
 }
 
 /// Law (21), paper gains: invariance, `||e|| < eps_t` throughout, the note-2 ultimate bound

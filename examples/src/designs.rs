@@ -1,7 +1,7 @@
 //! The controller configurations of Table 1 by name, with the paper's gains as defaults and
 //! every gain overridable by name.
 
-use asmc_constraints::{FunnelMap, IdentityMap, LogisticBox};
+use asmc_constraints::{FunnelMap, IdentityMap, LogisticBox, PerformanceFunction};
 use asmc_core::laws::{adaptive_pi_law, ppc_law, AdaptivePiParams, PpcParams};
 use asmc_core::real::{c, to_f64};
 use asmc_core::{
@@ -10,12 +10,11 @@ use asmc_core::{
 };
 use asmc_core::{obeid_law, ptpb_law};
 use asmc_plants::formation::{
-    ActuatorMode, ActuatorParams, BetaProfile, CameraParams, FormationParams, FormationPlant,
-    LeaderProfile, Pose, RelativePose, Scenario,
+    ActuatorParams, BetaProfile, CameraParams, FormationParams, FormationPlant, LeaderProfile,
+    Pose, RelativePose,
 };
 use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
-use std::sync::{Arc, Mutex};
 
 /// A controller configuration of Table 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -184,21 +183,9 @@ pub enum PaperEntry {
 }
 
 /// Gain overrides `NAME=VALUE`; every name must be used by the design.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct GainOverrides {
     entries: Vec<(String, f64)>,
-    /// Where [`gain_defaults`] collects each design's gain names and default values.
-    #[serde(skip)]
-    record: Option<GainLog>,
-}
-
-/// Gain names and values collected by [`gain_defaults`].
-type GainLog = Arc<Mutex<Vec<(String, f64)>>>;
-
-impl PartialEq for GainOverrides {
-    fn eq(&self, other: &Self) -> bool {
-        self.entries == other.entries
-    }
 }
 
 impl GainOverrides {
@@ -226,18 +213,14 @@ impl GainOverrides {
     pub fn entries(&self) -> &[(String, f64)] {
         &self.entries
     }
-    fn apply<T: Real>(&self, known: &mut [(&str, &mut T)], design: &str) -> Result<(), ParamError> {
-        if let Some(record) = &self.record {
-            record
-                .lock()
-                .expect("the recorder is never held across a panic")
-                .extend(known.iter().map(|(n, v)| (n.to_string(), to_f64(**v))));
-        }
+    /// `p` with every override applied, through the design's table of gains `knobs`; a name
+    /// that is not in the table is refused, listing the table's names.
+    fn applied<P>(&self, mut p: P, knobs: &[Knob<P>], design: &str) -> Result<P, ParamError> {
         for (k, v) in &self.entries {
-            match known.iter_mut().find(|(n, _)| *n == k) {
-                Some((_, slot)) => **slot = c(*v),
+            match knobs.iter().find(|knob| knob.name == k) {
+                Some(knob) => (knob.set)(&mut p, *v),
                 None => {
-                    let names: Vec<&str> = known.iter().map(|(n, _)| *n).collect();
+                    let names: Vec<&str> = knobs.iter().map(|knob| knob.name).collect();
                     return Err(ParamError::new(
                         k.clone(),
                         v,
@@ -246,8 +229,156 @@ impl GainOverrides {
                 }
             }
         }
-        Ok(())
+        Ok(p)
     }
+}
+
+/// One gain of a design as `--gain` names it, and where it sits in the design's plain
+/// parameters (overrides are applied there, before the law is built and checked).
+struct Knob<P> {
+    name: &'static str,
+    get: fn(&P) -> f64,
+    set: fn(&mut P, f64),
+}
+
+/// The table's entries with their values in `p`, in the table's order.
+fn listed<P>(p: &P, knobs: &[Knob<P>]) -> Vec<(String, f64)> {
+    knobs
+        .iter()
+        .map(|knob| (knob.name.to_string(), (knob.get)(p)))
+        .collect()
+}
+
+/// A knob for a scalar field: `knob!("eta", p => p.eta)`.
+macro_rules! knob {
+    ($name:expr, $p:ident => $place:expr) => {
+        Knob {
+            name: $name,
+            get: |$p| to_f64($place),
+            set: |$p, v| $place = c(v),
+        }
+    };
+}
+
+/// The parameters of a funnel design: the law's gains and the funnel's shape (the map's).
+#[derive(Debug, Clone, Copy)]
+struct FunnelDesign<L, T> {
+    law: L,
+    funnel: PerformanceFunction<T>,
+}
+
+fn leakage_params<T: Real>(mu: f64) -> LeakageLawParams<T, 2> {
+    LeakageLawParams::<T, 2>::paper().with_mu(c(mu))
+}
+
+/// Laws (9) and (19): `Omega` and `Gamma` are scalars times the identity.
+fn leakage_knobs<T: Real>() -> [Knob<LeakageLawParams<T, 2>>; 7] {
+    [
+        Knob {
+            name: "Omega",
+            get: |p| to_f64(p.omega[0]),
+            set: |p, v| p.omega = Vector2::repeat(c(v)),
+        },
+        Knob {
+            name: "Gamma",
+            get: |p| to_f64(p.gamma[(0, 0)]),
+            set: |p, v| p.gamma = Matrix2::identity() * c::<T>(v),
+        },
+        knob!("eta", p => p.eta),
+        knob!("rho", p => p.rho),
+        knob!("eps", p => p.eps),
+        knob!("Kbar0", p => p.kbar0),
+        knob!("mu", p => p.mu),
+    ]
+}
+
+fn barrier_params<T: Real>(
+    mu: f64,
+    p_form: PForm,
+    policy: BarrierPolicy,
+) -> BarrierLawParams<T, 2> {
+    let mut p = BarrierLawParams::<T, 2>::paper()
+        .with_mu(c(mu))
+        .with_policy(policy);
+    p.p_form = p_form;
+    p
+}
+
+fn barrier_knobs<T: Real>() -> [Knob<BarrierLawParams<T, 2>>; 6] {
+    [
+        Knob {
+            name: "Omega",
+            get: |p| to_f64(p.omega[0]),
+            set: |p, v| p.omega = Vector2::repeat(c(v)),
+        },
+        knob!("mu", p => p.mu),
+        knob!("iota", p => p.iota),
+        knob!("Tc", p => p.tc),
+        knob!("eps_t", p => p.eps_t),
+        knob!("varrho", p => p.varrho),
+    ]
+}
+
+fn obeid_knobs<T: Real>() -> [Knob<ObeidParams<T, 2>>; 7] {
+    [
+        knob!("gbar", p => p.gbar),
+        knob!("gamma0_u", p => p.gamma0[0]),
+        knob!("gamma0_v", p => p.gamma0[1]),
+        knob!("eps_u", p => p.eps[0]),
+        knob!("eps_v", p => p.eps[1]),
+        knob!("F_u", p => p.f[0]),
+        knob!("F_v", p => p.f[1]),
+    ]
+}
+
+fn ptpb_knobs<T: Real>() -> [Knob<PtpbParams<T>>; 5] {
+    [
+        knob!("Tc", p => p.tc),
+        knob!("eps", p => p.eps),
+        knob!("alpha", p => p.alpha),
+        knob!("kappa", p => p.iota),
+        knob!("Theta", p => p.theta),
+    ]
+}
+
+fn ppc_params<T: Real>() -> FunnelDesign<PpcParams<T, 2>, T> {
+    FunnelDesign {
+        law: PpcParams::paper(),
+        funnel: PerformanceFunction::ppc_paper(),
+    }
+}
+
+fn ppc_knobs<T: Real>() -> [Knob<FunnelDesign<PpcParams<T, 2>, T>>; 7] {
+    [
+        knob!("K1_u", p => p.law.k1[0]),
+        knob!("K1_v", p => p.law.k1[1]),
+        knob!("K2_u", p => p.law.k2[0]),
+        knob!("K2_v", p => p.law.k2[1]),
+        knob!("rho0", p => p.funnel.rho0),
+        knob!("rho_inf", p => p.funnel.rho_inf),
+        knob!("l", p => p.funnel.l),
+    ]
+}
+
+fn adaptive_pi_params<T: Real>() -> FunnelDesign<AdaptivePiParams<T>, T> {
+    FunnelDesign {
+        law: AdaptivePiParams::paper(),
+        funnel: PerformanceFunction::adaptive_pi_paper(),
+    }
+}
+
+fn adaptive_pi_knobs<T: Real>() -> [Knob<FunnelDesign<AdaptivePiParams<T>, T>>; 9] {
+    [
+        knob!("Kp_bar", p => p.law.kp_bar),
+        knob!("beta", p => p.law.beta),
+        knob!("iota", p => p.law.iota),
+        knob!("sigma", p => p.law.sigma),
+        knob!("gamma", p => p.law.gamma),
+        knob!("eta0", p => p.funnel.rho0),
+        knob!("eta_inf", p => p.funnel.rho_inf),
+        knob!("a0", p => p.funnel.l),
+        knob!("Khat0", p => p.law.khat0),
+    ]
 }
 
 /// Receives the built controller (each design is a different type).
@@ -256,37 +387,6 @@ pub trait ControllerVisitor<T: Real> {
     type Output;
     /// Called with the design's controller.
     fn visit<C: FeedbackController<T, 2>>(self, ctrl: &C) -> Self::Output;
-}
-
-fn leakage_params<T: Real>(
-    mu: f64,
-    gains: &GainOverrides,
-    name: &str,
-) -> Result<LeakageLawParams<T, 2>, ParamError> {
-    let p = LeakageLawParams::<T, 2>::paper().with_mu(c(mu));
-    let (mut omega, mut gamma) = (p.omega[0], p.gamma[(0, 0)]);
-    let (mut eta, mut rho, mut eps, mut kbar0, mut mu_) = (p.eta, p.rho, p.eps, p.kbar0, p.mu);
-    gains.apply(
-        &mut [
-            ("Omega", &mut omega),
-            ("Gamma", &mut gamma),
-            ("eta", &mut eta),
-            ("rho", &mut rho),
-            ("eps", &mut eps),
-            ("Kbar0", &mut kbar0),
-            ("mu", &mut mu_),
-        ],
-        name,
-    )?;
-    Ok(LeakageLawParams {
-        omega: Vector2::repeat(omega),
-        gamma: Matrix2::identity() * gamma,
-        eta,
-        rho,
-        eps,
-        kbar0,
-        mu: mu_,
-    })
 }
 
 /// Builds `design` for `plant` with the paper's gains and `gains` applied, and hands it to
@@ -298,122 +398,50 @@ pub fn with_controller<T: Real, V: ControllerVisitor<T>>(
     visitor: V,
 ) -> Result<V::Output, ParamError> {
     let model = plant.model();
+    let (lower, upper) = (plant.box_lower(), plant.box_upper());
     match *design {
         Design::Law9 { mu } => {
-            let map = LogisticBox::new(plant.box_lower(), plant.box_upper())?;
-            let law = leakage_law(model, map, &leakage_params(mu, gains, "law (9)")?)?;
+            let p = gains.applied(leakage_params(mu), &leakage_knobs(), "law (9)")?;
+            let law = leakage_law(model, LogisticBox::new(lower, upper)?, &p)?;
             Ok(visitor.visit(&law))
         }
         Design::Law19 { mu } => {
-            let law = leakage_law(model, IdentityMap, &leakage_params(mu, gains, "law (19)")?)?;
+            let p = gains.applied(leakage_params(mu), &leakage_knobs(), "law (19)")?;
+            let law = leakage_law(model, IdentityMap, &p)?;
             Ok(visitor.visit(&law))
         }
         Design::Law21 { mu, p_form, policy } => {
-            let mut p = BarrierLawParams::<T, 2>::paper()
-                .with_mu(c(mu))
-                .with_policy(policy);
-            p.p_form = p_form;
-            let mut omega = p.omega[0];
-            gains.apply(
-                &mut [
-                    ("Omega", &mut omega),
-                    ("mu", &mut p.mu),
-                    ("iota", &mut p.iota),
-                    ("Tc", &mut p.tc),
-                    ("eps_t", &mut p.eps_t),
-                    ("varrho", &mut p.varrho),
-                ],
-                "law (21)",
-            )?;
-            p.omega = Vector2::repeat(omega);
-            let map = LogisticBox::new(plant.box_lower(), plant.box_upper())?;
-            let law = barrier_law(model, map, &p)?;
+            let p = barrier_params(mu, p_form, policy);
+            let p = gains.applied(p, &barrier_knobs(), "law (21)")?;
+            let law = barrier_law(model, LogisticBox::new(lower, upper)?, &p)?;
             Ok(visitor.visit(&law))
         }
         Design::Bf12 { policy } => {
-            let mut p = ObeidParams::<T, 2>::paper();
-            let (mut g0u, mut g0v, mut epu, mut epv, mut fu, mut fv) =
-                (p.gamma0[0], p.gamma0[1], p.eps[0], p.eps[1], p.f[0], p.f[1]);
-            gains.apply(
-                &mut [
-                    ("gbar", &mut p.gbar),
-                    ("gamma0_u", &mut g0u),
-                    ("gamma0_v", &mut g0v),
-                    ("eps_u", &mut epu),
-                    ("eps_v", &mut epv),
-                    ("F_u", &mut fu),
-                    ("F_v", &mut fv),
-                ],
-                "barrier function [12]",
-            )?;
-            p.gamma0 = Vector2::new(g0u, g0v);
-            p.eps = Vector2::new(epu, epv);
-            p.f = Vector2::new(fu, fv);
-            let mut law = obeid_law(model, IdentityMap, &p)?;
-            law.params.barrier = policy;
+            let p = ObeidParams::<T, 2>::paper().with_policy(policy);
+            let p = gains.applied(p, &obeid_knobs(), "barrier function [12]")?;
+            let law = obeid_law(model, IdentityMap, &p)?;
             Ok(visitor.visit(&law))
         }
         Design::Ptpb13 { policy } => {
-            let mut p = PtpbParams::<T>::paper().with_policy(policy);
-            gains.apply(
-                &mut [
-                    ("Tc", &mut p.tc),
-                    ("eps", &mut p.eps),
-                    ("alpha", &mut p.alpha),
-                    ("kappa", &mut p.iota),
-                    ("Theta", &mut p.theta),
-                ],
-                "PTPB [13]",
-            )?;
+            let p = PtpbParams::<T>::paper().with_policy(policy);
+            let p = gains.applied(p, &ptpb_knobs(), "PTPB [13]")?;
             let law = ptpb_law(model, IdentityMap, &p)?;
             Ok(visitor.visit(&law))
         }
         Design::Ppc1 => {
-            let mut p = PpcParams::<T, 2>::paper();
-            let (mut k1u, mut k1v, mut k2u, mut k2v) = (p.k1[0], p.k1[1], p.k2[0], p.k2[1]);
-            gains.apply(
-                &mut [
-                    ("K1_u", &mut k1u),
-                    ("K1_v", &mut k1v),
-                    ("K2_u", &mut k2u),
-                    ("K2_v", &mut k2v),
-                    ("rho0", &mut p.rho0),
-                    ("rho_inf", &mut p.rho_inf),
-                    ("l", &mut p.l),
-                ],
-                "PPC [1]",
-            )?;
-            p.k1 = Vector2::new(k1u, k1v);
-            p.k2 = Vector2::new(k2u, k2v);
-            let map =
-                FunnelMap::from_box(plant.box_lower(), plant.box_upper(), p.rho0, p.rho_inf, p.l)?;
-            let law = ppc_law(model, map, &p)?;
+            let p = gains.applied(ppc_params(), &ppc_knobs(), "PPC [1]")?;
+            let map = FunnelMap::over_box(lower, upper, &p.funnel)?;
+            let law = ppc_law(model, map, &p.law)?;
             Ok(visitor.visit(&law))
         }
         Design::AdaptivePi31 => {
-            let mut p = AdaptivePiParams::<T>::paper();
-            gains.apply(
-                &mut [
-                    ("Kp_bar", &mut p.kp_bar),
-                    ("beta", &mut p.beta),
-                    ("iota", &mut p.iota),
-                    ("sigma", &mut p.sigma),
-                    ("gamma", &mut p.gamma),
-                    ("eta0", &mut p.eta0),
-                    ("eta_inf", &mut p.eta_inf),
-                    ("a0", &mut p.a0),
-                    ("Khat0", &mut p.khat0),
-                ],
+            let p = gains.applied(
+                adaptive_pi_params(),
+                &adaptive_pi_knobs(),
                 "adaptive PI [31]",
             )?;
-            let map = FunnelMap::from_box(
-                plant.box_lower(),
-                plant.box_upper(),
-                p.eta0,
-                p.eta_inf,
-                p.a0,
-            )?;
-            let law = adaptive_pi_law(model, map, &p)?;
+            let map = FunnelMap::over_box(lower, upper, &p.funnel)?;
+            let law = adaptive_pi_law(model, map, &p.law)?;
             Ok(visitor.visit(&law))
         }
     }
@@ -437,20 +465,27 @@ pub fn check_gains<T: Real>(
 }
 
 /// The gains `design` accepts, by name, with their defaults (the paper's values), in the order
-/// [`with_controller`] lists them. Includes `mu` where the design has it.
+/// [`with_controller`] lists them. Includes `mu` where the design has it. Read from the
+/// design's table of gains; never fails (the `Result` is kept for callers).
 pub fn gain_defaults(design: &Design) -> Result<Vec<(String, f64)>, ParamError> {
-    let plant = FormationPlant::<f64>::paper(Scenario::Constant, ActuatorMode::Lag);
-    let record = Arc::new(Mutex::new(Vec::new()));
-    let gains = GainOverrides {
-        entries: Vec::new(),
-        record: Some(Arc::clone(&record)),
-    };
-    check_gains(design, &plant, &gains)?;
-    let names = record
-        .lock()
-        .expect("the recorder is never held across a panic")
-        .clone();
-    Ok(names)
+    Ok(match *design {
+        Design::Law9 { mu } | Design::Law19 { mu } => {
+            listed(&leakage_params::<f64>(mu), &leakage_knobs())
+        }
+        Design::Law21 { mu, p_form, policy } => {
+            listed(&barrier_params::<f64>(mu, p_form, policy), &barrier_knobs())
+        }
+        Design::Bf12 { policy } => listed(
+            &ObeidParams::<f64, 2>::paper().with_policy(policy),
+            &obeid_knobs(),
+        ),
+        Design::Ptpb13 { policy } => listed(
+            &PtpbParams::<f64>::paper().with_policy(policy),
+            &ptpb_knobs(),
+        ),
+        Design::Ppc1 => listed(&ppc_params::<f64>(), &ppc_knobs()),
+        Design::AdaptivePi31 => listed(&adaptive_pi_params::<f64>(), &adaptive_pi_knobs()),
+    })
 }
 
 struct Simulate<'a, T: Real> {

@@ -5,7 +5,7 @@ use crate::error::{ControlError, ParamError};
 use crate::gain::{GainContext, GainLaw};
 use crate::map::ConstraintMap;
 use crate::model::{check_finite, invert_regressor, Model};
-use crate::real::{to_f64, Real};
+use crate::real::Real;
 use crate::reference::Reference;
 use crate::signals::max_one;
 use crate::surface::SlidingSurface;
@@ -32,22 +32,67 @@ pub use state::{ControllerState, StateOf};
 /// With the logistic box, the PI surface (7), no reference, the leakage gain and the
 /// saturation (10), this is law (9); with the identity map instead, law (19); with a time-base
 /// generator reference, the barrier gain and the unit vector, law (21).
+///
+/// The fields are private: a controller is built by [`Controller::new`] (or a law function of
+/// [`laws`](crate::laws)), which checks the composition, and read through accessors. One part
+/// is replaced with `with_model`, `with_map`, `with_surface`, `with_reference`, `with_gain`,
+/// `with_switching` or `with_params`, which keep every check: the parts are validated types,
+/// so swapping a map, surface, reference, gain or switching cannot break the composition's
+/// rules and returns the new controller; a new model or new parameters are checked again as
+/// [`Controller::new`] checks them.
+///
+/// ```
+/// use asmc_constraints::IdentityMap;
+/// use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageGain, LeakageLawParams};
+/// use nalgebra::{Matrix2, Vector2};
+/// let model = FnModel::new(|_x: &Vector2<f64>| Matrix2::identity(), |x: &Vector2<f64>| x.norm(), 0.5)?;
+/// let law19 = leakage_law(model, IdentityMap, &LeakageLawParams::paper())?;
+/// // Law (19) with a slower adaptation: only the gain changes.
+/// let slower = law19.with_gain(LeakageGain::new(0.01, 500.0, 0.01)?);
+/// assert_eq!(slower.gain().eta(), 0.01);
+/// assert_eq!(slower.surface(), law19.surface());
+/// # Ok::<(), asmc_core::ParamError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Controller<Mo, Ma, S, R, G, W, P> {
+    model: Mo,
+    map: Ma,
+    surface: S,
+    reference: R,
+    gain: G,
+    switching: W,
+    params: P,
+}
+
+impl<Mo, Ma, S, R, G, W, P> Controller<Mo, Ma, S, R, G, W, P> {
     /// What the controller knows of the plant.
-    pub model: Mo,
+    pub fn model(&self) -> &Mo {
+        &self.model
+    }
     /// The constraint map.
-    pub map: Ma,
+    pub fn map(&self) -> &Ma {
+        &self.map
+    }
     /// The sliding surface.
-    pub surface: S,
+    pub fn surface(&self) -> &S {
+        &self.surface
+    }
     /// The reference for `sigma`.
-    pub reference: R,
+    pub fn reference(&self) -> &R {
+        &self.reference
+    }
     /// The gain law.
-    pub gain: G,
+    pub fn gain(&self) -> &G {
+        &self.gain
+    }
     /// The switching function.
-    pub switching: W,
-    /// Structural parameters.
-    pub params: P,
+    pub fn switching(&self) -> &W {
+        &self.switching
+    }
+    /// The structural parameters.
+    pub fn params(&self) -> &P {
+        &self.params
+    }
 }
 
 impl<T: Real, const N: usize, Mo, Ma, S, R, G, W>
@@ -153,7 +198,8 @@ where
     }
 
     /// Assembles a controller from validated parts, checking `Gamma` (symmetric positive
-    /// semi-definite) and `rcond_min` (in `(0, 1)`).
+    /// semi-definite), `rcond_min` (in `(0, 1)`) and, with [`InputScaling::InverseBetaLo`],
+    /// the model's `beta_lo > 0`.
     pub fn new(
         model: Mo,
         map: Ma,
@@ -164,11 +210,10 @@ where
         params: ControllerParams<T, N>,
     ) -> Result<Self, ParamError> {
         validate::spsd("Gamma", &params.gamma)?;
-        let r = to_f64(params.rcond_min);
-        if !(r > 0.0 && r < 1.0) {
-            return Err(ParamError::new("rcond_min", r, "in (0, 1)"));
+        validate::in_open("rcond_min", params.rcond_min, 0.0, 1.0)?;
+        if params.scaling == InputScaling::InverseBetaLo {
+            validate::positive("beta_lo", model.beta_lo())?;
         }
-        let _ = model.beta_lo();
         Ok(Self {
             model,
             map,
@@ -178,6 +223,110 @@ where
             switching,
             params,
         })
+    }
+
+    /// The same controller over another model, checked as [`Controller::new`] checks one.
+    pub fn with_model<Mo2: Model<T, N>>(
+        self,
+        model: Mo2,
+    ) -> Result<Controller<Mo2, Ma, S, R, G, W, ControllerParams<T, N>>, ParamError> {
+        Controller::new(
+            model,
+            self.map,
+            self.surface,
+            self.reference,
+            self.gain,
+            self.switching,
+            self.params,
+        )
+    }
+    /// The same controller with other structural parameters, checked as [`Controller::new`]
+    /// checks them.
+    pub fn with_params(self, params: ControllerParams<T, N>) -> Result<Self, ParamError> {
+        Controller::new(
+            self.model,
+            self.map,
+            self.surface,
+            self.reference,
+            self.gain,
+            self.switching,
+            params,
+        )
+    }
+    /// The same controller over another constraint map.
+    pub fn with_map<Ma2: ConstraintMap<T, N>>(
+        self,
+        map: Ma2,
+    ) -> Controller<Mo, Ma2, S, R, G, W, ControllerParams<T, N>> {
+        Controller {
+            model: self.model,
+            map,
+            surface: self.surface,
+            reference: self.reference,
+            gain: self.gain,
+            switching: self.switching,
+            params: self.params,
+        }
+    }
+    /// The same controller with another sliding surface.
+    pub fn with_surface<S2: SlidingSurface<T, N>>(
+        self,
+        surface: S2,
+    ) -> Controller<Mo, Ma, S2, R, G, W, ControllerParams<T, N>> {
+        Controller {
+            model: self.model,
+            map: self.map,
+            surface,
+            reference: self.reference,
+            gain: self.gain,
+            switching: self.switching,
+            params: self.params,
+        }
+    }
+    /// The same controller with another reference.
+    pub fn with_reference<R2: Reference<T, N>>(
+        self,
+        reference: R2,
+    ) -> Controller<Mo, Ma, S, R2, G, W, ControllerParams<T, N>> {
+        Controller {
+            model: self.model,
+            map: self.map,
+            surface: self.surface,
+            reference,
+            gain: self.gain,
+            switching: self.switching,
+            params: self.params,
+        }
+    }
+    /// The same controller with another gain law.
+    pub fn with_gain<G2: GainLaw<T, N>>(
+        self,
+        gain: G2,
+    ) -> Controller<Mo, Ma, S, R, G2, W, ControllerParams<T, N>> {
+        Controller {
+            model: self.model,
+            map: self.map,
+            surface: self.surface,
+            reference: self.reference,
+            gain,
+            switching: self.switching,
+            params: self.params,
+        }
+    }
+    /// The same controller with another switching function.
+    pub fn with_switching<W2: Switching<T, N>>(
+        self,
+        switching: W2,
+    ) -> Controller<Mo, Ma, S, R, G, W2, ControllerParams<T, N>> {
+        Controller {
+            model: self.model,
+            map: self.map,
+            surface: self.surface,
+            reference: self.reference,
+            gain: self.gain,
+            switching,
+            params: self.params,
+        }
     }
 }
 

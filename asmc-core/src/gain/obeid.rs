@@ -65,30 +65,6 @@ pub struct ObeidGain<T: Real, const N: usize> {
     f: SVector<T, N>,
 }
 
-fn per_channel<T: Real, const N: usize>(
-    name: &str,
-    v: &SVector<T, N>,
-    positive: bool,
-) -> Result<SVector<T, N>, ParamError> {
-    for i in 0..N {
-        let x = v[i];
-        let ok = is_finite(x)
-            && if positive {
-                x > T::zero()
-            } else {
-                x >= T::zero()
-            };
-        if !ok {
-            return Err(ParamError::new(
-                format!("{name}[{i}]"),
-                to_f64(x),
-                if positive { "> 0" } else { ">= 0" },
-            ));
-        }
-    }
-    Ok(*v)
-}
-
 impl<T: Real, const N: usize> ObeidGain<T, N> {
     /// Validates `gbar >= 0`, `gamma0_a >= 0`, `eps_a > 0`, `F_a > 0`.
     pub fn new(
@@ -99,9 +75,11 @@ impl<T: Real, const N: usize> ObeidGain<T, N> {
     ) -> Result<Self, ParamError> {
         Ok(Self {
             gbar: validate::non_negative("gbar", gbar)?,
-            gamma0: per_channel("gamma(0)", &gamma0, false)?,
-            eps: per_channel("eps", &eps, true)?,
-            f: per_channel("F", &f, true)?,
+            gamma0: validate::per_channel("gamma(0)", &gamma0, |n, x| {
+                validate::non_negative_as(n, x, ">= 0")
+            })?,
+            eps: validate::per_channel("eps", &eps, |n, x| validate::positive_as(n, x, "> 0"))?,
+            f: validate::per_channel("F", &f, |n, x| validate::positive_as(n, x, "> 0"))?,
         })
     }
     /// The adaptation rate `gbar`.

@@ -1,6 +1,6 @@
 //! The adaptive PI with performance constraints of \[31\] as a [`FunnelPi`] (reconstruction).
 
-use super::funnel_pi::{check_funnel, FunnelPi, ProportionalForm};
+use super::funnel_pi::{FunnelPi, ProportionalForm};
 use crate::error::ParamError;
 use crate::gain::AdaptivePiGain;
 use crate::map::ConstraintMap;
@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 /// Gains of the adaptive PI with performance constraints of \[31\] (reconstruction; Sec. V.C
 /// prints `Kp_bar = 0.05`, `beta = 0.1`, `iota = 0.5`, `sigma = 0.1`, `gamma = 0.05`,
-/// `eta_0 = 0.5`, `eta_inf = 0.25`, `a_0 = 0.5`). The law:
+/// and the funnel's `eta_0 = 0.5`, `eta_inf = 0.25`, `a_0 = 0.5`). The law:
 ///
 /// ```text
 /// eta(t) = (eta_0 - eta_inf) e^{-a_0 t} + eta_inf,   eps = funnel-transformed error (as [1])
@@ -21,10 +21,12 @@ use serde::{Deserialize, Serialize};
 ///
 /// Parameter mapping: `Kp_bar` nominal proportional gain; `Khat` the adaptive increment
 /// (`gamma` rate, `sigma` leakage), `Khat(0) = khat0` (not printed; `0`); `beta` the integral
-/// gain; `eta_0`, `eta_inf`, `a_0` the funnel's shape, to be built e.g. as
-/// `FunnelMap::from_box(delta1, delta2, p.eta0, p.eta_inf, p.a0)` (the field-of-view box at
-/// `t = 0`, shrinking to `eta_inf/eta_0 = 1/2` of it: `eta_0 = 0.5` exceeds every wall of the
-/// paper's box, so `eta` cannot be an absolute bound there).
+/// gain; `eta_0`, `eta_inf`, `a_0` the funnel's shape. As for \[1\] ([`PpcParams`](super::PpcParams))
+/// the funnel is the map's: [`adaptive_pi_law`] never reads it, so it is built and checked once,
+/// with the map, e.g. in `asmc-constraints`
+/// `FunnelMap::over_box(delta1, delta2, &PerformanceFunction::adaptive_pi_paper())` (the
+/// field-of-view box at `t = 0`, shrinking to `eta_inf/eta_0 = 1/2` of it: `eta_0 = 0.5`
+/// exceeds every wall of the paper's box, so `eta` cannot be an absolute bound there).
 ///
 /// **`iota` is unused.** The references file names it as the alternative integral gain
 /// (`beta = 0.1` or `iota = 0.5`); the reconstruction takes `beta`, and no other role
@@ -42,12 +44,6 @@ pub struct AdaptivePiParams<T: Real> {
     pub sigma: T,
     /// Adaptation rate `gamma > 0`.
     pub gamma: T,
-    /// Funnel start `eta_0 >= eta_inf`.
-    pub eta0: T,
-    /// Funnel end `eta_inf > 0`.
-    pub eta_inf: T,
-    /// Funnel rate `a_0 >= 0`.
-    pub a0: T,
     /// `Khat(0) >= 0` (not printed; `0`).
     pub khat0: T,
 }
@@ -57,8 +53,8 @@ impl<T: Real> AdaptivePiParams<T> {
     ///
     /// ```
     /// let p = asmc_core::laws::AdaptivePiParams::<f64>::paper();
-    /// assert_eq!(p.eta_inf, 0.25);
-    /// assert!(p.validate().is_ok());
+    /// assert_eq!(p.kp_bar, 0.05);
+    /// assert_eq!(p.khat0, 0.0);
     /// ```
     pub fn paper() -> Self {
         Self {
@@ -67,24 +63,8 @@ impl<T: Real> AdaptivePiParams<T> {
             iota: c(0.5),
             sigma: c(0.1),
             gamma: c(0.05),
-            eta0: c(0.5),
-            eta_inf: c(0.25),
-            a0: c(0.5),
             khat0: T::zero(),
         }
-    }
-
-    /// Checks `Kp_bar > 0`, `beta >= 0`, `iota >= 0`, `sigma > 0`, `gamma > 0`,
-    /// `eta_inf > 0`, `a_0 >= 0`, `eta_0 >= eta_inf`, `Khat(0) >= 0`.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        AdaptivePiGain::new(self.kp_bar, self.gamma, self.sigma, self.khat0)?;
-        validate::non_negative("beta", self.beta)?;
-        validate::non_negative("iota", self.iota)?;
-        check_funnel(
-            ("eta_0", self.eta0),
-            ("eta_inf", self.eta_inf),
-            ("a_0", self.a0),
-        )
     }
 }
 
@@ -93,17 +73,20 @@ impl<T: Real> AdaptivePiParams<T> {
 pub type AdaptivePiLaw<T, const N: usize, Mo, Ma> = FunnelPi<T, N, Mo, Ma, AdaptivePiGain<T>>;
 
 /// Composes the adaptive PI reconstruction of \[31\] over the given funnel map
-/// ([`AdaptivePiParams`] for the law and the readings).
+/// ([`AdaptivePiParams`] for the law and the readings). Checks `Kp_bar > 0`, `gamma > 0`,
+/// `sigma > 0`, `Khat(0) >= 0`, `beta >= 0` and `iota >= 0` (all finite), in that order.
 pub fn adaptive_pi_law<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>>(
     model: Mo,
     map: Ma,
     p: &AdaptivePiParams<T>,
 ) -> Result<AdaptivePiLaw<T, N, Mo, Ma>, ParamError> {
-    p.validate()?;
+    let gain = AdaptivePiGain::new(p.kp_bar, p.gamma, p.sigma, p.khat0)?;
+    validate::non_negative("beta", p.beta)?;
+    validate::non_negative("iota", p.iota)?;
     FunnelPi::with_names(
         model,
         map,
-        AdaptivePiGain::new(p.kp_bar, p.gamma, p.sigma, p.khat0)?,
+        gain,
         SVector::repeat(p.beta),
         ProportionalForm::Plain,
         "beta",

@@ -1,6 +1,6 @@
 //! The barrier-function design of Obeid et al. \[12\] as a composition.
 
-use crate::controller::{Controller, ControllerParams, InputScaling};
+use crate::controller::{BarrierPolicy, Controller, ControllerParams, InputScaling};
 use crate::error::ParamError;
 use crate::gain::ObeidGain;
 use crate::map::ConstraintMap;
@@ -23,10 +23,14 @@ pub struct ObeidParams<T: Real, const N: usize> {
     pub eps: SVector<T, N>,
     /// Barrier-phase scales `F_a > 0`.
     pub f: SVector<T, N>,
+    /// What the controller does at a barrier (absent in a stored set: reject).
+    #[serde(default)]
+    pub policy: BarrierPolicy,
 }
 
 impl<T: Real> ObeidParams<T, 2> {
-    /// Sec. V.C: `gbar = 12.2`, `gamma(0) = [15, 10]`, `eps = [0.08, 0.03]`, `F = [17, 9]`.
+    /// Sec. V.C: `gbar = 12.2`, `gamma(0) = [15, 10]`, `eps = [0.08, 0.03]`, `F = [17, 9]`;
+    /// [`BarrierPolicy::Reject`].
     ///
     /// ```
     /// let p = asmc_core::ObeidParams::<f64, 2>::paper();
@@ -38,7 +42,16 @@ impl<T: Real> ObeidParams<T, 2> {
             gamma0: SVector::<T, 2>::new(c(15.0), c(10.0)),
             eps: SVector::<T, 2>::new(c(0.08), c(0.03)),
             f: SVector::<T, 2>::new(c(17.0), c(9.0)),
+            policy: BarrierPolicy::Reject,
         }
+    }
+}
+
+impl<T: Real, const N: usize> ObeidParams<T, N> {
+    /// The same with another barrier policy.
+    pub fn with_policy(mut self, policy: BarrierPolicy) -> Self {
+        self.policy = policy;
+        self
     }
 }
 
@@ -47,7 +60,7 @@ pub type ObeidLaw<T, const N: usize, Mo, Ma> =
     Controller<Mo, Ma, PlainSurface, ZeroReference, ObeidGain<T, N>, Sign, ControllerParams<T, N>>;
 
 /// Composes \[12\]: plain surface `s = chi`, no reference, [`ObeidGain`], componentwise sign,
-/// `Gamma = 0`, no `beta_lo` normalisation:
+/// `Gamma = 0`, no `beta_lo` normalisation, the barrier policy `p.policy`:
 ///
 /// `u = -Phi^{-1} J [K_1 sign(s_1), ..., K_N sign(s_N)]`.
 ///
@@ -66,6 +79,8 @@ pub fn obeid_law<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, 
         ZeroReference,
         ObeidGain::new(p.gbar, p.gamma0, p.eps, p.f)?,
         Sign,
-        ControllerParams::new().with_scaling(InputScaling::Unit),
+        ControllerParams::new()
+            .with_scaling(InputScaling::Unit)
+            .with_barrier(p.policy),
     )
 }

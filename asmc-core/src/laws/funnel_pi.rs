@@ -34,7 +34,7 @@ use crate::error::{ControlError, ParamError};
 use crate::gain::{GainContext, GainLaw};
 use crate::map::ConstraintMap;
 use crate::model::{check_finite, invert_regressor, Model};
-use crate::real::{to_f64, Real};
+use crate::real::Real;
 use crate::signals::{max_one, norm};
 use crate::switching::{Linear, Switching};
 use crate::validate;
@@ -102,9 +102,7 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         form: ProportionalForm,
         ki_name: &str,
     ) -> Result<Self, ParamError> {
-        for i in 0..N {
-            validate::non_negative(&format!("{ki_name}[{i}]"), ki[i])?;
-        }
+        validate::per_channel(ki_name, &ki, validate::non_negative)?;
         Ok(Self {
             model,
             map,
@@ -117,11 +115,7 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
 
     /// Sets the smallest accepted reciprocal condition number of `Phi`, in `(0, 1)`.
     pub fn with_rcond_min(mut self, rcond_min: T) -> Result<Self, ParamError> {
-        let r = to_f64(rcond_min);
-        if !(r > 0.0 && r < 1.0) {
-            return Err(ParamError::new("rcond_min", r, "in (0, 1)"));
-        }
-        self.rcond_min = rcond_min;
+        self.rcond_min = validate::in_open("rcond_min", rcond_min, 0.0, 1.0)?;
         Ok(self)
     }
 
@@ -210,25 +204,5 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
                 restarted: false,
             },
         })
-    }
-}
-
-/// Checks a funnel's shape as a law's parameters name it.
-pub(super) fn check_funnel<T: Real>(
-    rho0: (&str, T),
-    rho_inf: (&str, T),
-    rate: (&str, T),
-) -> Result<(), ParamError> {
-    validate::positive(rho_inf.0, rho_inf.1)?;
-    validate::non_negative(rate.0, rate.1)?;
-    validate::positive(rho0.0, rho0.1)?;
-    if rho0.1 >= rho_inf.1 {
-        Ok(())
-    } else {
-        Err(ParamError::new(
-            rho0.0,
-            to_f64(rho0.1),
-            format!(">= {} = {}", rho_inf.0, to_f64(rho_inf.1)),
-        ))
     }
 }

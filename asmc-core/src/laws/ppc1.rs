@@ -1,17 +1,16 @@
 //! The prescribed-performance control of \[1\] as a [`FunnelPi`] (reconstruction).
 
-use super::funnel_pi::{check_funnel, FunnelPi, ProportionalForm};
+use super::funnel_pi::{FunnelPi, ProportionalForm};
 use crate::error::ParamError;
 use crate::gain::ConstantGain;
 use crate::map::ConstraintMap;
 use crate::model::Model;
 use crate::real::{c, Real};
-use crate::validate;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 /// Gains of the PPC of \[1\] (reconstruction; Sec. V.C prints `K1 = diag[0.1, 0.16]`,
-/// `K2 = diag[0.0025, 0.001]`, `rho_inf = 0.1`, `l = 0.2`).
+/// `K2 = diag[0.0025, 0.001]`, and the funnel's `rho_inf = 0.1`, `l = 0.2`).
 ///
 /// **Reading of `K2`** (not confirmed by the source): an integral-of-`eps` gain outside the
 /// gradient, `u = -Phi^{-1} (K1 Q eps + K2 int_0^t eps dt)`, the most plausible reading per the
@@ -19,12 +18,13 @@ use serde::{Deserialize, Serialize};
 /// varying input-space disturbance (`K2 int eps -> alpha/beta` at rest) and avoids amplifying
 /// wind-up by `Q` near the walls.
 ///
-/// The funnel fields are for building the map, e.g. with `asmc-constraints`:
-/// `FunnelMap::from_box(delta1, delta2, p.rho0, p.rho_inf, p.l)` (the box at `t = 0`,
-/// shrinking to `rho_inf/rho0` of it). `rho(0)` is not printed; `rho0 = 1` (a normalised
-/// performance function, so the funnel starts as the field-of-view box) is this
-/// reconstruction's choice. [`ppc_law`] validates these fields but cannot check that the map
-/// it is given was built from them.
+/// **The funnel is the map's, not the law's.** [`ppc_law`] takes the funnel as its constraint
+/// map and never reads its shape, so the shape (`rho(0)`, `rho_inf`, `l`) is not here: it is
+/// built and checked once, with the map, e.g. in `asmc-constraints`
+/// `FunnelMap::over_box(delta1, delta2, &PerformanceFunction::ppc_paper())` (the box at
+/// `t = 0`, shrinking to `rho_inf/rho(0)` of it; `rho(0)` is not printed, `rho(0) = 1`, a
+/// normalised performance function so that the funnel starts as the field-of-view box, is this
+/// reconstruction's choice).
 ///
 /// **Sampled-time caveat** (found in `tests/comparison.rs`): near the centre the gradient form's
 /// loop gain is `beta K1 Q(0)^2`, `Q(0) = 1/rho_h`, `rho_h = 2ab/(a+b)`; as the funnel shrinks
@@ -39,46 +39,21 @@ pub struct PpcParams<T: Real, const N: usize> {
     pub k1: SVector<T, N>,
     /// `K2` (diagonal, `>= 0`): the integral gain on `int eps` (reading above).
     pub k2: SVector<T, N>,
-    /// `rho(0) >= rho_inf` (not printed; `1`).
-    pub rho0: T,
-    /// `rho_inf > 0`.
-    pub rho_inf: T,
-    /// Decay rate `l >= 0`.
-    pub l: T,
 }
 
 impl<T: Real> PpcParams<T, 2> {
-    /// The gains of Sec. V.C: `K1 = diag[0.1, 0.16]`, `K2 = diag[0.0025, 0.001]`,
-    /// `rho_inf = 0.1`, `l = 0.2`, and `rho(0) = 1` (not printed).
+    /// The gains of Sec. V.C: `K1 = diag[0.1, 0.16]`, `K2 = diag[0.0025, 0.001]`.
     ///
     /// ```
     /// let p = asmc_core::laws::PpcParams::<f64, 2>::paper();
     /// assert_eq!(p.k1[1], 0.16);
-    /// assert!(p.validate().is_ok());
+    /// assert_eq!(p.k2[0], 0.0025);
     /// ```
     pub fn paper() -> Self {
         Self {
             k1: SVector::from([c(0.1), c(0.16)]),
             k2: SVector::from([c(0.0025), c(0.001)]),
-            rho0: T::one(),
-            rho_inf: c(0.1),
-            l: c(0.2),
         }
-    }
-}
-
-impl<T: Real, const N: usize> PpcParams<T, N> {
-    /// Checks `K1 > 0`, `K2 >= 0`, `rho_inf > 0`, `l >= 0`, `rho(0) >= rho_inf`.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        validate::positive_diag("K1", &self.k1)?;
-        for i in 0..N {
-            validate::non_negative(&format!("K2[{i}]"), self.k2[i])?;
-        }
-        check_funnel(
-            ("rho(0)", self.rho0),
-            ("rho_inf", self.rho_inf),
-            ("l", self.l),
-        )
     }
 }
 
@@ -87,13 +62,12 @@ pub type PpcLaw<T, const N: usize, Mo, Ma> = FunnelPi<T, N, Mo, Ma, ConstantGain
 
 /// Composes the PPC reconstruction of \[1\] over the given funnel map:
 /// `u = -Phi^{-1} (K1 Q eps + K2 int_0^t eps dt)`, `Q = d eps/dx` ([`PpcParams`] for the
-/// readings).
+/// readings). Checks `K1 > 0` (reported as `K1[i]`) and `K2 >= 0` (`K2[i]`).
 pub fn ppc_law<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>>(
     model: Mo,
     map: Ma,
     p: &PpcParams<T, N>,
 ) -> Result<PpcLaw<T, N, Mo, Ma>, ParamError> {
-    p.validate()?;
     FunnelPi::with_names(
         model,
         map,

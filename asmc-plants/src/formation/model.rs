@@ -34,8 +34,8 @@ impl<T: Real> FormationModel<T> {
     pub fn new(z_i: T, pi_d: Vector2<T>, beta_lo: T) -> Result<Self, ParamError> {
         let z_i = asmc_core::validate::positive("z_i", z_i)?;
         let pi_d = Vector2::new(
-            super::params::finite("pi_d[0]", pi_d[0])?,
-            super::params::finite("pi_d[1]", pi_d[1])?,
+            asmc_core::validate::finite("pi_d[0]", pi_d[0])?,
+            asmc_core::validate::finite("pi_d[1]", pi_d[1])?,
         );
         let beta_lo = asmc_core::validate::positive("beta_lo", beta_lo)?;
         Ok(Self { z_i, pi_d, beta_lo })

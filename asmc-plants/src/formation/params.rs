@@ -1,7 +1,8 @@
 //! Parameters of the formation experiment (Sec. V), validated at construction.
 
 use super::kinematics::{Pose, RelativePose};
-use asmc_core::real::{c, is_finite, to_f64};
+use asmc_core::real::{c, to_f64};
+use asmc_core::validate::{self, finite};
 use asmc_core::{ParamError, Real};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -15,14 +16,6 @@ pub const FOCAL_LENGTH_PX: f64 = 610.5;
 /// Default measurement-noise standard deviation of each normalised image coordinate: half a
 /// pixel, `0.5 / 610.5`.
 pub const NOISE_STD: f64 = 0.5 / FOCAL_LENGTH_PX;
-
-pub(crate) fn finite<T: Real>(name: &str, v: T) -> Result<T, ParamError> {
-    if is_finite(v) {
-        Ok(v)
-    } else {
-        Err(ParamError::new(name, to_f64(v), "finite"))
-    }
-}
 
 /// The camera, the feature and the image-plane constraint (Sec. V.A-C).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -51,7 +44,7 @@ impl<T: Real> CameraParams<T> {
 
     /// Checks `z_i > 0`, `v_d > 0` and `delta1 < 0 < delta2` (all finite).
     pub fn validate(&self) -> Result<(), ParamError> {
-        asmc_core::validate::positive("z_i", self.z_i)?;
+        validate::positive("z_i", self.z_i)?;
         finite("pi_d[0]", self.pi_d[0])?;
         if finite("pi_d[1]", self.pi_d[1])? <= T::zero() {
             return Err(ParamError::new(
@@ -61,14 +54,8 @@ impl<T: Real> CameraParams<T> {
             ));
         }
         for k in 0..2 {
-            let lo = finite(&format!("delta1[{k}]"), self.delta1[k])?;
-            if lo >= T::zero() {
-                return Err(ParamError::new(format!("delta1[{k}]"), to_f64(lo), "< 0"));
-            }
-            let hi = finite(&format!("delta2[{k}]"), self.delta2[k])?;
-            if hi <= T::zero() {
-                return Err(ParamError::new(format!("delta2[{k}]"), to_f64(hi), "> 0"));
-            }
+            validate::negative(&format!("delta1[{k}]"), self.delta1[k])?;
+            validate::positive(&format!("delta2[{k}]"), self.delta2[k])?;
         }
         Ok(())
     }
@@ -164,7 +151,7 @@ impl<T: Real> LeaderProfile<T> {
             } => {
                 finite("b_i (before the step)", b0)?;
                 finite("w_i (before the step)", w0)?;
-                asmc_core::validate::positive("t_step", t_step)?;
+                validate::positive("t_step", t_step)?;
                 finite("b_i (after the step)", b1)?;
                 finite("w_i (after the step)", w1)?;
             }
@@ -382,11 +369,11 @@ impl<T: Real> ActuatorParams<T> {
 
     /// Checks `tau > 0`, `delay >= 0` and the gain profile.
     pub fn validate(&self) -> Result<(), ParamError> {
-        asmc_core::validate::positive("tau", self.tau)?;
-        asmc_core::validate::non_negative("delay", self.delay)?;
+        validate::positive("tau", self.tau)?;
+        validate::non_negative("delay", self.delay)?;
         if let Some(l) = self.limits {
-            asmc_core::validate::positive("limits[0] (b_max)", l[0])?;
-            asmc_core::validate::positive("limits[1] (w_max)", l[1])?;
+            validate::positive("limits[0] (b_max)", l[0])?;
+            validate::positive("limits[1] (w_max)", l[1])?;
         }
         self.beta.validate()
     }
@@ -444,7 +431,7 @@ impl<T: Real> FormationParams<T> {
         finite("leader_start.x", self.leader_start.x)?;
         finite("leader_start.y", self.leader_start.y)?;
         finite("leader_start.theta", self.leader_start.theta)?;
-        asmc_core::validate::positive("x_ij(0)", self.initial.x)?;
+        validate::positive("x_ij(0)", self.initial.x)?;
         finite("y_ij(0)", self.initial.y)?;
         finite("theta_ij(0)", self.initial.theta)?;
         let pi = self
