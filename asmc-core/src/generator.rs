@@ -75,7 +75,17 @@ impl<T: Real, const N: usize> StateSpace<T> for GeneratorState<T, N> {
 /// assert!((k - Vector2::new(1.0, -2.0) * (0.1 / 1.1)).norm() < 1e-15);
 /// assert!(TimeBaseGenerator::new(10.0, 0.0, PForm::ThetaDot).is_err());
 /// ```
+///
+/// Serialised as its [`TimeBaseGeneratorSpec`]: deserialising goes through the constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(
+    try_from = "TimeBaseGeneratorSpec<T>",
+    into = "TimeBaseGeneratorSpec<T>"
+)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct TimeBaseGenerator<T: Real> {
     tc: T,
     iota: T,
@@ -166,6 +176,39 @@ impl<T: Real> TimeBaseGenerator<T> {
         t: T,
     ) -> SVector<T, N> {
         self.closed_form(kappa0, t - t_start)
+    }
+}
+
+/// The serialised form of a [`TimeBaseGenerator`], its constructor's arguments: deserialising goes
+/// through the same checks, so a stored value is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct TimeBaseGeneratorSpec<T: Real> {
+    /// Prescribed time `Tc > 0`.
+    pub tc: T,
+    /// Offset `iota > 0`.
+    pub iota: T,
+    /// The form of `p`.
+    pub form: PForm,
+}
+
+impl<T: Real> TryFrom<TimeBaseGeneratorSpec<T>> for TimeBaseGenerator<T> {
+    type Error = ParamError;
+    fn try_from(s: TimeBaseGeneratorSpec<T>) -> Result<Self, ParamError> {
+        TimeBaseGenerator::new(s.tc, s.iota, s.form)
+    }
+}
+
+impl<T: Real> From<TimeBaseGenerator<T>> for TimeBaseGeneratorSpec<T> {
+    fn from(v: TimeBaseGenerator<T>) -> Self {
+        Self {
+            tc: v.tc,
+            iota: v.iota,
+            form: v.form,
+        }
     }
 }
 

@@ -8,7 +8,10 @@
 //!
 //! Everything is generic over the scalar (`f32`, `f64`) and a static dimension `N`; a control
 //! step ([`FeedbackController::evaluate`]) allocates nothing. Parameters are immutable and
-//! validated at construction; states are explicit values passed in and returned.
+//! validated at construction: plain parameters (public fields, serde) are checked into
+//! validated types with private fields, and a validated type deserialises through its
+//! constructor's checks (its `...Spec`), never around them; states are explicit values passed
+//! in and returned. The checks are the shared ones of [`validate`].
 #![warn(missing_docs)]
 // Negated comparisons (`!(x > 0)`) are deliberate throughout: they reject NaN as well.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -36,10 +39,11 @@ pub use controller::{
 };
 pub use error::{ControlError, ParamError};
 pub use gain::{
-    AdaptivePiGain, BarrierGain, ConstantGain, GainContext, GainLaw, LeakageGain, ObeidGain,
+    AdaptivePiGain, AdaptivePiGainSpec, BarrierGain, BarrierGainSpec, ConstantGain,
+    ConstantGainSpec, GainContext, GainLaw, LeakageGain, LeakageGainSpec, ObeidGain, ObeidGainSpec,
     ObeidState,
 };
-pub use generator::{GeneratorState, PForm, TimeBaseGenerator};
+pub use generator::{GeneratorState, PForm, TimeBaseGenerator, TimeBaseGeneratorSpec};
 pub use laws::{
     adaptive_pi_law, barrier_law, leakage_law, obeid_law, ppc_law, ptpb_law, AdaptivePiLaw,
     AdaptivePiParams, BarrierLaw, BarrierLawParams, FunnelPi, LeakageLaw, LeakageLawParams,
@@ -51,8 +55,8 @@ pub use plant::{OutputLost, PerfectSensor, Plant, Sensor};
 pub use real::Real;
 pub use reference::{Reference, ZeroReference};
 pub use state::StateSpace;
-pub use surface::{PiSurface, PlainSurface, SlidingSurface};
-pub use switching::{Gain, Linear, Saturation, Sign, Switching, UnitVector};
+pub use surface::{PiSurface, PiSurfaceSpec, PlainSurface, SlidingSurface};
+pub use switching::{Gain, Linear, Saturation, SaturationSpec, Sign, Switching, UnitVector};
 
 /// The README's Rust examples, compiled and run as doctests so they cannot go stale.
 #[cfg(doctest)]

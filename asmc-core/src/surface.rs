@@ -36,7 +36,14 @@ pub trait SlidingSurface<T: Real, const N: usize> {
 
 /// The PI sliding variable (7): `sigma = chi + Omega int_0^t [chi]^mu dt`, `Omega` diagonal
 /// positive definite, `0 < mu <= 1` (`mu = 1`: conventional PI; `mu < 1`: non-singular terminal).
+///
+/// Serialised as its [`PiSurfaceSpec`]: deserialising goes through the constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "PiSurfaceSpec<T, N>", into = "PiSurfaceSpec<T, N>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct PiSurface<T: Real, const N: usize> {
     omega: SVector<T, N>,
     mu: T,
@@ -65,6 +72,36 @@ impl<T: Real, const N: usize> PiSurface<T, N> {
     /// The exponent `mu`.
     pub fn mu(&self) -> T {
         self.mu
+    }
+}
+
+/// The serialised form of a [`PiSurface`], its constructor's arguments: deserialising goes
+/// through the same checks, so a stored value is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct PiSurfaceSpec<T: Real, const N: usize> {
+    /// Diagonal of `Omega > 0`.
+    pub omega: SVector<T, N>,
+    /// Exponent `mu` in `(0, 1]`.
+    pub mu: T,
+}
+
+impl<T: Real, const N: usize> TryFrom<PiSurfaceSpec<T, N>> for PiSurface<T, N> {
+    type Error = ParamError;
+    fn try_from(s: PiSurfaceSpec<T, N>) -> Result<Self, ParamError> {
+        PiSurface::new(s.omega, s.mu)
+    }
+}
+
+impl<T: Real, const N: usize> From<PiSurface<T, N>> for PiSurfaceSpec<T, N> {
+    fn from(v: PiSurface<T, N>) -> Self {
+        Self {
+            omega: v.omega,
+            mu: v.mu,
+        }
     }
 }
 

@@ -49,7 +49,14 @@ pub trait Switching<T: Real, const N: usize> {
 }
 
 /// The saturation `sat(e/eps)` of (10).
+///
+/// Serialised as its [`SaturationSpec`]: deserialising goes through the constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "SaturationSpec<T>", into = "SaturationSpec<T>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct Saturation<T: Real> {
     eps: T,
 }
@@ -69,6 +76,31 @@ impl<T: Real> Saturation<T> {
     /// The boundary-layer width.
     pub fn eps(&self) -> T {
         self.eps
+    }
+}
+
+/// The serialised form of a [`Saturation`], its constructor's arguments: deserialising goes
+/// through the same checks, so a stored value is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct SaturationSpec<T: Real> {
+    /// Boundary-layer width `eps > 0`.
+    pub eps: T,
+}
+
+impl<T: Real> TryFrom<SaturationSpec<T>> for Saturation<T> {
+    type Error = ParamError;
+    fn try_from(s: SaturationSpec<T>) -> Result<Self, ParamError> {
+        Saturation::new(s.eps)
+    }
+}
+
+impl<T: Real> From<Saturation<T>> for SaturationSpec<T> {
+    fn from(v: Saturation<T>) -> Self {
+        Self { eps: v.eps }
     }
 }
 

@@ -14,7 +14,14 @@ use serde::{Deserialize, Serialize};
 ///
 /// With `khat0 >= 0`, `Khat` stays non-negative in continuous time (and under forward Euler
 /// for `sigma_l dt < 1`).
+///
+/// Serialised as its [`AdaptivePiGainSpec`]: deserialising goes through the constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "AdaptivePiGainSpec<T>", into = "AdaptivePiGainSpec<T>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct AdaptivePiGain<T: Real> {
     kp_bar: T,
     gamma: T,
@@ -53,6 +60,42 @@ impl<T: Real> AdaptivePiGain<T> {
     /// `Khat(0)`.
     pub fn khat0(&self) -> T {
         self.khat0
+    }
+}
+
+/// The serialised form of a [`AdaptivePiGain`], its constructor's arguments: deserialising goes
+/// through the same checks, so a stored value is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct AdaptivePiGainSpec<T: Real> {
+    /// Nominal gain `Kp_bar > 0`.
+    pub kp_bar: T,
+    /// Adaptation rate `gamma > 0`.
+    pub gamma: T,
+    /// Leakage (the paper's `sigma` for \[31\]) `> 0`.
+    pub leakage: T,
+    /// `Khat(0) >= 0`.
+    pub khat0: T,
+}
+
+impl<T: Real> TryFrom<AdaptivePiGainSpec<T>> for AdaptivePiGain<T> {
+    type Error = ParamError;
+    fn try_from(s: AdaptivePiGainSpec<T>) -> Result<Self, ParamError> {
+        AdaptivePiGain::new(s.kp_bar, s.gamma, s.leakage, s.khat0)
+    }
+}
+
+impl<T: Real> From<AdaptivePiGain<T>> for AdaptivePiGainSpec<T> {
+    fn from(v: AdaptivePiGain<T>) -> Self {
+        Self {
+            kp_bar: v.kp_bar,
+            gamma: v.gamma,
+            leakage: v.leakage,
+            khat0: v.khat0,
+        }
     }
 }
 

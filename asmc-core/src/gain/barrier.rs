@@ -29,7 +29,14 @@ use serde::{Deserialize, Serialize};
 /// let far = GainContext { e: Vector2::new(0.6, 0.8), ..ctx };
 /// assert!(GainLaw::<f64, 2>::gain(&g, &far, &()).is_err());
 /// ```
+///
+/// Serialised as its [`BarrierGainSpec`]: deserialising goes through the constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "BarrierGainSpec<T>", into = "BarrierGainSpec<T>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct BarrierGain<T: Real> {
     varrho: T,
     eps_t: T,
@@ -91,6 +98,43 @@ impl<T: Real> BarrierGain<T> {
             T::one()
         };
         Ok(self.varrho * scale / (self.eps_t - e_norm))
+    }
+}
+
+/// The serialised form of a [`BarrierGain`], its constructor's arguments: deserialising goes
+/// through the same checks, so a stored value is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct BarrierGainSpec<T: Real> {
+    /// `varrho > 0`.
+    pub varrho: T,
+    /// The barrier `eps_t > 0`.
+    pub eps_t: T,
+    /// Whether the gain is scaled by `h ||f||` (law (21)) or not (\[13\]).
+    pub state_dependent: bool,
+}
+
+impl<T: Real> TryFrom<BarrierGainSpec<T>> for BarrierGain<T> {
+    type Error = ParamError;
+    fn try_from(s: BarrierGainSpec<T>) -> Result<Self, ParamError> {
+        if s.state_dependent {
+            BarrierGain::new(s.varrho, s.eps_t)
+        } else {
+            BarrierGain::without_state_dependence(s.varrho, s.eps_t)
+        }
+    }
+}
+
+impl<T: Real> From<BarrierGain<T>> for BarrierGainSpec<T> {
+    fn from(v: BarrierGain<T>) -> Self {
+        Self {
+            varrho: v.varrho,
+            eps_t: v.eps_t,
+            state_dependent: v.state_dependent,
+        }
     }
 }
 

@@ -10,7 +10,14 @@ use serde::{Deserialize, Serialize};
 
 /// A non-adaptive gain `K = diag(k)` (per channel), e.g. \[1\]'s `K1`. Usable in any
 /// composition that takes a [`GainLaw`].
+///
+/// Serialised as its [`ConstantGainSpec`]: deserialising goes through the constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ConstantGainSpec<T, N>", into = "ConstantGainSpec<T, N>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct ConstantGain<T: Real, const N: usize> {
     k: SVector<T, N>,
 }
@@ -35,6 +42,31 @@ impl<T: Real, const N: usize> ConstantGain<T, N> {
     /// The diagonal `k`.
     pub fn k(&self) -> SVector<T, N> {
         self.k
+    }
+}
+
+/// The serialised form of a [`ConstantGain`], its constructor's arguments: deserialising goes
+/// through the same checks, so a stored value is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct ConstantGainSpec<T: Real, const N: usize> {
+    /// The diagonal `k > 0`.
+    pub k: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> TryFrom<ConstantGainSpec<T, N>> for ConstantGain<T, N> {
+    type Error = ParamError;
+    fn try_from(s: ConstantGainSpec<T, N>) -> Result<Self, ParamError> {
+        ConstantGain::new(s.k)
+    }
+}
+
+impl<T: Real, const N: usize> From<ConstantGain<T, N>> for ConstantGainSpec<T, N> {
+    fn from(v: ConstantGain<T, N>) -> Self {
+        Self { k: v.k }
     }
 }
 

@@ -13,7 +13,14 @@ use serde::{Deserialize, Serialize};
 ///
 /// This is the single-term case of the state-dependent gains of \[30\]/\[3\]
 /// (`theta_i' = eta_i ||s|| ||xi||^i - alpha_i eta_i theta_i` with `||xi|| <-> h ||f||`).
+///
+/// Serialised as its [`LeakageGainSpec`]: deserialising goes through the constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "LeakageGainSpec<T>", into = "LeakageGainSpec<T>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct LeakageGain<T: Real> {
     eta: T,
     rho: T,
@@ -46,6 +53,39 @@ impl<T: Real> LeakageGain<T> {
     /// Initial gain `Kbar(0)`.
     pub fn kbar0(&self) -> T {
         self.kbar0
+    }
+}
+
+/// The serialised form of a [`LeakageGain`], its constructor's arguments: deserialising goes
+/// through the same checks, so a stored value is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct LeakageGainSpec<T: Real> {
+    /// Adaptation rate `eta > 0`.
+    pub eta: T,
+    /// Leakage `rho > 0`.
+    pub rho: T,
+    /// Initial gain `Kbar(0) > 0`.
+    pub kbar0: T,
+}
+
+impl<T: Real> TryFrom<LeakageGainSpec<T>> for LeakageGain<T> {
+    type Error = ParamError;
+    fn try_from(s: LeakageGainSpec<T>) -> Result<Self, ParamError> {
+        LeakageGain::new(s.eta, s.rho, s.kbar0)
+    }
+}
+
+impl<T: Real> From<LeakageGain<T>> for LeakageGainSpec<T> {
+    fn from(v: LeakageGain<T>) -> Self {
+        Self {
+            eta: v.eta,
+            rho: v.rho,
+            kbar0: v.kbar0,
+        }
     }
 }
 

@@ -28,11 +28,11 @@ mod constant;
 mod leakage;
 mod obeid;
 
-pub use adaptive_pi::AdaptivePiGain;
-pub use barrier::BarrierGain;
-pub use constant::ConstantGain;
-pub use leakage::LeakageGain;
-pub use obeid::{ObeidGain, ObeidState};
+pub use adaptive_pi::{AdaptivePiGain, AdaptivePiGainSpec};
+pub use barrier::{BarrierGain, BarrierGainSpec};
+pub use constant::{ConstantGain, ConstantGainSpec};
+pub use leakage::{LeakageGain, LeakageGainSpec};
+pub use obeid::{ObeidGain, ObeidGainSpec, ObeidState};
 
 /// What a gain law sees at one evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]

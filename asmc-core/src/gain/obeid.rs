@@ -57,7 +57,14 @@ impl<T: Real, const N: usize> StateSpace<T> for ObeidState<T, N> {
 /// The switch is made once per channel, at the first evaluation with `|s_a| <= eps_a/2`, and
 /// kept. In the barrier phase `|s_a| >= eps_a` is [`ControlError::BarrierExceeded`] with the
 /// channel's index.
+///
+/// Serialised as its [`ObeidGainSpec`]: deserialising goes through the constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ObeidGainSpec<T, N>", into = "ObeidGainSpec<T, N>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct ObeidGain<T: Real, const N: usize> {
     gbar: T,
     gamma0: SVector<T, N>,
@@ -97,6 +104,42 @@ impl<T: Real, const N: usize> ObeidGain<T, N> {
     /// The barrier-phase scales `F_a`.
     pub fn f(&self) -> SVector<T, N> {
         self.f
+    }
+}
+
+/// The serialised form of a [`ObeidGain`], its constructor's arguments: deserialising goes
+/// through the same checks, so a stored value is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct ObeidGainSpec<T: Real, const N: usize> {
+    /// Reaching-phase adaptation rate `gbar >= 0`.
+    pub gbar: T,
+    /// Initial reaching-phase gains `gamma_a(0) >= 0`.
+    pub gamma0: SVector<T, N>,
+    /// Barriers `eps_a > 0`.
+    pub eps: SVector<T, N>,
+    /// Barrier-phase scales `F_a > 0`.
+    pub f: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> TryFrom<ObeidGainSpec<T, N>> for ObeidGain<T, N> {
+    type Error = ParamError;
+    fn try_from(s: ObeidGainSpec<T, N>) -> Result<Self, ParamError> {
+        ObeidGain::new(s.gbar, s.gamma0, s.eps, s.f)
+    }
+}
+
+impl<T: Real, const N: usize> From<ObeidGain<T, N>> for ObeidGainSpec<T, N> {
+    fn from(v: ObeidGain<T, N>) -> Self {
+        Self {
+            gbar: v.gbar,
+            gamma0: v.gamma0,
+            eps: v.eps,
+            f: v.f,
+        }
     }
 }
 
