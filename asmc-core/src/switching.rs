@@ -1,4 +1,5 @@
-//! Switching functions and how a gain multiplies them.
+//! Switching functions `s(e)` and how a gain multiplies them: the saturation (10) of law (9),
+//! the unit vector `[e]^0` of law (21), the sign of \[12\] and the linear `s(e) = e` of \[1\], \[31\].
 
 use crate::error::ParamError;
 use crate::real::Real;
@@ -151,7 +152,8 @@ impl<T: Real, const N: usize> Switching<T, N> for Sign {
 }
 
 /// The linear "switching" `s(e) = e`: `K s(e) = K e` for every [`Gain`] form, so a gain law
-/// can drive a linear (proportional) term.
+/// can drive a linear (proportional) term (the proportional term of \[1\] and \[31\] in
+/// [`FunnelPi`](crate::FunnelPi)).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Linear;
 

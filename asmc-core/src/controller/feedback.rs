@@ -51,7 +51,7 @@ pub struct Evaluation<T: Real, const N: usize, S> {
 pub type Step<T, const N: usize, S> = (Evaluation<T, N, S>, S);
 
 /// Anything the simulator and the verifier can run: a pure function from `(t, x, state)` to a
-/// control and a state derivative. The composed [`Controller`] implements it; so can a
+/// control and a state derivative. The composed [`Controller`](crate::Controller) implements it; so can a
 /// hand-written design.
 pub trait FeedbackController<T: Real, const N: usize> {
     /// The controller's state (comparable, so a simulator can tell whether a discrete
@@ -88,7 +88,7 @@ pub trait FeedbackController<T: Real, const N: usize> {
     }
 
     /// The box the controller keeps `x` in at time `t`, if any (its constraint map's
-    /// [`ConstraintMap::bounds`]). For reports and figures; `None` by default.
+    /// [`ConstraintMap::bounds`](crate::ConstraintMap::bounds)). For reports and figures; `None` by default.
     fn constraint(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
         let _ = t;
         None

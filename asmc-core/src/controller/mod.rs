@@ -226,6 +226,7 @@ where
     }
 
     /// The same controller over another model, checked as [`Controller::new`] checks one.
+    #[allow(clippy::type_complexity)] // the composed type with one part replaced, spelled once
     pub fn with_model<Mo2: Model<T, N>>(
         self,
         model: Mo2,

@@ -30,7 +30,7 @@ pub enum InputMap {
 /// What the controller does when the gain law reports its barrier exceeded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum BarrierPolicy {
-    /// Return [`ControlError::BarrierExceeded`]: the run stops there, visibly.
+    /// Return [`ControlError::BarrierExceeded`](crate::ControlError::BarrierExceeded): the run stops there, visibly.
     #[default]
     Reject,
     /// Restart the reference from the current `sigma` (Remark 8), which resets `e` to zero,
@@ -64,7 +64,7 @@ impl<T: Real, const N: usize> ControllerParams<T, N> {
             rcond_min: T::default_epsilon().sqrt(),
         }
     }
-    /// Sets `Gamma` (checked at [`Controller::new`]).
+    /// Sets `Gamma` (checked at [`Controller::new`](crate::Controller::new)).
     pub fn with_gamma(mut self, gamma: SMatrix<T, N, N>) -> Self {
         self.gamma = gamma;
         self

@@ -9,7 +9,7 @@ use crate::validate;
 use serde::{Deserialize, Serialize};
 
 /// `Khat' = gamma ||sigma||^2 - sigma_l Khat`, `Khat(0) = khat0 >= 0`, where `sigma` is the
-/// error the law acts on (`eps` in [`FunnelPi`]) and `sigma_l` the leakage (the paper's
+/// error the law acts on (`eps` in [`FunnelPi`](crate::FunnelPi)) and `sigma_l` the leakage (the paper's
 /// `sigma = 0.1`, renamed here to avoid the clash with the sliding variable).
 ///
 /// With `khat0 >= 0`, `Khat` stays non-negative in continuous time (and under forward Euler

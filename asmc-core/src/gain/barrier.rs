@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 /// `K = varrho ||e|| / (eps_t - ||e||)`, robust term `K h ||f|| [e]^0`,
 ///
 /// returned as [`Gain::NormProportional`]`(varrho h ||f|| / (eps_t - ||e||))`, so that with the
-/// [`UnitVector`] switching the product `K h ||f|| [e]^0 = varrho h ||f|| e / (eps_t - ||e||)`
+/// [`UnitVector`](crate::UnitVector) switching the product `K h ||f|| [e]^0 = varrho h ||f|| e / (eps_t - ||e||)`
 /// is formed without dividing by `||e||` (paper note 8): continuous, and zero at `e = 0`.
 ///
 /// Without the state-dependent factor ([`BarrierGain::without_state_dependence`]) the product
