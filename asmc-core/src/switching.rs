@@ -1,4 +1,5 @@
-//! Switching functions and how a gain multiplies them.
+//! Switching functions `s(e)` and how a gain multiplies them: the saturation (10) of law (9),
+//! the unit vector `[e]^0` of law (21), the sign of \[12\] and the linear `s(e) = e` of \[1\], \[31\].
 
 use crate::error::ParamError;
 use crate::real::Real;
@@ -49,7 +50,14 @@ pub trait Switching<T: Real, const N: usize> {
 }
 
 /// The saturation `sat(e/eps)` of (10).
+///
+/// Serialised as its [`SaturationSpec`]: deserialising goes through the constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "SaturationSpec<T>", into = "SaturationSpec<T>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct Saturation<T: Real> {
     eps: T,
 }
@@ -69,6 +77,31 @@ impl<T: Real> Saturation<T> {
     /// The boundary-layer width.
     pub fn eps(&self) -> T {
         self.eps
+    }
+}
+
+/// The serialised form of a [`Saturation`], its constructor's arguments: deserialising goes
+/// through the same checks, so a stored value is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct SaturationSpec<T: Real> {
+    /// Boundary-layer width `eps > 0`.
+    pub eps: T,
+}
+
+impl<T: Real> TryFrom<SaturationSpec<T>> for Saturation<T> {
+    type Error = ParamError;
+    fn try_from(s: SaturationSpec<T>) -> Result<Self, ParamError> {
+        Saturation::new(s.eps)
+    }
+}
+
+impl<T: Real> From<Saturation<T>> for SaturationSpec<T> {
+    fn from(v: Saturation<T>) -> Self {
+        Self { eps: v.eps }
     }
 }
 
@@ -115,5 +148,22 @@ impl<T: Real, const N: usize> Switching<T, N> for Sign {
     #[inline]
     fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
         sign(e) * norm(e)
+    }
+}
+
+/// The linear "switching" `s(e) = e`: `K s(e) = K e` for every [`Gain`] form, so a gain law
+/// can drive a linear (proportional) term (the proportional term of \[1\] and \[31\] in
+/// [`FunnelPi`](crate::FunnelPi)).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Linear;
+
+impl<T: Real, const N: usize> Switching<T, N> for Linear {
+    #[inline]
+    fn switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        *e
+    }
+    #[inline]
+    fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        e * norm(e)
     }
 }

@@ -383,7 +383,7 @@ where
     S: SlidingSurface<f64, N>,
 {
     let g = &p.eval.signals;
-    sigma_rate(&law.map, &law.surface, p.t, &g.zeta, &g.chi, &p.xdot)
+    sigma_rate(law.map(), law.surface(), p.t, &g.zeta, &g.chi, &p.xdot)
 }
 
 /// The smallest eigenvalue of a symmetric matrix (`lambda_min(Gamma)` of Theorem 1's `omega1`).

@@ -194,12 +194,12 @@ where
         a: &crate::plant::Assumptions,
         fraction: f64,
     ) -> Self {
-        let q = a.q_star(law.map.lambda_inv_norm());
+        let q = a.q_star(law.map().lambda_inv_norm());
         let k = Theorem1Constants::new(
-            lambda_min(&law.params.gamma),
-            law.gain.eta(),
-            law.gain.rho(),
-            law.switching.eps(),
+            lambda_min(&law.params().gamma),
+            law.gain().eta(),
+            law.gain().rho(),
+            law.switching().eps(),
             q,
             fraction,
         );

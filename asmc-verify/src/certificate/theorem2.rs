@@ -93,11 +93,11 @@ where
     /// The certificate for `law` under the stated assumptions.
     pub fn new(law: &'a Barrier<N, Mo, Ma>, a: &crate::plant::Assumptions) -> Self {
         let k = Theorem2Constants {
-            eps_t: law.gain.eps_t(),
-            varrho: law.gain.varrho(),
-            iota: law.reference.iota(),
-            tc: law.reference.tc(),
-            q_star: a.q_star(law.map.lambda_inv_norm()),
+            eps_t: law.gain().eps_t(),
+            varrho: law.gain().varrho(),
+            iota: law.reference().iota(),
+            tc: law.reference().tc(),
+            q_star: a.q_star(law.map().lambda_inv_norm()),
         };
         Self { law, k }
     }
@@ -105,7 +105,7 @@ where
     /// `p* = sup_t p(t) ||kappa(t)||` for `kappa(0) = kappa0`, by integrating the scalar
     /// generator `phi' = -p phi` (RK4, 4000 steps over `[0, horizon]`): valid for either form of `p`.
     pub fn p_star(&self, kappa0: f64, horizon: f64) -> f64 {
-        let g = &self.law.reference;
+        let g = self.law.reference();
         let n = 4000;
         let h = horizon / n as f64;
         let mut phi = kappa0;
@@ -153,7 +153,7 @@ where
     }
     fn lyapunov_rate(&self, p: &FlowPoint<'_, N, Self::State>) -> f64 {
         let sdot = controller_sigma_rate(self.law, p);
-        let kdot = self.law.reference.rate(p.t, &p.eval.state.reference);
+        let kdot = self.law.reference().rate(p.t, &p.eval.state.reference);
         p.eval.signals.e.dot(&(sdot - kdot))
     }
     fn start(&self, p: &FlowPoint<'_, N, Self::State>) -> Theorem2Memory {

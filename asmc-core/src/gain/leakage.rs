@@ -1,65 +1,26 @@
-//! Gain-adaptation laws.
+//! The leakage (sigma-modification) adaptive gain of law (9).
 
+use super::{GainContext, GainLaw};
 use crate::error::{ControlError, ParamError};
 use crate::real::Real;
 use crate::signals::norm;
-use crate::state::StateSpace;
 use crate::switching::Gain;
 use crate::validate;
-use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
-
-/// What a gain law sees at one evaluation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GainContext<T: Real, const N: usize> {
-    /// Time.
-    pub t: T,
-    /// The sliding variable `sigma`.
-    pub sigma: SVector<T, N>,
-    /// The error the robust term acts on, `e = sigma - kappa` (`= sigma` without a reference).
-    pub e: SVector<T, N>,
-    /// `h = max(alpha0(x), 1)` (Sec. III.A).
-    pub h: T,
-    /// `||f||` with `f = [g, -drift]`, in the Frobenius norm (paper note 6).
-    pub f_norm: T,
-}
-
-/// An adaptive (or state-dependent) gain with its own state.
-pub trait GainLaw<T: Real, const N: usize> {
-    /// The gain's state (an adaptive gain, a phase flag, or nothing).
-    type State: StateSpace<T> + Copy + PartialEq;
-    /// The state at the start of a run.
-    fn initial_state(&self) -> Self::State;
-    /// Discrete transitions taken at an evaluation before the gain is formed (a one-shot phase
-    /// switch). The default takes none.
-    #[inline]
-    fn update(&self, ctx: &GainContext<T, N>, state: &Self::State) -> Self::State {
-        let _ = ctx;
-        *state
-    }
-    /// The gain. A barrier gain evaluated beyond its barrier returns
-    /// [`ControlError::BarrierExceeded`].
-    fn gain(
-        &self,
-        ctx: &GainContext<T, N>,
-        state: &Self::State,
-    ) -> Result<Gain<T, N>, ControlError>;
-    /// The state's time derivative.
-    fn state_derivative(&self, ctx: &GainContext<T, N>, state: &Self::State) -> Self::State;
-    /// Checks that one forward-Euler step of length `dt` keeps the state admissible (a sampled
-    /// controller advances its states that way). The default accepts every step.
-    fn check_step(&self, dt: T) -> Result<(), ParamError> {
-        let _ = dt;
-        Ok(())
-    }
-}
 
 /// The leakage (sigma-modification) adaptive gain of law (9):
 /// `K = Kbar h ||f||`, `Kbar' = eta h ||sigma|| ||f|| - rho eta Kbar`, `Kbar(0) > 0`.
 ///
 /// This is the single-term case of the state-dependent gains of \[30\]/\[3\]
 /// (`theta_i' = eta_i ||s|| ||xi||^i - alpha_i eta_i theta_i` with `||xi|| <-> h ||f||`).
+///
+/// Serialised as its [`LeakageGainSpec`]: deserialising goes through the constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "LeakageGainSpec<T>", into = "LeakageGainSpec<T>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct LeakageGain<T: Real> {
     eta: T,
     rho: T,
@@ -92,6 +53,39 @@ impl<T: Real> LeakageGain<T> {
     /// Initial gain `Kbar(0)`.
     pub fn kbar0(&self) -> T {
         self.kbar0
+    }
+}
+
+/// The serialised form of a [`LeakageGain`], its constructor's arguments: deserialising goes
+/// through the same checks, so a stored value is validated like a constructed one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct LeakageGainSpec<T: Real> {
+    /// Adaptation rate `eta > 0`.
+    pub eta: T,
+    /// Leakage `rho > 0`.
+    pub rho: T,
+    /// Initial gain `Kbar(0) > 0`.
+    pub kbar0: T,
+}
+
+impl<T: Real> TryFrom<LeakageGainSpec<T>> for LeakageGain<T> {
+    type Error = ParamError;
+    fn try_from(s: LeakageGainSpec<T>) -> Result<Self, ParamError> {
+        LeakageGain::new(s.eta, s.rho, s.kbar0)
+    }
+}
+
+impl<T: Real> From<LeakageGain<T>> for LeakageGainSpec<T> {
+    fn from(v: LeakageGain<T>) -> Self {
+        Self {
+            eta: v.eta,
+            rho: v.rho,
+            kbar0: v.kbar0,
+        }
     }
 }
 

@@ -1,0 +1,385 @@
+//! The controller: one generic composition of a model, a constraint map, a sliding surface, a
+//! reference, a gain law and a switching function.
+
+use crate::error::{ControlError, ParamError};
+use crate::gain::{GainContext, GainLaw};
+use crate::map::ConstraintMap;
+use crate::model::{check_finite, invert_regressor, Model};
+use crate::real::Real;
+use crate::reference::Reference;
+use crate::signals::max_one;
+use crate::surface::SlidingSurface;
+use crate::switching::Switching;
+use crate::validate;
+use nalgebra::SVector;
+
+mod feedback;
+mod params;
+mod state;
+
+pub use feedback::{Evaluation, FeedbackController, Signals, Step};
+pub use params::{BarrierPolicy, ControllerParams, InputMap, InputScaling};
+pub use state::{ControllerState, StateOf};
+
+/// The composed controller:
+///
+/// ```text
+/// zeta = Psi^{-1}(x, t),  chi = zeta - zeta0,  sigma = S(chi, .),  e = sigma - kappa
+/// v = kappa_dot - Gamma e - K s(e) - drift(chi)
+/// u = c Phi(x)^{-1} J(zeta) v,   c = 1/beta_lo or 1
+/// ```
+///
+/// With the logistic box, the PI surface (7), no reference, the leakage gain and the
+/// saturation (10), this is law (9); with the identity map instead, law (19); with a time-base
+/// generator reference, the barrier gain and the unit vector, law (21).
+///
+/// The fields are private: a controller is built by [`Controller::new`] (or a law function of
+/// [`laws`](crate::laws)), which checks the composition, and read through accessors. One part
+/// is replaced with `with_model`, `with_map`, `with_surface`, `with_reference`, `with_gain`,
+/// `with_switching` or `with_params`, which keep every check: the parts are validated types,
+/// so swapping a map, surface, reference, gain or switching cannot break the composition's
+/// rules and returns the new controller; a new model or new parameters are checked again as
+/// [`Controller::new`] checks them.
+///
+/// ```
+/// use asmc_constraints::IdentityMap;
+/// use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageGain, LeakageLawParams};
+/// use nalgebra::{Matrix2, Vector2};
+/// let model = FnModel::new(|_x: &Vector2<f64>| Matrix2::identity(), |x: &Vector2<f64>| x.norm(), 0.5)?;
+/// let law19 = leakage_law(model, IdentityMap, &LeakageLawParams::paper())?;
+/// // Law (19) with a slower adaptation: only the gain changes.
+/// let slower = law19.with_gain(LeakageGain::new(0.01, 500.0, 0.01)?);
+/// assert_eq!(slower.gain().eta(), 0.01);
+/// assert_eq!(slower.surface(), law19.surface());
+/// # Ok::<(), asmc_core::ParamError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Controller<Mo, Ma, S, R, G, W, P> {
+    model: Mo,
+    map: Ma,
+    surface: S,
+    reference: R,
+    gain: G,
+    switching: W,
+    params: P,
+}
+
+impl<Mo, Ma, S, R, G, W, P> Controller<Mo, Ma, S, R, G, W, P> {
+    /// What the controller knows of the plant.
+    pub fn model(&self) -> &Mo {
+        &self.model
+    }
+    /// The constraint map.
+    pub fn map(&self) -> &Ma {
+        &self.map
+    }
+    /// The sliding surface.
+    pub fn surface(&self) -> &S {
+        &self.surface
+    }
+    /// The reference for `sigma`.
+    pub fn reference(&self) -> &R {
+        &self.reference
+    }
+    /// The gain law.
+    pub fn gain(&self) -> &G {
+        &self.gain
+    }
+    /// The switching function.
+    pub fn switching(&self) -> &W {
+        &self.switching
+    }
+    /// The structural parameters.
+    pub fn params(&self) -> &P {
+        &self.params
+    }
+}
+
+impl<T: Real, const N: usize, Mo, Ma, S, R, G, W>
+    Controller<Mo, Ma, S, R, G, W, ControllerParams<T, N>>
+where
+    Mo: Model<T, N>,
+    Ma: ConstraintMap<T, N>,
+    S: SlidingSurface<T, N>,
+    R: Reference<T, N>,
+    G: GainLaw<T, N>,
+    W: Switching<T, N>,
+{
+    /// The law, with or without discrete transitions (see
+    /// [`FeedbackController::evaluate_stage`]).
+    #[inline]
+    #[allow(clippy::type_complexity)] // the composed state's type, spelled once here
+    fn evaluate_with(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &StateOf<S, R, G, T, N>,
+        transitions: bool,
+    ) -> Result<Evaluation<T, N, StateOf<S, R, G, T, N>>, ControlError> {
+        check_finite(t, x, "measurement x")?;
+        let zeta = self.map.to_unconstrained(x, t)?;
+        let chi = zeta - self.map.origin(t);
+        let sigma = self.surface.sigma(&chi, &state.surface);
+        // [chi]^mu once for both the drift and the integral's rate.
+        let (drift, surface_rate) = self.surface.drift_and_rate(&chi, &state.surface);
+        let g = self.map.uncertainty_gain(&zeta, t);
+        // ||f|| for f = [g, -drift]: Frobenius norm (note 6), no n x (n+1) matrix needed.
+        let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
+        let h = max_one(self.model.alpha0(x));
+
+        let mut st = *state;
+        let mut restarted = false;
+        let mut kappa = self.reference.value(t, &st.reference);
+        let mut ctx = GainContext {
+            t,
+            sigma,
+            e: sigma - kappa,
+            h,
+            f_norm,
+        };
+        if transitions {
+            st.gain = self.gain.update(&ctx, &st.gain);
+        }
+        let gain = match self.gain.gain(&ctx, &st.gain) {
+            Ok(k) => k,
+            Err(ControlError::BarrierExceeded { .. })
+                if transitions && self.params.barrier == BarrierPolicy::RestartReference =>
+            {
+                st.reference = self.reference.restart(t, &sigma);
+                restarted = true;
+                kappa = self.reference.value(t, &st.reference);
+                ctx.e = sigma - kappa;
+                self.gain.gain(&ctx, &st.gain)?
+            }
+            Err(err) => return Err(err),
+        };
+        let e = ctx.e;
+        let robust = self.switching.apply(&gain, &e);
+        let v = self.reference.rate(t, &st.reference) - self.params.gamma * e - robust - drift;
+
+        let phi = self.model.regressor(x);
+        let phi_inv = invert_regressor(t, &phi, self.params.rcond_min)?;
+        let jac = self.map.jacobian(&zeta, t);
+        let scale = match self.params.scaling {
+            InputScaling::InverseBetaLo => T::one() / self.model.beta_lo(),
+            InputScaling::Unit => T::one(),
+        };
+        // For a time-varying map, zeta_dot = J^{-1} (xdot - dx/dt|zeta): feed the map's own
+        // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
+        let v_x = match self.params.input_map {
+            InputMap::Jacobian => jac.component_mul(&v),
+            InputMap::InverseJacobian => v.component_div(&jac),
+        } + self.map.time_derivative(&zeta, t);
+        let u = phi_inv * v_x * scale;
+        check_finite(t, &u, "control u")?;
+
+        let derivative = ControllerState {
+            surface: surface_rate,
+            reference: self.reference.state_derivative(t, &st.reference),
+            gain: self.gain.state_derivative(&ctx, &st.gain),
+        };
+        Ok(Evaluation {
+            u,
+            state: st,
+            derivative,
+            signals: Signals {
+                zeta,
+                chi,
+                sigma,
+                kappa,
+                e,
+                gain,
+                h,
+                f_norm,
+                v,
+                restarted,
+            },
+        })
+    }
+
+    /// Assembles a controller from validated parts, checking `Gamma` (symmetric positive
+    /// semi-definite), `rcond_min` (in `(0, 1)`) and, with [`InputScaling::InverseBetaLo`],
+    /// the model's `beta_lo > 0`.
+    pub fn new(
+        model: Mo,
+        map: Ma,
+        surface: S,
+        reference: R,
+        gain: G,
+        switching: W,
+        params: ControllerParams<T, N>,
+    ) -> Result<Self, ParamError> {
+        validate::spsd("Gamma", &params.gamma)?;
+        validate::in_open("rcond_min", params.rcond_min, 0.0, 1.0)?;
+        if params.scaling == InputScaling::InverseBetaLo {
+            validate::positive("beta_lo", model.beta_lo())?;
+        }
+        Ok(Self {
+            model,
+            map,
+            surface,
+            reference,
+            gain,
+            switching,
+            params,
+        })
+    }
+
+    /// The same controller over another model, checked as [`Controller::new`] checks one.
+    #[allow(clippy::type_complexity)] // the composed type with one part replaced, spelled once
+    pub fn with_model<Mo2: Model<T, N>>(
+        self,
+        model: Mo2,
+    ) -> Result<Controller<Mo2, Ma, S, R, G, W, ControllerParams<T, N>>, ParamError> {
+        Controller::new(
+            model,
+            self.map,
+            self.surface,
+            self.reference,
+            self.gain,
+            self.switching,
+            self.params,
+        )
+    }
+    /// The same controller with other structural parameters, checked as [`Controller::new`]
+    /// checks them.
+    pub fn with_params(self, params: ControllerParams<T, N>) -> Result<Self, ParamError> {
+        Controller::new(
+            self.model,
+            self.map,
+            self.surface,
+            self.reference,
+            self.gain,
+            self.switching,
+            params,
+        )
+    }
+    /// The same controller over another constraint map.
+    pub fn with_map<Ma2: ConstraintMap<T, N>>(
+        self,
+        map: Ma2,
+    ) -> Controller<Mo, Ma2, S, R, G, W, ControllerParams<T, N>> {
+        Controller {
+            model: self.model,
+            map,
+            surface: self.surface,
+            reference: self.reference,
+            gain: self.gain,
+            switching: self.switching,
+            params: self.params,
+        }
+    }
+    /// The same controller with another sliding surface.
+    pub fn with_surface<S2: SlidingSurface<T, N>>(
+        self,
+        surface: S2,
+    ) -> Controller<Mo, Ma, S2, R, G, W, ControllerParams<T, N>> {
+        Controller {
+            model: self.model,
+            map: self.map,
+            surface,
+            reference: self.reference,
+            gain: self.gain,
+            switching: self.switching,
+            params: self.params,
+        }
+    }
+    /// The same controller with another reference.
+    pub fn with_reference<R2: Reference<T, N>>(
+        self,
+        reference: R2,
+    ) -> Controller<Mo, Ma, S, R2, G, W, ControllerParams<T, N>> {
+        Controller {
+            model: self.model,
+            map: self.map,
+            surface: self.surface,
+            reference,
+            gain: self.gain,
+            switching: self.switching,
+            params: self.params,
+        }
+    }
+    /// The same controller with another gain law.
+    pub fn with_gain<G2: GainLaw<T, N>>(
+        self,
+        gain: G2,
+    ) -> Controller<Mo, Ma, S, R, G2, W, ControllerParams<T, N>> {
+        Controller {
+            model: self.model,
+            map: self.map,
+            surface: self.surface,
+            reference: self.reference,
+            gain,
+            switching: self.switching,
+            params: self.params,
+        }
+    }
+    /// The same controller with another switching function.
+    pub fn with_switching<W2: Switching<T, N>>(
+        self,
+        switching: W2,
+    ) -> Controller<Mo, Ma, S, R, G, W2, ControllerParams<T, N>> {
+        Controller {
+            model: self.model,
+            map: self.map,
+            surface: self.surface,
+            reference: self.reference,
+            gain: self.gain,
+            switching,
+            params: self.params,
+        }
+    }
+}
+
+impl<T: Real, const N: usize, Mo, Ma, S, R, G, W> FeedbackController<T, N>
+    for Controller<Mo, Ma, S, R, G, W, ControllerParams<T, N>>
+where
+    Mo: Model<T, N>,
+    Ma: ConstraintMap<T, N>,
+    S: SlidingSurface<T, N>,
+    R: Reference<T, N>,
+    G: GainLaw<T, N>,
+    W: Switching<T, N>,
+{
+    type State = ControllerState<S::State, R::State, G::State>;
+
+    fn initial_state(&self, t0: T, x0: &SVector<T, N>) -> Result<Self::State, ControlError> {
+        check_finite(t0, x0, "measurement x")?;
+        let zeta = self.map.to_unconstrained(x0, t0)?;
+        let chi = zeta - self.map.origin(t0);
+        let surface = self.surface.initial_state();
+        let sigma = self.surface.sigma(&chi, &surface);
+        Ok(ControllerState {
+            surface,
+            reference: self.reference.initial_state(t0, &sigma),
+            gain: self.gain.initial_state(),
+        })
+    }
+
+    fn evaluate(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &Self::State,
+    ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
+        self.evaluate_with(t, x, state, true)
+    }
+
+    fn evaluate_stage(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &Self::State,
+    ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
+        self.evaluate_with(t, x, state, false)
+    }
+
+    fn check_step(&self, dt: T) -> Result<(), ParamError> {
+        self.gain.check_step(dt)?;
+        self.reference.check_step(dt)
+    }
+
+    fn constraint(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        self.map.bounds(t)
+    }
+}
