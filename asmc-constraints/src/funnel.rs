@@ -1,6 +1,6 @@
 //! Time-varying prescribed-performance funnels: the constraint map of the comparison designs
 //! \[1\] (PPC) and \[31\] (adaptive PI with performance constraints), see
-//! `references/comparison-controllers.md`.
+//! `docs/reconstructions.md`.
 use asmc_core::real::{c, is_finite, to_f64};
 use asmc_core::validate;
 use asmc_core::{ConstraintMap, ControlError, ParamError, Real};

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! kappa' = -p(t) kappa,   kappa(t0) = sigma(t0),
-//! p(t)   = theta_dot(t) / (1 - theta(t) + iota)           (paper note 1)
+//! p(t)   = theta_dot(t) / (1 - theta(t) + iota)           (reading 1 of `docs/readings.md`)
 //! theta(t) = 10 s^6 - 24 s^5 + 15 s^4,  s = (t - t0)/Tc,   theta = 1 for t - t0 > Tc   (22)
 //! ```
 //!
@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 /// Which rate `p(t)` the generator uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum PForm {
-    /// `p = theta_dot/(1 - theta + iota)`: the form for which Lemma 2 holds (paper note 1).
+    /// `p = theta_dot/(1 - theta + iota)`: the form for which Lemma 2 holds (reading 1 of `docs/readings.md`).
     #[default]
     ThetaDot,
     /// `p = theta/(1 - theta + iota)` as printed in (20); `p -> 1/iota` after `Tc`.

@@ -12,6 +12,11 @@
 //! validated types with private fields, and a validated type deserialises through its
 //! constructor's checks (its `...Spec`), never around them; states are explicit values passed
 //! in and returned. The checks are the shared ones of [`validate`].
+//!
+//! Where the paper's printed formulas cannot be taken literally, a doc comment cites a
+//! *reading* by number: reading N is section N of `docs/readings.md` in the repository, which
+//! says what is printed, what is implemented instead, and the test that checks it. The
+//! comparison designs' reconstructions are in `docs/reconstructions.md`.
 #![warn(missing_docs)]
 // Negated comparisons (`!(x > 0)`) are deliberate throughout: they reject NaN as well.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

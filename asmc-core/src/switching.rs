@@ -16,7 +16,7 @@ pub enum Gain<T: Real, const N: usize> {
     /// A gain per channel, `K_a` (\[12\]).
     PerChannel(SVector<T, N>),
     /// `K = k ||e||`, a gain that vanishes linearly at `e = 0`. With the unit-vector switching
-    /// `K [e]^0 = k e` is then formed without dividing by `||e||` (paper note 8, law (21)).
+    /// `K [e]^0 = k e` is then formed without dividing by `||e||` (reading 8 of `docs/readings.md`, law (21)).
     NormProportional(T),
 }
 

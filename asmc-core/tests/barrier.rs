@@ -442,7 +442,7 @@ fn x_in_box(a: f64, b: f64) -> V2 {
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
-    /// Theorem 2 (with note 2's correction), continuous-time mode, the paper's gains with
+    /// Theorem 2 (with reading 2's correction), continuous-time mode, the paper's gains with
     /// `Tc = 5`: the run completes (no barrier reached at any integrator stage, the box is
     /// never left), `||e(t)|| < eps_t` throughout, and for `t >= Tc`
     /// `||sigma(t)|| <= eps_t + iota/(1+iota) ||sigma(0)||` with a positive margin.

@@ -99,7 +99,7 @@ fn output_is_lost_outside_the_box() {
         }
     }
     // The lower v face (v = 0.17 - 0.47 < 0) is unreachable: the feature is behind the camera
-    // first, at v = 0 (paper note 10).
+    // first, at v = 0 (reading 10 of `docs/readings.md`).
     let cam = plant.params().camera;
     assert!(cam.pi_d[1] + cam.delta1[1] < 0.0);
     let s = with_relative(&plant, RelativePose::new(-1.0, 0.0, 0.0));

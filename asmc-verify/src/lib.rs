@@ -24,8 +24,11 @@
 //!   claim's margin over the perturbation and the initial state.
 //! - [`sampled`]: the quasi-sliding band of a ZOH controller at rate `fs` and a log-log fit.
 //!
+//! "Reading N" in these docs is section N of the repository's `docs/readings.md` (what the
+//! paper prints, what is checked instead, and the test that checks it).
+//!
 //! What is checked of Theorem 1, and why not only as printed: the proof's step (16) uses
-//! `sigma^T sat(sigma/eps) = ||sigma||`, true only outside the boundary layer (paper note 4).
+//! `sigma^T sat(sigma/eps) = ||sigma||`, true only outside the boundary layer (reading 4 of `docs/readings.md`).
 //! [`Theorem1`] therefore states the printed inequality (17), the same restricted to
 //! `||sigma|| >= eps`, the inequality with the layer term `Kbar h ||f|| (||sigma|| - ||sigma||^2/eps)`
 //! (and its bound `Kbar h ||f|| eps/4`) everywhere, and envelopes/ultimate bounds with and

@@ -254,7 +254,7 @@ pub struct LeakageGainSpace {
 
 impl LeakageGainSpace {
     /// Gains for which Theorem 1's bound is informative (`omega1 >= 1`: `eta >= 1`,
-    /// `lambda_min(Gamma) >= 0.5`, `rho >= 1`), not the paper's (note 5).
+    /// `lambda_min(Gamma) >= 0.5`, `rho >= 1`), not the paper's (reading 5).
     pub fn informative() -> Self {
         Self {
             omega: 0.1..=1.0,

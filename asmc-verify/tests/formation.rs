@@ -13,10 +13,10 @@
 //!
 //! Asserted, with margins printed:
 //! - law (9): invariance of the image box and the horizon (Theorem 1 proper is vacuous at the
-//!   paper's gains, note 5; its claims are recorded, not asserted);
+//!   paper's gains, reading 5; its claims are recorded, not asserted);
 //! - law (21): invariance, the horizon, `||e(t)|| < eps_t` throughout (`T2.barrier`), and
 //!   `||sigma(t)|| <= eps_t + iota/(1+iota) ||sigma(0)||` for `t >= Tc` (`T2.27.note2`,
-//!   Theorem 2 with note 2's correction); and the control bound of Theorem 2's proof
+//!   Theorem 2 with reading 2's correction); and the control bound of Theorem 2's proof
 //!   (`||e|| <= eps_t q~/(varrho + q~)` hence `K <= q~`, see [`u_bound_21`]).
 use asmc_constraints::LogisticBox;
 use asmc_core::{

@@ -163,7 +163,7 @@ fn proptest_shrinks_a_counterexample_to_printed_17() {
     }
 }
 
-/// The printed ultimate bound is vacuous at the paper's gains (note 5): omega1 = 2.5e-5 and
+/// The printed ultimate bound is vacuous at the paper's gains (reading 5): omega1 = 2.5e-5 and
 /// varpi / q* = sqrt(rho/(omega1 - omega2)) is in the thousands.
 #[test]
 fn paper_gains_make_the_bound_vacuous() {

@@ -108,7 +108,7 @@ impl From<ActuatorArg> for ActuatorMode {
 /// The generator form of `--p-form` (law (21)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PFormArg {
-    /// p = theta_dot / (1 - theta + iota) (note 1: Lemma 2 holds).
+    /// p = theta_dot / (1 - theta + iota) (reading 1: Lemma 2 holds).
     Thetadot,
     /// p = theta / (1 - theta + iota), as printed in (20).
     Printed,
@@ -227,7 +227,7 @@ pub struct FormationArgs {
     /// Controller.
     #[arg(long, value_enum, default_value = "9")]
     pub law: LawArg,
-    /// Generator p(t) of (20) for law (21) [default: thetadot, note 1]
+    /// Generator p(t) of (20) for law (21) [default: thetadot, reading 1]
     #[arg(long, value_enum)]
     pub p_form: Option<PFormArg>,
     /// At a barrier (laws 21, bf12, ptpb13) [default: reject; restart for ptpb13, Remark 8]

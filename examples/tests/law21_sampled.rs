@@ -1,7 +1,7 @@
 //! Law (21) on the formation plant in the sampled (30 Hz, ZOH, forward-Euler) loop of the
 //! experiment: what survives of Theorem 2. Measured, then asserted with the margin seen:
 //! `||e|| < eps_t` at every sample, and `||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)||`
-//! (note 2's form of (27)) for `t >= Tc`.
+//! (reading 2's form of (27)) for `t >= Tc`.
 
 use asmc_core::{BarrierPolicy, PForm};
 use asmc_examples::designs::run_design;
@@ -59,7 +59,7 @@ fn theorem2_bounds_hold_at_the_samples_of_the_30hz_loop() {
 
 #[test]
 fn printed_generator_form_drives_kappa_to_zero_instead() {
-    // With the printed p = theta/(1 - theta + iota), p -> 1/iota after Tc (note 1): kappa
+    // With the printed p = theta/(1 - theta + iota), p -> 1/iota after Tc (reading 1): kappa
     // decays to 0 rather than settling at iota/(1+iota) sigma(0). Both forms must hold the
     // formation here; what differs is kappa(t) after Tc.
     let spec = RunSpec::paper(Scenario::Constant, ActuatorMode::Lag, 1);

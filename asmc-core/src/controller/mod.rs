@@ -123,7 +123,7 @@ where
         // [chi]^mu once for both the drift and the integral's rate.
         let (drift, surface_rate) = self.surface.drift_and_rate(&chi, &state.surface);
         let g = self.map.uncertainty_gain(&zeta, t);
-        // ||f|| for f = [g, -drift]: Frobenius norm (note 6), no n x (n+1) matrix needed.
+        // ||f|| for f = [g, -drift]: Frobenius norm (reading 6), no n x (n+1) matrix needed.
         let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
         let h = max_one(self.model.alpha0(x));
 

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 ///
 /// returned as [`Gain::NormProportional`]`(varrho h ||f|| / (eps_t - ||e||))`, so that with the
 /// [`UnitVector`](crate::UnitVector) switching the product `K h ||f|| [e]^0 = varrho h ||f|| e / (eps_t - ||e||)`
-/// is formed without dividing by `||e||` (paper note 8): continuous, and zero at `e = 0`.
+/// is formed without dividing by `||e||` (reading 8 of `docs/readings.md`): continuous, and zero at `e = 0`.
 ///
 /// Without the state-dependent factor ([`BarrierGain::without_state_dependence`]) the product
 /// is `varrho e / (eps_t - ||e||)`: the gain of the PTPB design \[13\] as reconstructed here.

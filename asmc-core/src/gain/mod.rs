@@ -11,7 +11,7 @@
 //! | [`AdaptivePiGain`] | \[31\] | `adaptive_pi.rs` |
 //!
 //! A barrier gain is finite only strictly inside its barrier. Evaluated on or beyond it (which
-//! only a sampled loop, or an integrator's trial stage, can see: paper note 8) it returns
+//! only a sampled loop, or an integrator's trial stage, can see: reading 8 of `docs/readings.md`) it returns
 //! [`ControlError::BarrierExceeded`], never a negative or clamped gain; the controller's
 //! [`BarrierPolicy`](crate::BarrierPolicy) decides what happens then (stop, or restart the
 //! reference, Remark 8).
@@ -45,7 +45,7 @@ pub struct GainContext<T: Real, const N: usize> {
     pub e: SVector<T, N>,
     /// `h = max(alpha0(x), 1)` (Sec. III.A).
     pub h: T,
-    /// `||f||` with `f = [g, -drift]`, in the Frobenius norm (paper note 6).
+    /// `||f||` with `f = [g, -drift]`, in the Frobenius norm (reading 6 of `docs/readings.md`).
     pub f_norm: T,
 }
 

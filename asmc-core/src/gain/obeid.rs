@@ -47,7 +47,7 @@ impl<T: Real, const N: usize> StateSpace<T> for ObeidState<T, N> {
 }
 
 /// The barrier-function adaptive gain of Obeid, Fridman, Laghrouche, Harmouche \[12\], per
-/// channel `a` with `s_a` the channel's sliding variable (Sec. V.C, paper note 9):
+/// channel `a` with `s_a` the channel's sliding variable (Sec. V.C, reading 9 of `docs/readings.md`):
 ///
 /// ```text
 /// reaching phase:  K_a = gamma_a,   gamma_a' = gbar |s_a|,   gamma_a(0) = gamma0_a

@@ -1,7 +1,7 @@
 //! [`FunnelPi`], the one structure of the comparison designs of Table 1 that rely on
 //! performance constraints, as **reconstructions**: the PPC of \[1\] (`ppc1.rs`) and the
 //! adaptive PI of \[31\] (`api31.rs`) (Sec. V.C of the paper;
-//! `references/comparison-controllers.md`, sections \[1\] and \[31\]). Neither source's equations
+//! `docs/reconstructions.md`, sections \[1\] and \[31\]). Neither source's equations
 //! could be read; the laws follow the references file's reconstructions, keep the
 //! paper's parameter names so Table 1's gains apply, and state every reading that is a guess.
 //!

@@ -30,16 +30,16 @@ pub struct BarrierLawParams<T: Real, const N: usize> {
     pub eps_t: T,
     /// Barrier gain `varrho > 0`.
     pub varrho: T,
-    /// Form of the generator's rate (paper note 1).
+    /// Form of the generator's rate (reading 1 of `docs/readings.md`).
     pub p_form: PForm,
-    /// What the controller does when a sample finds `||e|| >= eps_t` (paper note 8).
+    /// What the controller does when a sample finds `||e|| >= eps_t` (reading 8 of `docs/readings.md`).
     pub policy: BarrierPolicy,
 }
 
 impl<T: Real, const N: usize> BarrierLawParams<T, N> {
     /// The gains of the paper's experiment (Sec. V.C): `Omega = 0.1 I`, `iota = 0.1`,
     /// `eps_t = 1`, `varrho = 0.015`, `Tc = 10 s`, `mu = 1`; the `theta_dot` form of `p`
-    /// (note 1) and [`BarrierPolicy::Reject`](crate::BarrierPolicy::Reject).
+    /// (reading 1) and [`BarrierPolicy::Reject`](crate::BarrierPolicy::Reject).
     ///
     /// ```
     /// let p = asmc_core::BarrierLawParams::<f64, 2>::paper();

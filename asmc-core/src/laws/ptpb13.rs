@@ -13,7 +13,7 @@ use crate::validate;
 use serde::{Deserialize, Serialize};
 
 /// Gains of the PTPB design \[13\] as reconstructed here (confidence low: the source was not
-/// found; see `references/comparison-controllers.md`).
+/// found; see `docs/reconstructions.md`).
 ///
 /// The mapping of Sec. V.C's parameter names onto law (21)'s structure is a **guess**:
 /// `Tc = 1` is the generator's prescribed time, `eps = 0.18` the barrier, `alpha = 0.06` the

@@ -1,7 +1,7 @@
 //! Theorem 1's certificate for the leakage laws (9) (logistic box) and (19) (identity map):
 //! the Lyapunov candidate `V = sigma^T sigma/2 + (Kbar - q*)^2/(2 eta)`, its constants
-//! (`omega1`, `Theta`, `varpi`, with note 3's `q*`), and the claims (17), its envelope and
-//! ultimate bound, as printed and with the boundary-layer term of note 4.
+//! (`omega1`, `Theta`, `varpi`, with reading 3's `q*`), and the claims (17), its envelope and
+//! ultimate bound, as printed and with the boundary-layer term of reading 4.
 
 use super::{
     controller_sigma_rate, lambda_min, Certificate, ClaimSink, ClaimSpec, FlowPoint,
@@ -14,7 +14,7 @@ use asmc_core::{
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
-/// The constants of Theorem 1's inequality (17) and its ultimate bound (with note 3's `q*`).
+/// The constants of Theorem 1's inequality (17) and its ultimate bound (with reading 3's `q*`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Theorem1Constants {
     /// `q* = alpha* + beta_hi/beta_lo - 1`.
@@ -99,7 +99,7 @@ pub type Leakage<const N: usize, Mo, Ma> = Controller<
 ///
 /// Claims (index: name):
 /// 0 `T1.17.printed`: `Vdot <= -omega1 V + rho q*^2/2` everywhere, as printed;
-/// 1 `T1.17.outside_layer`: the same where `||sigma|| >= eps` (what the proof shows, note 4);
+/// 1 `T1.17.outside_layer`: the same where `||sigma|| >= eps` (what the proof shows, reading 4);
 /// 2 `T1.17.layer_exact`: `Vdot <= -omega1 V + rho q*^2/2 + Kbar h ||f|| max(0, ||sigma|| - ||sigma||^2/eps)` everywhere;
 /// 3 `T1.17.layer_quarter`: the same with `Kbar h ||f|| eps/4` inside the layer;
 /// 4 `T1.envelope.printed`: `V(t) <= V0 e^{-omega1 t} + rho q*^2 (1 - e^{-omega1 t})/(2 omega1)` (the comparison lemma on (17));
@@ -135,7 +135,7 @@ pub struct Theorem1<'a, const N: usize, Mo, Ma> {
 }
 
 /// Theorem 1's claims, indexed as [`Theorem1`] documents them: (17) as printed, outside the
-/// layer and with the layer term (note 4), and the envelopes and ultimate bounds.
+/// layer and with the layer term (reading 4), and the envelopes and ultimate bounds.
 pub const THEOREM1_CLAIMS: [ClaimSpec; 8] = [
     ClaimSpec::new(
         "T1.17.printed",

@@ -1,7 +1,7 @@
 //! Theorem 2's certificate for the barrier law (21): the Lyapunov candidate `W = e^T e/2`
-//! with `e = sigma - kappa`, its constants (`eps_t`, `varrho`, `iota`, `Tc`, note 3's `q*`), the
+//! with `e = sigma - kappa`, its constants (`eps_t`, `varrho`, `iota`, `Tc`, reading 3's `q*`), the
 //! generator's `p* = sup p ||kappa||`, and the claims (barrier, the proof's bound, (26), (27)
-//! as printed and with note 2's correction).
+//! as printed and with reading 2's correction).
 
 use super::{
     controller_sigma_rate, Certificate, ClaimSink, ClaimSpec, FlowPoint, PerturbationScale,
@@ -27,7 +27,7 @@ pub type Barrier<const N: usize, Mo, Ma> = Controller<
 >;
 
 /// The constants of Theorem 2 for law (21): the barrier gain's `eps_t` and `varrho`, the
-/// time-base generator's `iota` and `Tc`, and note 3's `q*`.
+/// time-base generator's `iota` and `Tc`, and reading 3's `q*`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Theorem2Constants {
     /// The barrier `eps_t`.
@@ -38,7 +38,7 @@ pub struct Theorem2Constants {
     pub iota: f64,
     /// `Tc`.
     pub tc: f64,
-    /// `q*` (note 3).
+    /// `q*` (reading 3).
     pub q_star: f64,
 }
 
@@ -48,7 +48,7 @@ pub struct Theorem2Constants {
 /// fails, no tolerance); 1 `T2.proof_bound`:
 /// `||e|| <= eps_t q~/(varrho + q~)`, `q~ = max(p*, q*)`, `p* = sup p ||kappa||` (computed from
 /// the generator along the run's own `kappa(0) = sigma(0)`); 2 `T2.27.note2`:
-/// `||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)||` for `t >= Tc` (note 2); 3 `T2.27.printed`:
+/// `||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)||` for `t >= Tc` (reading 2); 3 `T2.27.printed`:
 /// the same with `varrho/(1+varrho)` as printed; 4 `T2.26`: `Wdot <= 0` where
 /// `||e|| >= eps_t q~/(varrho + q~)`.
 #[derive(Debug, Clone, Copy)]
@@ -59,7 +59,7 @@ pub struct Theorem2<'a, const N: usize, Mo, Ma> {
 }
 
 /// Theorem 2's claims, indexed as [`Theorem2`] documents them: the barrier, the proof's bound,
-/// (27) with note 2's constant and as printed, and (26).
+/// (27) with reading 2's constant and as printed, and (26).
 pub const THEOREM2_CLAIMS: [ClaimSpec; 5] = [
     ClaimSpec::new(
         "T2.barrier",

@@ -80,7 +80,7 @@ pub struct Assumptions {
 }
 
 impl Assumptions {
-    /// `q* = alpha* + beta_hi/beta_lo - 1` (paper note 3) with `alpha* = ||Lambda^{-1}|| alpha_bar`.
+    /// `q* = alpha* + beta_hi/beta_lo - 1` (reading 3 of `docs/readings.md`) with `alpha* = ||Lambda^{-1}|| alpha_bar`.
     pub fn q_star(&self, lambda_inv_norm: f64) -> f64 {
         lambda_inv_norm * self.alpha_bar + self.beta_hi / self.beta_lo - 1.0
     }
