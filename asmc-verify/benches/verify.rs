@@ -35,7 +35,7 @@ fn bench(c: &mut Criterion) {
                 let mut ok = 0;
                 for case in &cases {
                     let r = verify_law9(case, &cfg).unwrap();
-                    ok += r.trajectory.claim("invariance").unwrap().holds as usize;
+                    ok += r.trajectory.claim("invariance").unwrap().holds() as usize;
                 }
                 ok
             })

@@ -25,10 +25,10 @@ fn compare(name: &str, reference: &[TrajectoryReport], got: &[TrajectoryReport],
     for (r, g) in reference.iter().zip(got) {
         steps += g.steps;
         for (a, b) in r.claims.iter().zip(&g.claims) {
-            if a.holds != b.holds {
+            if a.holds() != b.holds() {
                 verdicts += 1;
             }
-            if a.evaluated == 0 && b.evaluated == 0 {
+            if a.evaluations() == 0 && b.evaluations() == 0 {
                 continue;
             }
             let d = if a.worst_margin.is_finite() && b.worst_margin.is_finite() {

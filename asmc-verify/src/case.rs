@@ -117,7 +117,8 @@ pub struct Report<const N: usize, G> {
 }
 
 impl<const N: usize, G> Report<N, G> {
-    /// Whether every claim held.
+    /// Whether every claim is established ([`TrajectoryReport::holds`]: none violated, none
+    /// evaluated fewer times than its coverage demands).
     pub fn holds(&self) -> bool {
         self.trajectory.holds()
     }

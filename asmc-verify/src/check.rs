@@ -8,11 +8,18 @@
 //! - `invariance`: `delta1 < x(t) < delta2`, strictly and with zero tolerance: a point on a wall
 //!   fails, and so does an exit by any amount (margin: the smallest distance to a wall relative
 //!   to the box's width; a run stopped by the monitor or by the map contributes its exit point);
+//!   only when a box is given ([`CheckConfig::constraint`]): without one it is not reported;
 //! - `horizon`: the run completed (`Outcome::stop` is `Stop::Completed`: a solution exists on
 //!   the whole horizon); decided by the stop, not by comparing times;
 //! - `bounded_control`: `||u(t)|| <= u_max`, only when a `u_max` is given (a claim that is not
 //!   asserted is not reported, so it cannot count as held); `sup ||u||` is always *recorded*
 //!   ([`TrajectoryReport::u_sup`]) but is not a claim.
+//!
+//! The verdict is strict: [`TrajectoryReport::holds`] is `true` only when every reported claim
+//! [`holds`](crate::certificate::ClaimReport::holds), i.e. was never violated *and* was
+//! evaluated as often as its [`Coverage`](crate::certificate::Coverage) demands. A claim the
+//! trajectory never evaluated fails it unless its spec is conditional with
+//! `min_evaluations = 0` ([`ClaimSpec::conditional`]).
 
 use crate::certificate::{Certificate, ClaimReport, ClaimSink, ClaimSpec, FlowPoint};
 use crate::plant::{BoxParams, OutputRate};
@@ -80,7 +87,8 @@ impl<const N: usize> CheckConfig<N> {
     }
 }
 
-/// The generic claims the checker adds after the certificate's.
+/// The generic claims the checker adds after the certificate's (`invariance` only when a box
+/// is given, `bounded_control` only when a `u_max` is given).
 pub const GENERIC_CLAIMS: [ClaimSpec; 3] = [
     ClaimSpec::new(
         "invariance",
@@ -97,8 +105,8 @@ pub const GENERIC_CLAIMS: [ClaimSpec; 3] = [
 /// What one trajectory showed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrajectoryReport {
-    /// Every claim, certificate's first, then [`GENERIC_CLAIMS`] (`bounded_control` only when
-    /// a `u_max` was given).
+    /// Every claim, certificate's first, then [`GENERIC_CLAIMS`] in their order (`invariance`
+    /// only when a box was given, `bounded_control` only when a `u_max` was given).
     pub claims: Vec<ClaimReport>,
     /// How the run ended (`Stop::name`).
     pub stop: String,
@@ -117,19 +125,23 @@ pub struct TrajectoryReport {
 }
 
 impl TrajectoryReport {
-    /// Whether every claim held.
+    /// Whether every claim is established: none violated, none evaluated fewer times than its
+    /// coverage demands ([`ClaimReport::holds`]); a claim that was never evaluated fails this
+    /// unless its spec allows it.
     pub fn holds(&self) -> bool {
-        self.claims.iter().all(|c| c.holds)
+        self.claims.iter().all(|c| c.holds())
     }
     /// The report of claim `name`.
     pub fn claim(&self, name: &str) -> Option<&ClaimReport> {
         self.claims.iter().find(|c| c.name == name)
     }
-    /// The names of the claims that failed.
+    /// The names of the claims that are not established ([`ClaimReport::holds`] is `false`):
+    /// violated, or evaluated fewer times than their coverage demands (never, for an
+    /// unconditional claim).
     pub fn failed(&self) -> Vec<&str> {
         self.claims
             .iter()
-            .filter(|c| !c.holds)
+            .filter(|c| !c.holds())
             .map(|c| c.name.as_str())
             .collect()
     }
@@ -183,8 +195,14 @@ where
 {
     let n_cert = cert.claims().len();
     let mut specs: Vec<ClaimSpec> = cert.claims().to_vec();
-    let n_generic = if cfg.u_max.is_some() { 3 } else { 2 };
-    specs.extend_from_slice(&GENERIC_CLAIMS[..n_generic]);
+    // The index of each generic claim that is asserted; one that is not is not reported.
+    let mut push = |spec: ClaimSpec| {
+        specs.push(spec);
+        specs.len() - 1
+    };
+    let i_invariance = cfg.constraint.is_some().then(|| push(GENERIC_CLAIMS[0]));
+    let i_horizon = push(GENERIC_CLAIMS[1]);
+    let i_control = cfg.u_max.is_some().then(|| push(GENERIC_CLAIMS[2]));
     let mut sink = ClaimSink::new(&specs, cfg.atol, cfg.rtol);
     let monitor = match &cfg.constraint {
         Some(b) => Some(BoxMonitor::new(b.delta1, b.delta2)?),
@@ -215,19 +233,19 @@ where
         sink.open_claims(n_cert);
         cert.check(&p, mem, &mut sink);
         sink.open_claims(usize::MAX);
-        if let Some(b) = &cfg.constraint {
-            sink.check(n_cert, 0.0, b.margin(&s.x));
+        if let (Some(b), Some(i)) = (&cfg.constraint, i_invariance) {
+            sink.check(i, 0.0, b.margin(&s.x));
         }
         let un = s.eval.u.norm();
         u_sup = u_sup.max(un);
-        if let Some(um) = cfg.u_max {
-            sink.check(n_cert + 2, un, um);
+        if let (Some(um), Some(i)) = (cfg.u_max, i_control) {
+            sink.check(i, un, um);
         }
         last_x = s.x;
     };
     let out = run_continuous(plant, ctrl, &mut obs, x0, &ccfg)?;
     // An exit from the box stops the run: record the exit point's (negative) margin.
-    if let Some(b) = &cfg.constraint {
+    if let (Some(b), Some(i)) = (&cfg.constraint, i_invariance) {
         let exit = match out.stop {
             Stop::ConstraintViolated {
                 t,
@@ -249,7 +267,7 @@ where
             let mut x = last_x;
             x[k] = value;
             sink.at(t, &x);
-            sink.check(n_cert, 0.0, m.min(0.0));
+            sink.check(i, 0.0, m.min(0.0));
         }
     }
     // Existence on the horizon is what the stop says, not a comparison of times.
@@ -260,7 +278,7 @@ where
         out.stop.time().unwrap_or(out.t_end)
     };
     sink.at(t_stop, &last_x);
-    sink.check_verdict(n_cert + 1, completed, cfg.t_end, t_stop)?;
+    sink.check_verdict(i_horizon, completed, cfg.t_end, t_stop)?;
     Ok(TrajectoryReport {
         claims: sink.finish()?,
         stop: out.stop.name().to_string(),

@@ -58,9 +58,9 @@ fn strict_claims_have_zero_tolerance() {
         sink.check(0, lhs, rhs);
         sink.check(1, lhs, rhs);
         let r = sink.finish().unwrap();
-        assert_eq!(r[0].holds, strict_holds, "strict {lhs} < {rhs}");
+        assert_eq!(r[0].holds(), strict_holds, "strict {lhs} < {rhs}");
         assert!(r[0].strict && !r[1].strict);
-        assert!(r[1].holds, "loose {lhs} <= {rhs} within tolerance");
+        assert!(r[1].holds(), "loose {lhs} <= {rhs} within tolerance");
     }
     assert!(GENERIC_CLAIMS[0].is_strict, "invariance is strict");
     assert!(THEOREM2_CLAIMS[0].is_strict, "T2.barrier is strict");
@@ -129,7 +129,7 @@ fn checker_reports_a_certificate_with_a_bad_index() {
     let plant = c.plant.plant();
     let cfg = CheckConfig::new(0.5, 0.05).with_constraint(c.bx);
     let ok = check_trajectory(&plant, &law, &BadIndex(0), plant.state(c.x0()), &cfg);
-    assert!(ok.unwrap().claim("one").unwrap().holds);
+    assert!(ok.unwrap().claim("one").unwrap().holds());
     for i in [1, 5] {
         let e =
             check_trajectory(&plant, &law, &BadIndex(i), plant.state(c.x0()), &cfg).unwrap_err();
@@ -158,13 +158,13 @@ fn a_point_on_the_wall_fails_invariance() {
             println!(
                 "law {law}, x0 = {:?}: invariance holds {} margin {:e}; stop {}",
                 c.x0(),
-                inv.holds,
+                inv.holds(),
                 inv.worst_margin,
                 r.trajectory.stop_detail
             );
-            assert!(!inv.holds && inv.worst_margin <= 0.0, "law {law}: {inv:?}");
+            assert!(!inv.holds() && inv.worst_margin <= 0.0, "law {law}: {inv:?}");
             let h = r.trajectory.claim("horizon").unwrap();
-            assert!(!h.holds, "law {law}: {h:?}");
+            assert!(!h.holds(), "law {law}: {h:?}");
         }
     }
     // The margin is positive exactly inside.
@@ -209,7 +209,7 @@ fn barrier_claim_is_strict() {
         cert.check(&p, &mut mem, &mut sink);
         let r = sink.finish().unwrap();
         assert_eq!(r[0].name, "T2.barrier");
-        assert_eq!(r[0].holds, holds, "||e|| = {en:e}, eps_t = {eps_t}");
+        assert_eq!(r[0].holds(), holds, "||e|| = {en:e}, eps_t = {eps_t}");
     }
 }
 
@@ -239,7 +239,7 @@ fn a_posteriori_claims_are_flagged_in_reports() {
     assert!(json.contains("\"a_posteriori\":true"), "{json}");
     // A completed run holds the horizon.
     assert_eq!(r.trajectory.stop, "completed");
-    assert!(r.trajectory.claim("horizon").unwrap().holds);
+    assert!(r.trajectory.claim("horizon").unwrap().holds());
 }
 
 #[test]

@@ -122,12 +122,12 @@ fn show(tag: &str, r: &TrajectoryReport) {
         println!(
             "  {:<22} holds {:<5} margin {:+.4e} at t = {:.2} (lhs {:.4e}, rhs {:.4e}, {} points){}",
             c.name,
-            c.holds,
+            c.holds(),
             c.worst_margin,
             c.worst_t,
             c.worst_lhs,
             c.worst_rhs,
-            c.evaluated,
+            c.evaluations(),
             c.tightness
                 .map(|q| format!(", tightness {q:.3}"))
                 .unwrap_or_default()
@@ -139,9 +139,9 @@ fn assert_claim(tag: &str, r: &TrajectoryReport, name: &str, strict: bool) -> f6
     let c = r
         .claim(name)
         .unwrap_or_else(|| panic!("{tag}: no claim {name}"));
-    assert!(c.evaluated > 0, "{tag}: {name} was never evaluated");
+    assert!(c.evaluations() > 0, "{tag}: {name} was never evaluated");
     assert!(
-        c.holds,
+        c.holds(),
         "{tag}: {name} fails: margin {:.3e} at t = {:.2} (lhs {:.4e}, rhs {:.4e}); stop {}",
         c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, r.stop_detail
     );

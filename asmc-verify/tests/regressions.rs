@@ -38,17 +38,17 @@ const T1_CORRECTED: [&str; 7] = [
 fn fails(tag: &str, c: &ClaimReport) {
     println!(
         "{tag}: {} FAILS: margin {:+.4e} at t = {:.3} (lhs {:.4e} > rhs {:.4e}), {} of {} points",
-        c.name, c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, c.violations, c.evaluated
+        c.name, c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, c.violations(), c.evaluations()
     );
-    assert!(!c.holds && c.worst_margin < 0.0, "{tag}: {c:?}");
+    assert!(!c.holds() && c.worst_margin < 0.0, "{tag}: {c:?}");
 }
 
 fn holds(tag: &str, c: &ClaimReport) {
     println!(
         "{tag}: {} holds: margin {:+.4e} at t = {:.3} (lhs {:.4e}, rhs {:.4e}), {} points",
-        c.name, c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, c.evaluated
+        c.name, c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, c.evaluations()
     );
-    assert!(c.holds && c.evaluated > 0, "{tag}: {c:?}");
+    assert!(c.holds() && c.evaluations() > 0, "{tag}: {c:?}");
 }
 
 fn check_17(tag: &str, json: &str) {
@@ -62,7 +62,7 @@ fn check_17(tag: &str, json: &str) {
     println!("{tag}: worst point x = {x:?}, eps = {}", case.gains.eps);
     for name in T1_CORRECTED {
         let c = t.claim(name).unwrap();
-        if name == "T1.17.outside_layer" && c.evaluated == 0 {
+        if name == "T1.17.outside_layer" && c.evaluations() == 0 {
             // Conditional claim: the run never left the layer, so it did not apply.
             println!("{tag}: {name} not applicable (||sigma|| < eps throughout)");
             continue;

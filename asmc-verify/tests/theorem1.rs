@@ -25,7 +25,7 @@ fn assert_true_claims(
     for name in TRUE_CLAIMS {
         let c = r.trajectory.claim(name).unwrap();
         prop_assert!(
-            c.holds,
+            c.holds(),
             "{name} fails: margin {:.3e} at t = {:.3}, x = {:?} (lhs {:.3e}, rhs {:.3e})",
             c.worst_margin,
             c.worst_t,
@@ -95,7 +95,7 @@ fn falsifier_breaks_printed_17_inside_the_layer() {
     let found = perturbation_search(&base, &res.best_z, 0.9);
     let r = verify_law9(&found, &cfg).unwrap();
     let printed = r.trajectory.claim("T1.17.printed").unwrap();
-    assert!(!printed.holds);
+    assert!(!printed.holds());
     let eps = found.gains.eps;
     let x = nalgebra::Vector2::new(printed.worst_x[0], printed.worst_x[1]);
     println!(
@@ -103,7 +103,7 @@ fn falsifier_breaks_printed_17_inside_the_layer() {
         printed.worst_lhs, printed.worst_rhs, printed.worst_t, res.start_value, res.best_value, res.evaluations
     );
     // The violation is inside the layer: outside it (17) holds.
-    assert!(r.trajectory.claim("T1.17.outside_layer").unwrap().holds);
+    assert!(r.trajectory.claim("T1.17.outside_layer").unwrap().holds());
     assert_true_claims(&r).unwrap();
     // The report replays: serialize, deserialize, re-run, same margin.
     let json = serde_json::to_string(&r).unwrap();
@@ -142,7 +142,7 @@ fn proptest_shrinks_a_counterexample_to_printed_17() {
         let r = verify_law9(&case, &cfg).unwrap();
         let c = r.trajectory.claim("T1.17.printed").unwrap();
         prop_assert!(
-            c.holds,
+            c.holds(),
             "margin {:.3e} at t = {:.2}",
             c.worst_margin,
             c.worst_t
@@ -156,7 +156,7 @@ fn proptest_shrinks_a_counterexample_to_printed_17() {
                 serde_json::to_string(&case).unwrap()
             );
             let r = verify_law9(&case, &cfg).unwrap();
-            assert!(!r.trajectory.claim("T1.17.printed").unwrap().holds);
+            assert!(!r.trajectory.claim("T1.17.printed").unwrap().holds());
             assert_true_claims(&r).unwrap();
         }
         other => panic!("expected a counterexample to the printed (17), got {other:?}"),

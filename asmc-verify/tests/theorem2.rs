@@ -31,7 +31,7 @@ proptest! {
         let r = verify_law21(&case, &common::check_config()).unwrap();
         for name in TRUE_CLAIMS {
             let c = r.trajectory.claim(name).unwrap();
-            prop_assert!(c.holds, "{name}: margin {:.3e} at t = {:.3} (lhs {:.3e}, rhs {:.3e}); stop {}",
+            prop_assert!(c.holds(), "{name}: margin {:.3e} at t = {:.3} (lhs {:.3e}, rhs {:.3e}); stop {}",
                 c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, r.trajectory.stop_detail);
         }
         let b = r.trajectory.claim("T2.barrier").unwrap();
@@ -52,7 +52,7 @@ fn printed_27_is_falsified() {
         let r = verify_law21(&case, &cfg).unwrap();
         let c = r.trajectory.claim("T2.27.printed").unwrap();
         prop_assert!(
-            c.holds,
+            c.holds(),
             "||sigma|| = {:.4} > {:.4} at t = {:.2}",
             c.worst_lhs,
             c.worst_rhs,
@@ -67,9 +67,9 @@ fn printed_27_is_falsified() {
                 serde_json::to_string(&case).unwrap()
             );
             let r = verify_law21(&case, &cfg).unwrap();
-            assert!(!r.trajectory.claim("T2.27.printed").unwrap().holds);
-            assert!(r.trajectory.claim("T2.27.note2").unwrap().holds);
-            assert!(r.trajectory.claim("T2.barrier").unwrap().holds);
+            assert!(!r.trajectory.claim("T2.27.printed").unwrap().holds());
+            assert!(r.trajectory.claim("T2.27.note2").unwrap().holds());
+            assert!(r.trajectory.claim("T2.barrier").unwrap().holds());
         }
         other => panic!("expected a counterexample to the printed (27), got {other:?}"),
     }

@@ -144,7 +144,8 @@ pub const THEOREM1_CLAIMS: [ClaimSpec; 8] = [
     ClaimSpec::new(
         "T1.17.outside_layer",
         "Vdot <= -omega1 V + rho q*^2/2 where ||sigma|| >= eps",
-    ),
+    )
+    .conditional(0),
     ClaimSpec::new(
         "T1.17.layer_exact",
         "Vdot <= -omega1 V + rho q*^2/2 + Kbar h||f|| max(0, ||sigma|| - ||sigma||^2/eps)",
@@ -162,7 +163,8 @@ pub const THEOREM1_CLAIMS: [ClaimSpec; 8] = [
         "T1.ultimate.printed",
         "||sigma|| <= varpi = sqrt(rho q*^2/(omega1 - omega2)) for t >= ln(V0/Theta)/omega2",
     )
-    .bound(),
+    .bound()
+    .conditional(0),
     ClaimSpec::new(
         "T1.envelope.a_posteriori",
         "A POSTERIORI (trajectory-dependent): V(t) <= V0 exp(-omega1 t) + c(t) (1 - exp(-omega1 t))/omega1, \
@@ -176,7 +178,8 @@ pub const THEOREM1_CLAIMS: [ClaimSpec; 8] = [
          c(t) as in T1.envelope.a_posteriori",
     )
     .bound()
-    .a_posteriori(),
+    .a_posteriori()
+    .conditional(0),
 ];
 
 impl<'a, const N: usize, Mo, Ma> Theorem1<'a, N, Mo, Ma>

@@ -76,13 +76,15 @@ pub const THEOREM2_CLAIMS: [ClaimSpec; 5] = [
         "T2.27.note2",
         "||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)|| for t >= Tc",
     )
-    .bound(),
+    .bound()
+    .conditional(1),
     ClaimSpec::new(
         "T2.27.printed",
         "||sigma|| <= eps_t + varrho/(1+varrho) ||sigma(0)|| for t >= Tc (as printed)",
     )
-    .bound(),
-    ClaimSpec::new("T2.26", "Wdot <= 0 where ||e|| >= eps_t q~/(varrho + q~)"),
+    .bound()
+    .conditional(1),
+    ClaimSpec::new("T2.26", "Wdot <= 0 where ||e|| >= eps_t q~/(varrho + q~)").conditional(0),
 ];
 
 impl<'a, const N: usize, Mo, Ma> Theorem2<'a, N, Mo, Ma>
