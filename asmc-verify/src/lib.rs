@@ -38,16 +38,34 @@
 //! Strict claims (`invariance`: `x` in the open box; `T2.barrier`: `||e|| < eps_t`) are checked
 //! with zero tolerance: a point on the wall or on the barrier fails.
 //!
+//! Nothing passes unchecked: every [`ClaimReport`] carries a three-valued
+//! [`ClaimOutcome`](certificate::ClaimOutcome) (held on `evaluations` points, violated with its
+//! counts, or not evaluated), and [`ClaimReport::holds`] (hence [`TrajectoryReport::holds`])
+//! requires the claim to be evaluated as often as its spec's
+//! [`Coverage`](certificate::Coverage) demands: at least once for an unconditional claim (the
+//! default), `min_evaluations` times for one declared [`ClaimSpec::conditional`]. A claim that
+//! applies only under a condition the trajectory never meets is `NotEvaluated` and fails the
+//! verdict unless declared `conditional(0)`. The paper's conditional claims are declared so:
+//! Theorem 1's (17) outside the layer and its ultimate bounds (`conditional(0)`), Theorem 2's
+//! (27) after `Tc` (`conditional(1)`) and (26) above the proof's threshold (`conditional(0)`:
+//! the proof's bound keeps `||e||` below it, and the tests assert that it is not evaluated).
+//!
 //! ## Verifying your own controller
 //!
-//! A certificate for the leakage law stating only `d/dt (||sigma||^2/2) <= ||sigma|| (h ||f|| q* - lambda_min(Gamma) ||sigma||)`
-//! (true everywhere for any leakage law):
+//! A certificate for the leakage law stating `d/dt (||sigma||^2/2) <= ||sigma|| (h ||f|| q* - lambda_min(Gamma) ||sigma||)`
+//! (true everywhere for any leakage law) and, to show a conditional claim, the same restricted
+//! to outside the boundary layer `||sigma|| >= eps` (declared `conditional(0)`: a run that never
+//! leaves the layer does not evaluate it, and that is allowed; an unconditional claim that is
+//! never evaluated fails [`TrajectoryReport::holds`]):
 //!
 //! ```
 //! use asmc_verify::{certificate::*, check::*, plant::*, strategy::*, case::*};
 //! use proptest::{prelude::*, test_runner::TestRunner};
 //! struct SigmaEnergy<'a>(&'a Leakage<2, KnownModel<2>, asmc_constraints::LogisticBox<f64, 2>>, f64);
-//! const CLAIMS: [ClaimSpec; 1] = [ClaimSpec::new("energy", "sigma^T sigma_dot <= ||sigma|| (h||f|| q* - lambda ||sigma||)")];
+//! const CLAIMS: [ClaimSpec; 2] = [
+//!     ClaimSpec::new("energy", "sigma^T sigma_dot <= ||sigma|| (h||f|| q* - lambda ||sigma||)"),
+//!     ClaimSpec::new("energy.outside_layer", "the same where ||sigma|| >= eps").conditional(0),
+//! ];
 //! impl Certificate<2> for SigmaEnergy<'_> {
 //!     type State = asmc_core::ControllerState<nalgebra::Vector2<f64>, (), f64>;
 //!     type Memory = ();
@@ -60,7 +78,11 @@
 //!     fn start(&self, _: &FlowPoint<'_, 2, Self::State>) {}
 //!     fn check(&self, p: &FlowPoint<'_, 2, Self::State>, _: &mut (), sink: &mut ClaimSink) {
 //!         let (g, lam) = (&p.eval.signals, lambda_min(&self.0.params.gamma));
-//!         sink.check(0, self.lyapunov_rate(p), g.sigma.norm() * (g.h * g.f_norm * self.1 - lam * g.sigma.norm()));
+//!         let (vdot, rhs) = (self.lyapunov_rate(p), g.sigma.norm() * (g.h * g.f_norm * self.1 - lam * g.sigma.norm()));
+//!         sink.check(0, vdot, rhs);
+//!         if g.sigma.norm() >= self.0.switching.eps() {
+//!             sink.check(1, vdot, rhs);
+//!         }
 //!     }
 //! }
 //! let mut space = CaseSpace::standard();
@@ -72,6 +94,10 @@
 //!     let plant = case.plant.plant();
 //!     let r = check_trajectory(&plant, &law, &cert, plant.state(case.x0()), &CheckConfig::new(case.t_end, 0.05)).unwrap();
 //!     prop_assert!(r.holds(), "{:?}", r.failed());
+//!     // Held at every checked point; the conditional claim held where it applied, or never applied.
+//!     prop_assert_eq!(r.claim("energy").unwrap().outcome, ClaimOutcome::Held { evaluations: r.points });
+//!     let outside = r.claim("energy.outside_layer").unwrap();
+//!     prop_assert!(!outside.outcome.is_violated() && outside.holds());
 //!     Ok(())
 //! }).unwrap();
 //! ```
@@ -90,7 +116,8 @@ pub mod strategy;
 
 pub use case::{verify_law19, verify_law21, verify_law9, Case, CaseSpace, Report};
 pub use certificate::{
-    Certificate, ClaimIndexError, ClaimReport, ClaimSink, ClaimSpec, FlowPoint, Theorem1, Theorem2,
+    Certificate, ClaimIndexError, ClaimOutcome, ClaimReport, ClaimSink, ClaimSpec, Coverage,
+    FlowPoint, Theorem1, Theorem2,
 };
 pub use check::{check_trajectory, CheckConfig, TrajectoryReport};
 pub use falsify::{minimize, perturbation_search, SearchConfig, SearchResult};

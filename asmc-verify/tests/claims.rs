@@ -162,9 +162,9 @@ fn a_point_on_the_wall_fails_invariance() {
                 inv.worst_margin,
                 r.trajectory.stop_detail
             );
-            assert!(!inv.holds() && inv.worst_margin <= 0.0, "law {law}: {inv:?}");
+            assert!(inv.outcome.is_violated(), "law {law}: {inv:?}");
             let h = r.trajectory.claim("horizon").unwrap();
-            assert!(!h.holds(), "law {law}: {h:?}");
+            assert!(h.outcome.is_violated(), "law {law}: {h:?}");
         }
     }
     // The margin is positive exactly inside.

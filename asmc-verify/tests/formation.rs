@@ -135,21 +135,33 @@ fn show(tag: &str, r: &TrajectoryReport) {
     }
 }
 
-fn assert_claim(tag: &str, r: &TrajectoryReport, name: &str, strict: bool) -> f64 {
+/// Asserts claim `name` holds and was evaluated, at every record when `every_point`; returns
+/// its worst margin.
+fn assert_claim(tag: &str, r: &TrajectoryReport, name: &str, every_point: bool) -> f64 {
     let c = r
         .claim(name)
         .unwrap_or_else(|| panic!("{tag}: no claim {name}"));
-    assert!(c.evaluations() > 0, "{tag}: {name} was never evaluated");
+    assert!(
+        c.evaluations() > 0,
+        "{tag}: {name} was never evaluated: {:?}",
+        c.outcome
+    );
     assert!(
         c.holds(),
         "{tag}: {name} fails: margin {:.3e} at t = {:.2} (lhs {:.4e}, rhs {:.4e}); stop {}",
-        c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, r.stop_detail
+        c.worst_margin,
+        c.worst_t,
+        c.worst_lhs,
+        c.worst_rhs,
+        r.stop_detail
     );
-    if strict {
-        assert!(
-            c.worst_margin > 0.0,
-            "{tag}: {name} margin {}",
-            c.worst_margin
+    if every_point {
+        assert_eq!(
+            c.evaluations(),
+            r.points,
+            "{tag}: {name} evaluated at {} of {} points",
+            c.evaluations(),
+            r.points
         );
     }
     c.worst_margin

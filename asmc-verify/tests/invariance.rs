@@ -36,11 +36,20 @@ fn law19_leaves_the_box_where_law9_does_not() {
         let inv9 = r9.trajectory.claim("invariance").unwrap();
         let inv19 = r19.trajectory.claim("invariance").unwrap();
         assert!(inv9.holds(), "law (9) left the box: {inv9:?}");
-        assert!(inv9.worst_margin > 0.0);
+        assert_eq!(inv9.evaluations(), r9.trajectory.points, "at every record");
         worst9 = worst9.min(inv9.worst_margin);
         if !inv19.holds() {
             exits19 += 1;
-            assert!(inv19.worst_margin <= 0.0);
+            // Not "not evaluated": violated, and the run was stopped by an exit.
+            assert!(inv19.outcome.is_violated(), "{inv19:?}");
+            assert!(
+                matches!(
+                    r19.trajectory.stop.as_str(),
+                    "constraint_violated" | "outside_constraint"
+                ),
+                "{}",
+                r19.trajectory.stop_detail
+            );
         }
     }
     println!(
@@ -58,7 +67,12 @@ fn shrunk_law19_exit_is_contained_by_law9() {
     let result = runner.run(&strat(), |case| {
         let r = verify_law19(&case, &cfg).unwrap();
         let c = r.trajectory.claim("invariance").unwrap();
-        prop_assert!(c.holds(), "exit at t = {:.3}, x = {:?}", c.worst_t, c.worst_x);
+        prop_assert!(
+            c.holds(),
+            "exit at t = {:.3}, x = {:?}",
+            c.worst_t,
+            c.worst_x
+        );
         Ok(())
     });
     match result {
@@ -69,7 +83,8 @@ fn shrunk_law19_exit_is_contained_by_law9() {
             );
             let r9 = verify_law9(&case, &cfg).unwrap();
             let inv = r9.trajectory.claim("invariance").unwrap();
-            assert!(inv.holds() && inv.worst_margin > 0.0, "{inv:?}");
+            assert!(inv.holds(), "{inv:?}");
+            assert_eq!(inv.evaluations(), r9.trajectory.points, "at every record");
         }
         other => panic!("expected law (19) to leave the box, got {other:?}"),
     }

@@ -5,7 +5,7 @@ mod common;
 
 use asmc_core::{BarrierLawParams, LeakageLawParams};
 use asmc_verify::case::*;
-use asmc_verify::ClaimReport;
+use asmc_verify::certificate::{ClaimOutcome, ClaimReport};
 
 type Case9 = Case<2, LeakageLawParams<f64, 2>>;
 type Case21 = Case<2, BarrierLawParams<f64, 2>>;
@@ -38,15 +38,29 @@ const T1_CORRECTED: [&str; 7] = [
 fn fails(tag: &str, c: &ClaimReport) {
     println!(
         "{tag}: {} FAILS: margin {:+.4e} at t = {:.3} (lhs {:.4e} > rhs {:.4e}), {} of {} points",
-        c.name, c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, c.violations(), c.evaluations()
+        c.name,
+        c.worst_margin,
+        c.worst_t,
+        c.worst_lhs,
+        c.worst_rhs,
+        c.violations(),
+        c.evaluations()
     );
-    assert!(!c.holds() && c.worst_margin < 0.0, "{tag}: {c:?}");
+    assert!(
+        c.outcome.is_violated() && c.worst_margin < 0.0,
+        "{tag}: {c:?}"
+    );
 }
 
 fn holds(tag: &str, c: &ClaimReport) {
     println!(
         "{tag}: {} holds: margin {:+.4e} at t = {:.3} (lhs {:.4e}, rhs {:.4e}), {} points",
-        c.name, c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, c.evaluations()
+        c.name,
+        c.worst_margin,
+        c.worst_t,
+        c.worst_lhs,
+        c.worst_rhs,
+        c.evaluations()
     );
     assert!(c.holds() && c.evaluations() > 0, "{tag}: {c:?}");
 }
@@ -60,10 +74,12 @@ fn check_17(tag: &str, json: &str) {
     // The violation is inside the boundary layer.
     let x = nalgebra::Vector2::new(printed.worst_x[0], printed.worst_x[1]);
     println!("{tag}: worst point x = {x:?}, eps = {}", case.gains.eps);
+    common::assert_violations_inside_layer(tag, t);
     for name in T1_CORRECTED {
         let c = t.claim(name).unwrap();
-        if name == "T1.17.outside_layer" && c.evaluations() == 0 {
+        if name == "T1.17.outside_layer" && c.outcome == ClaimOutcome::NotEvaluated {
             // Conditional claim: the run never left the layer, so it did not apply.
+            assert!(c.holds(), "declared conditional(0): {c:?}");
             println!("{tag}: {name} not applicable (||sigma|| < eps throughout)");
             continue;
         }
@@ -111,5 +127,5 @@ fn shrunk_case_law19_leaves_the_box_law9_does_not() {
     let r9 = verify_law9(&case, &cfg).unwrap();
     let inv = r9.trajectory.claim("invariance").unwrap();
     holds("law (9) on the same case", inv);
-    assert!(inv.worst_margin > 0.0);
+    assert_eq!(inv.evaluations(), r9.trajectory.points, "at every record");
 }

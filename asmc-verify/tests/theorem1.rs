@@ -2,6 +2,8 @@
 //! framework finds, and the corrected statements.
 mod common;
 
+use asmc_core::FeedbackController;
+use asmc_verify::certificate::{Certificate, ClaimOutcome, FlowPoint, Theorem1, Theorem1Constants};
 use asmc_verify::falsify::{minimize, perturbation_point, perturbation_search, SearchConfig};
 use asmc_verify::{case::*, strategy::*};
 use proptest::prelude::*;
@@ -19,14 +21,25 @@ const TRUE_CLAIMS: [&str; 7] = [
     "horizon",
 ];
 
+/// Every true claim holds (never violated, covered), and each conditional one was evaluated or
+/// its condition provably never arose on the case:
+/// - `T1.17.outside_layer` (`||sigma|| >= eps`) not evaluated: then `||sigma(0)|| < eps`;
+/// - `T1.ultimate.a_posteriori` (`t >= ln(V0 (omega1 - omega2)/c(t))/omega2`) not evaluated:
+///   then the horizon is shorter than the printed `ln(V0/Theta)/omega2` (`c(t) >= rho q*^2/2`);
+///
+/// and the unconditional ones were evaluated at every point they apply to: (17) with the layer
+/// term and invariance at every record, the a posteriori envelope at every record after `t0`.
 fn assert_true_claims(
+    case: &Case<2, asmc_core::LeakageLawParams<f64, 2>>,
     r: &Report<2, asmc_core::LeakageLawParams<f64, 2>>,
 ) -> Result<(), TestCaseError> {
+    let t = &r.trajectory;
     for name in TRUE_CLAIMS {
-        let c = r.trajectory.claim(name).unwrap();
+        let c = t.claim(name).unwrap();
         prop_assert!(
             c.holds(),
-            "{name} fails: margin {:.3e} at t = {:.3}, x = {:?} (lhs {:.3e}, rhs {:.3e})",
+            "{name} fails ({:?}): margin {:.3e} at t = {:.3}, x = {:?} (lhs {:.3e}, rhs {:.3e})",
+            c.outcome,
             c.worst_margin,
             c.worst_t,
             c.worst_x,
@@ -34,7 +47,55 @@ fn assert_true_claims(
             c.worst_rhs
         );
     }
+    for name in ["T1.17.layer_exact", "T1.17.layer_quarter", "invariance"] {
+        let n = t.claim(name).unwrap().evaluations();
+        prop_assert_eq!(
+            n,
+            t.points,
+            "{} evaluated at {} of {} points",
+            name,
+            n,
+            t.points
+        );
+    }
+    let env = t.claim("T1.envelope.a_posteriori").unwrap().evaluations();
+    prop_assert_eq!(env, t.points - 1, "envelope after t0");
+    let (sigma0, v0, k) = initial_lyapunov(case);
+    if t.claim("T1.17.outside_layer").unwrap().outcome == ClaimOutcome::NotEvaluated {
+        prop_assert!(
+            sigma0 < case.gains.eps,
+            "outside_layer never evaluated, yet ||sigma(0)|| = {sigma0} >= eps = {}",
+            case.gains.eps
+        );
+    }
+    if t.claim("T1.ultimate.a_posteriori").unwrap().outcome == ClaimOutcome::NotEvaluated {
+        let printed_time = (v0 / k.theta).ln() / k.omega2;
+        prop_assert!(
+            case.t_end < printed_time,
+            "ultimate.a_posteriori never evaluated, yet t_end = {} >= ln(V0/Theta)/omega2 = {printed_time}",
+            case.t_end
+        );
+    }
     Ok(())
+}
+
+/// `||sigma(0)||`, `V(0)` and Theorem 1's constants for a case of law (9), from the law's own
+/// evaluation at `x(0)`.
+fn initial_lyapunov(
+    case: &Case<2, asmc_core::LeakageLawParams<f64, 2>>,
+) -> (f64, f64, Theorem1Constants) {
+    let law = law9(case).unwrap();
+    let cert = Theorem1::new(&law, &case.plant.assumptions());
+    let x0 = case.x0();
+    let cs = law.initial_state(0.0, &x0).unwrap();
+    let ev = law.evaluate(0.0, &x0, &cs).unwrap();
+    let p = FlowPoint {
+        t: 0.0,
+        x: x0,
+        xdot: nalgebra::Vector2::zeros(),
+        eval: &ev,
+    };
+    (ev.signals.sigma.norm(), cert.lyapunov(&p), cert.k)
 }
 
 proptest! {
@@ -48,7 +109,7 @@ proptest! {
         case in cases::<2, _>(&CaseSpace::standard(), leakage_gains::<2>(&LeakageGainSpace::informative()))
     ) {
         let r = verify_law9(&case, &common::check_config()).unwrap();
-        assert_true_claims(&r)?;
+        assert_true_claims(&case, &r)?;
         // Tightness of the a posteriori ultimate bound: observed over guaranteed, at most 1.
         let t = r.trajectory.claim("T1.ultimate.a_posteriori").unwrap().tightness.unwrap_or(0.0);
         prop_assert!(t <= 1.0 + 1e-6, "tightness {t}");
@@ -95,7 +156,7 @@ fn falsifier_breaks_printed_17_inside_the_layer() {
     let found = perturbation_search(&base, &res.best_z, 0.9);
     let r = verify_law9(&found, &cfg).unwrap();
     let printed = r.trajectory.claim("T1.17.printed").unwrap();
-    assert!(!printed.holds());
+    assert!(printed.outcome.is_violated(), "{printed:?}");
     let eps = found.gains.eps;
     let x = nalgebra::Vector2::new(printed.worst_x[0], printed.worst_x[1]);
     println!(
@@ -103,8 +164,8 @@ fn falsifier_breaks_printed_17_inside_the_layer() {
         printed.worst_lhs, printed.worst_rhs, printed.worst_t, res.start_value, res.best_value, res.evaluations
     );
     // The violation is inside the layer: outside it (17) holds.
-    assert!(r.trajectory.claim("T1.17.outside_layer").unwrap().holds());
-    assert_true_claims(&r).unwrap();
+    common::assert_violations_inside_layer("falsifier seed 7", &r.trajectory);
+    assert_true_claims(&found, &r).unwrap();
     // The report replays: serialize, deserialize, re-run, same margin.
     let json = serde_json::to_string(&r).unwrap();
     let back: Report<2, asmc_core::LeakageLawParams<f64, 2>> = serde_json::from_str(&json).unwrap();
@@ -156,8 +217,9 @@ fn proptest_shrinks_a_counterexample_to_printed_17() {
                 serde_json::to_string(&case).unwrap()
             );
             let r = verify_law9(&case, &cfg).unwrap();
-            assert!(!r.trajectory.claim("T1.17.printed").unwrap().holds());
-            assert_true_claims(&r).unwrap();
+            let printed = r.trajectory.claim("T1.17.printed").unwrap();
+            assert!(printed.outcome.is_violated(), "{printed:?}");
+            assert_true_claims(&case, &r).unwrap();
         }
         other => panic!("expected a counterexample to the printed (17), got {other:?}"),
     }

@@ -1,15 +1,17 @@
 //! Theorem 2 for law (21) on random plants.
 mod common;
 
+use asmc_verify::certificate::ClaimOutcome;
 use asmc_verify::{case::*, strategy::*};
 use proptest::prelude::*;
 use proptest::test_runner::{TestError, TestRunner};
 
-const TRUE_CLAIMS: [&str; 6] = [
+/// The claims that hold on every case, each evaluated (`T2.27.note2` is conditional on
+/// `t >= Tc` with at least one evaluation: a run that never reaches `Tc` does not establish it).
+const TRUE_CLAIMS: [&str; 5] = [
     "T2.barrier",
     "T2.proof_bound",
     "T2.27.note2",
-    "T2.26",
     "invariance",
     "horizon",
 ];
@@ -25,7 +27,8 @@ proptest! {
     #![proptest_config(common::config(24, "proptest-regressions/theorem2.txt"))]
 
     /// `||e|| < eps_t` always (and below the proof's `eps_t q~/(varrho + q~)`), the note-2
-    /// ultimate bound after `Tc`, `Wdot <= 0` above the threshold, invariance of the box.
+    /// ultimate bound after `Tc`, invariance of the box; `Wdot <= 0` above the threshold (26) is
+    /// never reached (not evaluated), because the proof's bound keeps `||e||` below it.
     #[test]
     fn law21_theorem2_holds(case in strat()) {
         let r = verify_law21(&case, &common::check_config()).unwrap();
@@ -34,8 +37,19 @@ proptest! {
             prop_assert!(c.holds(), "{name}: margin {:.3e} at t = {:.3} (lhs {:.3e}, rhs {:.3e}); stop {}",
                 c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, r.trajectory.stop_detail);
         }
-        let b = r.trajectory.claim("T2.barrier").unwrap();
-        prop_assert!(b.worst_margin > 0.0);
+        // The barrier, the proof's bound and invariance apply at every record.
+        let t = &r.trajectory;
+        for name in ["T2.barrier", "T2.proof_bound", "invariance"] {
+            let n = t.claim(name).unwrap().evaluations();
+            prop_assert_eq!(n, t.points, "{} evaluated at {} of {} points", name, n, t.points);
+        }
+        // (26) applies only where ||e|| >= eps_t q~/(varrho + q~); the proof's bound keeps
+        // ||e|| strictly below that threshold at every record (positive worst margin), so (26)
+        // is never evaluated on these cases: its conditional(0) pass is vacuous, and this says so.
+        let bound = t.claim("T2.proof_bound").unwrap();
+        prop_assert!(bound.worst_margin > 0.0, "||e|| reached the threshold: {:?}", bound);
+        let c26 = t.claim("T2.26").unwrap();
+        prop_assert_eq!(c26.outcome, ClaimOutcome::NotEvaluated, "{:?}", c26);
     }
 }
 
@@ -67,7 +81,8 @@ fn printed_27_is_falsified() {
                 serde_json::to_string(&case).unwrap()
             );
             let r = verify_law21(&case, &cfg).unwrap();
-            assert!(!r.trajectory.claim("T2.27.printed").unwrap().holds());
+            let printed = r.trajectory.claim("T2.27.printed").unwrap();
+            assert!(printed.outcome.is_violated(), "{printed:?}");
             assert!(r.trajectory.claim("T2.27.note2").unwrap().holds());
             assert!(r.trajectory.claim("T2.barrier").unwrap().holds());
         }

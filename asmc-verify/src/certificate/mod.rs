@@ -23,9 +23,7 @@ mod claim;
 mod theorem1;
 mod theorem2;
 
-pub use claim::{
-    ClaimIndexError, ClaimOutcome, ClaimReport, ClaimSink, ClaimSpec, Coverage,
-};
+pub use claim::{ClaimIndexError, ClaimOutcome, ClaimReport, ClaimSink, ClaimSpec, Coverage};
 pub use theorem1::{Leakage, Theorem1, Theorem1Constants, Theorem1Memory, THEOREM1_CLAIMS};
 pub use theorem2::{Barrier, Theorem2, Theorem2Constants, Theorem2Memory, THEOREM2_CLAIMS};
 

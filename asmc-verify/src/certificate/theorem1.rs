@@ -110,6 +110,11 @@ pub type Leakage<const N: usize, Mo, Ma> = Controller<
 /// 7 `T1.ultimate.a_posteriori`: `||sigma(t)|| <= sqrt(2 c(t)/(omega1 - omega2))` for
 ///   `t >= ln(V0 (omega1-omega2)/c(t))/omega2`.
 ///
+/// Claims 1, 5 and 7 are conditional ([`ClaimSpec::conditional`] with `min_evaluations = 0`):
+/// claim 1 applies only outside the layer, which a run may never leave, and claims 5 and 7
+/// only after their ultimate time, which may exceed the horizon. The others apply at every
+/// checked point (claims 4 and 6 at every point after `t0`, where the envelopes are identities).
+///
 /// Claims 6 and 7 are **trajectory-dependent (a posteriori) bounds**, flagged
 /// [`ClaimSpec::is_a_posteriori`] and reported with [`ClaimReport::a_posteriori`]: their
 /// constant is read off the trajectory they are checked on, so they are not Theorem 1's kind

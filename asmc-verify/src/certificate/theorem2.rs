@@ -51,6 +51,12 @@ pub struct Theorem2Constants {
 /// `||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)||` for `t >= Tc` (note 2); 3 `T2.27.printed`:
 /// the same with `varrho/(1+varrho)` as printed; 4 `T2.26`: `Wdot <= 0` where
 /// `||e|| >= eps_t q~/(varrho + q~)`.
+///
+/// Claims 2 and 3 are conditional on `t >= Tc` and need at least one evaluation
+/// ([`ClaimSpec::conditional`]`(1)`): a run that never reaches `Tc` does not establish (27).
+/// Claim 4 is conditional with `min_evaluations = 0`: wherever the proof's bound (claim 1)
+/// holds strictly, `||e||` stays below (26)'s threshold and (26) is never evaluated; its pass
+/// is then vacuous, and reported as [`ClaimOutcome::NotEvaluated`](super::ClaimOutcome).
 #[derive(Debug, Clone, Copy)]
 pub struct Theorem2<'a, const N: usize, Mo, Ma> {
     law: &'a Barrier<N, Mo, Ma>,

@@ -1,7 +1,7 @@
 //! Shared helpers for the property tests.
 #![allow(dead_code)]
 
-use asmc_verify::check::CheckConfig;
+use asmc_verify::check::{CheckConfig, TrajectoryReport};
 use proptest::test_runner::{Config, FileFailurePersistence};
 
 /// `PROPTEST_CASES` if set, else `default`.
@@ -25,4 +25,32 @@ pub fn config(default_cases: u32, name: &'static str) -> Config {
 /// The check settings used by the tests: claims every 20 ms, Dopri5 at rtol 1e-7.
 pub fn check_config() -> CheckConfig<2> {
     CheckConfig::new(20.0, 0.02)
+}
+
+/// Asserts that Theorem 1's printed (17) is violated only inside the boundary layer
+/// `||sigma|| < eps`. At every point outside the layer `T1.17.printed` and
+/// `T1.17.outside_layer` check the same inequality with the same tolerance, so their verdicts
+/// agree there: the printed claim's violations lie inside the layer exactly when the
+/// outside-the-layer claim has none, and they fit in the points the latter did not evaluate
+/// (the points inside the layer).
+pub fn assert_violations_inside_layer(tag: &str, r: &TrajectoryReport) {
+    let printed = r.claim("T1.17.printed").unwrap();
+    let outside = r.claim("T1.17.outside_layer").unwrap();
+    assert!(printed.outcome.is_violated(), "{tag}: {printed:?}");
+    assert_eq!(
+        outside.violations(),
+        0,
+        "{tag}: (17) is violated outside the layer: {outside:?}"
+    );
+    let inside = printed.evaluations().saturating_sub(outside.evaluations());
+    println!(
+        "{tag}: (17) printed violated at {} of the {inside} points inside the layer ({} points outside, none violated)",
+        printed.violations(),
+        outside.evaluations()
+    );
+    assert!(
+        inside >= printed.violations(),
+        "{tag}: {} violations, {inside} points inside the layer",
+        printed.violations()
+    );
 }
