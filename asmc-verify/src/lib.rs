@@ -39,10 +39,10 @@
 //! with zero tolerance: a point on the wall or on the barrier fails.
 //!
 //! Nothing passes unchecked: every [`ClaimReport`] carries a three-valued
-//! [`ClaimOutcome`](certificate::ClaimOutcome) (held on `evaluations` points, violated with its
+//! [`ClaimOutcome`] (held on `evaluations` points, violated with its
 //! counts, or not evaluated), and [`ClaimReport::holds`] (hence [`TrajectoryReport::holds`])
 //! requires the claim to be evaluated as often as its spec's
-//! [`Coverage`](certificate::Coverage) demands: at least once for an unconditional claim (the
+//! [`Coverage`] demands: at least once for an unconditional claim (the
 //! default), `min_evaluations` times for one declared [`ClaimSpec::conditional`]. A claim that
 //! applies only under a condition the trajectory never meets is `NotEvaluated` and fails the
 //! verdict unless declared `conditional(0)`. The paper's conditional claims are declared so:
