@@ -8,7 +8,7 @@
 //! certificate; [`Theorem1`] and [`Theorem2`] are the paper's, written the same way.
 //!
 //! This module holds the framework every certificate uses (the [`Certificate`] trait, claims
-//! and their sink in `claim.rs`: [`ClaimSpec`] with its [`Coverage`], the three-valued
+//! in `claim.rs` and their sink in `sink.rs`: [`ClaimSpec`] with its [`Coverage`], the three-valued
 //! [`ClaimOutcome`] in every [`ClaimReport`], [`ClaimSink`]; and the shared helpers [`sigma_rate`], [`lambda_min`] and
 //! [`PerturbationScale`]); the paper's two certificates live in their own files and are
 //! re-exported here: Theorem 1 for the leakage laws (9)/(19) (`theorem1.rs`: [`Theorem1`],
@@ -20,10 +20,12 @@ use asmc_core::{ConstraintMap, Controller, Evaluation, SlidingSurface};
 use nalgebra::{DMatrix, SMatrix, SVector};
 
 mod claim;
+mod sink;
 mod theorem1;
 mod theorem2;
 
-pub use claim::{ClaimIndexError, ClaimOutcome, ClaimReport, ClaimSink, ClaimSpec, Coverage};
+pub use claim::{ClaimOutcome, ClaimReport, ClaimSpec, Coverage};
+pub use sink::{ClaimIndexError, ClaimSink};
 pub use theorem1::{Leakage, Theorem1, Theorem1Constants, Theorem1Memory, THEOREM1_CLAIMS};
 pub use theorem2::{Barrier, Theorem2, Theorem2Constants, Theorem2Memory, THEOREM2_CLAIMS};
 
