@@ -122,12 +122,12 @@ fn show(tag: &str, r: &TrajectoryReport) {
         println!(
             "  {:<22} holds {:<5} margin {:+.4e} at t = {:.2} (lhs {:.4e}, rhs {:.4e}, {} points){}",
             c.name,
-            c.holds,
+            c.holds(),
             c.worst_margin,
             c.worst_t,
             c.worst_lhs,
             c.worst_rhs,
-            c.evaluated,
+            c.evaluations(),
             c.tightness
                 .map(|q| format!(", tightness {q:.3}"))
                 .unwrap_or_default()
@@ -135,21 +135,33 @@ fn show(tag: &str, r: &TrajectoryReport) {
     }
 }
 
-fn assert_claim(tag: &str, r: &TrajectoryReport, name: &str, strict: bool) -> f64 {
+/// Asserts claim `name` holds and was evaluated, at every record when `every_point`; returns
+/// its worst margin.
+fn assert_claim(tag: &str, r: &TrajectoryReport, name: &str, every_point: bool) -> f64 {
     let c = r
         .claim(name)
         .unwrap_or_else(|| panic!("{tag}: no claim {name}"));
-    assert!(c.evaluated > 0, "{tag}: {name} was never evaluated");
     assert!(
-        c.holds,
-        "{tag}: {name} fails: margin {:.3e} at t = {:.2} (lhs {:.4e}, rhs {:.4e}); stop {}",
-        c.worst_margin, c.worst_t, c.worst_lhs, c.worst_rhs, r.stop_detail
+        c.evaluations() > 0,
+        "{tag}: {name} was never evaluated: {:?}",
+        c.outcome
     );
-    if strict {
-        assert!(
-            c.worst_margin > 0.0,
-            "{tag}: {name} margin {}",
-            c.worst_margin
+    assert!(
+        c.holds(),
+        "{tag}: {name} fails: margin {:.3e} at t = {:.2} (lhs {:.4e}, rhs {:.4e}); stop {}",
+        c.worst_margin,
+        c.worst_t,
+        c.worst_lhs,
+        c.worst_rhs,
+        r.stop_detail
+    );
+    if every_point {
+        assert_eq!(
+            c.evaluations(),
+            r.points,
+            "{tag}: {name} evaluated at {} of {} points",
+            c.evaluations(),
+            r.points
         );
     }
     c.worst_margin
