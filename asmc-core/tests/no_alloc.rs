@@ -5,7 +5,6 @@
 #![allow(unsafe_code)]
 
 mod common;
-use asmc_constraints::LogisticBox;
 use asmc_core::sim::{run_sampled, SampledConfig};
 use asmc_core::{
     barrier_law, leakage_law, obeid_law, ptpb_law, BarrierLawParams, BarrierPolicy,
@@ -51,7 +50,7 @@ fn law9_control_step_allocates_nothing() {
         0.5,
     )
     .unwrap();
-    let bx = LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap();
+    let bx = common::paper_box();
     let law = leakage_law(model, bx, &LeakageLawParams::paper().with_mu(0.75)).unwrap();
     let mut st = law.initial_state(0.0, &Vector2::new(0.18, 0.04)).unwrap();
     let before = allocs();
@@ -75,18 +74,13 @@ fn law9_control_step_allocates_nothing() {
 
 #[test]
 fn a_sampled_run_without_observers_allocates_nothing() {
-    let model = FnModel::new(
-        |_x: &Vector2<f64>| Matrix2::identity(),
-        |_x: &Vector2<f64>| 0.0,
-        0.5,
+    let law = leakage_law(
+        common::identity_model(),
+        common::square_box(1.0),
+        &LeakageLawParams::paper(),
     )
     .unwrap();
-    let bx = LogisticBox::new(Vector2::new(-1.0, -1.0), Vector2::new(1.0, 1.0)).unwrap();
-    let law = leakage_law(model, bx, &LeakageLawParams::paper()).unwrap();
-    let plant = common::TestPlant {
-        amp: 0.2,
-        beta_min: 0.5,
-    };
+    let plant = common::test_plant();
     let cfg = SampledConfig::new(10.0, 30.0);
     let before = allocs();
     let out = run_sampled(
@@ -103,26 +97,55 @@ fn a_sampled_run_without_observers_allocates_nothing() {
     assert_eq!(after - before, 0);
 }
 
-/// Runs `steps` samples of `law` along a smooth path inside the paper's box and returns the
-/// allocations counted on this thread.
-fn allocations_of<C: FeedbackController<f64, 2>>(law: &C) -> usize {
+/// Runs `steps` samples of `law` along a smooth path inside the paper's box (and the funnels) and returns the
+/// allocations counted on this thread. Every step must succeed: a law that errored on every
+/// step would measure only its error path.
+fn allocations_of<C: FeedbackController<f64, 2>>(law: &C, steps: usize) -> usize {
     let mut st = law.initial_state(0.0, &Vector2::new(0.18, 0.04)).unwrap();
     let before = allocs();
     let mut acc = 0.0;
-    for k in 0..5_000 {
+    let mut failed = None;
+    for k in 0..steps {
         let t = k as f64 / 30.0;
-        let x = Vector2::new(0.18 * (-t / 10.0).exp(), 0.04 * (0.1 * t).cos());
+        // Decaying in both channels, so that it stays inside the funnels of [1] and [31],
+        // which shrink to a tenth and a half of the box.
+        let x = Vector2::new(0.18, 0.04 * (0.1 * t).cos()) * (-t / 10.0).exp();
         match law.step(t, &x, &st, 1.0 / 30.0) {
             Ok((ev, next)) => {
                 acc += ev.u[0];
                 st = next;
             }
-            // A barrier error is a value too: building it must not allocate either.
-            Err(e) => acc += e.time(),
+            Err(e) => {
+                failed = Some(e);
+                break;
+            }
         }
     }
+    let n = allocs() - before;
+    assert!(failed.is_none(), "a step failed: {failed:?}");
     assert!(acc.is_finite());
-    allocs() - before
+    n
+}
+
+/// A controller error is a value too: building one allocates nothing.
+#[test]
+fn an_error_path_allocates_nothing() {
+    let law = barrier_law(
+        common::identity_model(),
+        common::square_box(1.0),
+        &BarrierLawParams::paper(),
+    )
+    .unwrap();
+    let st = law.initial_state(0.0, &Vector2::new(0.0, 0.0)).unwrap();
+    let before = allocs();
+    // Far from the generator's sigma(0) = 0: ||e|| beyond eps_t = 1 is the barrier error.
+    let r = law.step(0.0, &Vector2::new(0.99, -0.99), &st, 1.0 / 30.0);
+    let n = allocs() - before;
+    assert!(
+        matches!(r, Err(asmc_core::ControlError::BarrierExceeded { .. })),
+        "{r:?}"
+    );
+    assert_eq!(n, 0);
 }
 
 #[test]
@@ -133,28 +156,28 @@ fn the_other_laws_allocate_nothing_either() {
         0.5,
     )
     .unwrap();
-    let bx = LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap();
+    let bx = common::paper_box();
     let p21 = BarrierLawParams::paper()
         .with_mu(0.75)
         .with_policy(BarrierPolicy::RestartReference);
     assert_eq!(
-        allocations_of(&barrier_law(model, bx, &p21).unwrap()),
+        allocations_of(&barrier_law(model, bx, &p21).unwrap(), 5_000),
         0,
         "law (21)"
     );
     let ptpb = ptpb_law(model, asmc_constraints::IdentityMap, &PtpbParams::paper()).unwrap();
-    assert_eq!(allocations_of(&ptpb), 0, "PTPB [13]");
+    assert_eq!(allocations_of(&ptpb, 5_000), 0, "PTPB [13]");
     let bf = obeid_law(model, asmc_constraints::IdentityMap, &ObeidParams::paper()).unwrap();
-    assert_eq!(allocations_of(&bf), 0, "[12]");
+    assert_eq!(allocations_of(&bf, 5_000), 0, "[12]");
     let (d1, d2) = (Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11));
     let pp = asmc_core::laws::PpcParams::paper();
     let rho = asmc_constraints::PerformanceFunction::ppc_paper();
     let funnel = asmc_constraints::FunnelMap::over_box(d1, d2, &rho).unwrap();
     let ppc = asmc_core::laws::ppc_law(model, funnel, &pp).unwrap();
-    assert_eq!(allocations_of(&ppc), 0, "PPC [1]");
+    assert_eq!(allocations_of(&ppc, 5_000), 0, "PPC [1]");
     let pi = asmc_core::laws::AdaptivePiParams::paper();
     let eta = asmc_constraints::PerformanceFunction::adaptive_pi_paper();
     let funnel = asmc_constraints::FunnelMap::over_box(d1, d2, &eta).unwrap();
     let api = asmc_core::laws::adaptive_pi_law(model, funnel, &pi).unwrap();
-    assert_eq!(allocations_of(&api), 0, "adaptive PI [31]");
+    assert_eq!(allocations_of(&api, 5_000), 0, "adaptive PI [31]");
 }

@@ -187,18 +187,7 @@ fn hold_intervals_and_events_are_integrated_exactly() {
 
 fn law() -> asmc_core::LeakageLaw<f64, 2, impl asmc_core::Model<f64, 2> + Copy, LogisticBox<f64, 2>>
 {
-    let model = FnModel::new(
-        |_x: &Vector2<f64>| Matrix2::identity(),
-        |_x: &Vector2<f64>| 0.0,
-        0.5,
-    )
-    .unwrap();
-    let bx = LogisticBox::new(Vector2::new(-1.0, -1.0), Vector2::new(1.0, 1.0)).unwrap();
-    let mut p = LeakageLawParams::paper();
-    p.gamma = Matrix2::identity();
-    p.eta = 1.0;
-    p.rho = 1.0;
-    leakage_law(model, bx, &p).unwrap()
+    common::fast_law9(1.0)
 }
 
 #[test]

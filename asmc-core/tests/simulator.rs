@@ -10,8 +10,7 @@ use asmc_core::sim::{
     SampledSimulator, Status, Stop,
 };
 use asmc_core::{
-    barrier_law, leakage_law, BarrierLawParams, BarrierPolicy, FeedbackController, FnModel,
-    LeakageLawParams, PerfectSensor,
+    barrier_law, BarrierLawParams, BarrierPolicy, FeedbackController, FnModel, PerfectSensor,
 };
 use core::ops::ControlFlow;
 use nalgebra::{Matrix2, Vector2};
@@ -23,13 +22,7 @@ type PlantState = (V2, V2);
 fn law(
     half_width: f64,
 ) -> asmc_core::LeakageLaw<f64, 2, impl asmc_core::Model<f64, 2> + Copy, LogisticBox<f64, 2>> {
-    let model = FnModel::new(|_x: &V2| Matrix2::identity(), |_x: &V2| 0.0, 0.5).unwrap();
-    let bx = LogisticBox::new(V2::repeat(-half_width), V2::repeat(half_width)).unwrap();
-    let mut p = LeakageLawParams::paper();
-    p.gamma = Matrix2::identity();
-    p.eta = 1.0;
-    p.rho = 1.0;
-    leakage_law(model, bx, &p).unwrap()
+    common::fast_law9(half_width)
 }
 
 fn plant(amp: f64) -> common::TestPlant {

@@ -5,13 +5,12 @@
 #![allow(unsafe_code)]
 
 mod common;
-use asmc_constraints::LogisticBox;
 use asmc_core::sim::{
     ContinuousConfig, ContinuousSimulator, Integrator, SampledConfig, SampledSimulator, Status,
     Stop,
 };
-use asmc_core::{leakage_law, FnModel, LeakageLawParams, PerfectSensor};
-use nalgebra::{Matrix2, Vector2};
+use asmc_core::{leakage_law, LeakageLawParams, PerfectSensor};
+use nalgebra::Vector2;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -40,18 +39,13 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn simulators_advanced_in_pieces_allocate_nothing() {
-    let model = FnModel::new(
-        |_x: &Vector2<f64>| Matrix2::identity(),
-        |_x: &Vector2<f64>| 0.0,
-        0.5,
+    let law = leakage_law(
+        common::identity_model(),
+        common::square_box(1.0),
+        &LeakageLawParams::paper(),
     )
     .unwrap();
-    let bx = LogisticBox::new(Vector2::new(-1.0, -1.0), Vector2::new(1.0, 1.0)).unwrap();
-    let law = leakage_law(model, bx, &LeakageLawParams::paper()).unwrap();
-    let plant = common::TestPlant {
-        amp: 0.2,
-        beta_min: 0.5,
-    };
+    let plant = common::test_plant();
     let x0 = (Vector2::new(0.5, -0.5), Vector2::zeros());
     let mut cfg = SampledConfig::new(10.0, 30.0);
     cfg.integrator = Integrator::Dopri5 {

@@ -1,29 +1,17 @@
 mod common;
-use asmc_constraints::{IdentityMap, LogisticBox};
+use asmc_constraints::IdentityMap;
 use asmc_core::sim::{
     run_continuous, run_sampled, ContinuousConfig, Recorder, SampledConfig, Stop,
 };
-use asmc_core::{leakage_law, FnModel, LeakageLawParams, PerfectSensor};
-use nalgebra::{Matrix2, Vector2};
+use asmc_core::{leakage_law, PerfectSensor};
+use nalgebra::Vector2;
 
 #[test]
 fn law9_sampled_and_continuous_run() {
-    let model = FnModel::new(
-        |_x: &Vector2<f64>| Matrix2::identity(),
-        |_x: &Vector2<f64>| 0.0,
-        0.5,
-    )
-    .unwrap();
-    let bx = LogisticBox::new(Vector2::new(-1.0, -1.0), Vector2::new(1.0, 1.0)).unwrap();
-    let mut p = LeakageLawParams::<f64, 2>::paper();
-    p.gamma = Matrix2::identity() * 1.0;
-    p.rho = 1.0;
-    p.eta = 1.0;
-    let law = leakage_law(&model, bx, &p).unwrap();
-    let plant = common::TestPlant {
-        amp: 0.2,
-        beta_min: 0.5,
-    };
+    let model = common::identity_model();
+    let p = common::fast_params();
+    let law = leakage_law(&model, common::square_box(1.0), &p).unwrap();
+    let plant = common::test_plant();
     let x0 = (Vector2::new(0.5, -0.6), Vector2::zeros());
     let mut rec = Recorder::default();
     let out = run_sampled(

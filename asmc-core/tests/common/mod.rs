@@ -25,3 +25,51 @@ impl Plant<f64, 2> for TestPlant {
         Ok(s.0)
     }
 }
+
+use asmc_constraints::LogisticBox;
+use asmc_core::{leakage_law, FnModel, LeakageLaw, LeakageLawParams, Model};
+use nalgebra::Matrix2;
+
+/// The controller's model of [`TestPlant`]: `Phi = I`, `alpha0 = 0`, `beta_lo = 0.5`.
+pub fn identity_model() -> impl Model<f64, 2> + Copy {
+    FnModel::new(
+        |_x: &Vector2<f64>| Matrix2::identity(),
+        |_x: &Vector2<f64>| 0.0,
+        0.5,
+    )
+    .unwrap()
+}
+
+/// The test plant the sim tests share: perturbation amplitude 0.2, `beta >= 0.5`.
+pub fn test_plant() -> TestPlant {
+    TestPlant {
+        amp: 0.2,
+        beta_min: 0.5,
+    }
+}
+
+/// The symmetric logistic box `(-w, w)^2`.
+pub fn square_box(w: f64) -> LogisticBox<f64, 2> {
+    LogisticBox::new(Vector2::repeat(-w), Vector2::repeat(w)).unwrap()
+}
+
+/// The paper's image-plane box `(-0.38, 0.40) x (-0.47, 0.11)`.
+pub fn paper_box() -> LogisticBox<f64, 2> {
+    LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap()
+}
+
+/// Law (9) with the paper's surface and layer but fast adaptation and feedback (`Gamma = I`,
+/// `eta = rho = 1`), over the box `(-w, w)^2`, for the identity model: converges within the
+/// seconds a simulation test runs.
+pub fn fast_law9(w: f64) -> LeakageLaw<f64, 2, impl Model<f64, 2> + Copy, LogisticBox<f64, 2>> {
+    leakage_law(identity_model(), square_box(w), &fast_params()).unwrap()
+}
+
+/// The gains of [`fast_law9`]: the paper's with `Gamma = I`, `eta = rho = 1`.
+pub fn fast_params() -> LeakageLawParams<f64, 2> {
+    let mut p = LeakageLawParams::paper();
+    p.gamma = Matrix2::identity();
+    p.eta = 1.0;
+    p.rho = 1.0;
+    p
+}
