@@ -101,3 +101,46 @@ impl<T: Real> Progress<T> {
         self.outcome.map_or(Status::Reached, Status::Ended)
     }
 }
+
+/// The part of a simulator that differs between the modes: one grid instant (its sample and
+/// hold, or its record and integration) and how the run ends. [`advance_to`] and [`finish`]
+/// drive either simulator through it.
+pub(crate) trait GridLoop<T: Real> {
+    /// The clock and counters.
+    fn progress(&self) -> &Progress<T>;
+    /// Processes the pending grid instant and integrates to the next; `Err((stop, t))` when
+    /// the run ends here, `None` when there is no controller state (the start failed, which
+    /// ended the run).
+    fn instant(&mut self) -> Option<Result<(), (Stop, T)>>;
+    /// Ends the run with `stop` seen at `t`, telling the observer.
+    fn end(&mut self, stop: Stop, t: T) -> Outcome;
+}
+
+/// One grid instant, unless the run has ended; the outcome once it has.
+fn step<T: Real, L: GridLoop<T>>(l: &mut L) -> Option<Outcome> {
+    if l.progress().outcome.is_none() {
+        if let Some(Err((stop, t))) = l.instant() {
+            l.end(stop, t);
+        }
+    }
+    l.progress().outcome
+}
+
+/// Advances to the last grid instant at or before `t` (to the end if `t >= t_end`), stopping
+/// early at a stop event.
+pub(crate) fn advance_to<T: Real, L: GridLoop<T>>(l: &mut L, t: T) -> Result<Status, ParamError> {
+    let (k_target, to_end) = l.progress().target(t)?;
+    while l.progress().outcome.is_none() && (l.progress().k < k_target || to_end) {
+        step(l);
+    }
+    Ok(l.progress().status())
+}
+
+/// Runs to the end and returns the outcome.
+pub(crate) fn finish<T: Real, L: GridLoop<T>>(l: &mut L) -> Outcome {
+    loop {
+        if let Some(outcome) = step(l) {
+            return outcome;
+        }
+    }
+}

@@ -5,7 +5,7 @@ use super::config::{ControllerUpdate, SampledConfig};
 use super::integrate::{integrate, Integrator, StepStats};
 use super::monitor::output_checked;
 use super::observe::{Observer, ObserverRef, Sample};
-use super::progress::{Progress, Status};
+use super::progress::{self, GridLoop, Progress, Status};
 use super::stop::{Outcome, Stop};
 use crate::controller::FeedbackController;
 use crate::error::ParamError;
@@ -156,35 +156,12 @@ where
     /// so `advance_to(1.0)` reaches the instant meant to be `t = 1` even where `t0 + k dt`
     /// rounds to just above it. `Err` for a NaN target or one before [`time`](Self::time).
     pub fn advance_to(&mut self, t: T) -> Result<Status, ParamError> {
-        let (k_target, to_end) = self.progress.target(t)?;
-        while self.progress.outcome.is_none() && (self.progress.k < k_target || to_end) {
-            self.step();
-        }
-        Ok(self.progress.status())
+        progress::advance_to(self, t)
     }
 
     /// Runs to the end (as `advance_to(t_end)`) and returns the outcome.
     pub fn finish(&mut self) -> Outcome {
-        loop {
-            if let Some(outcome) = self.step() {
-                return outcome;
-            }
-        }
-    }
-
-    /// One sample and its hold, unless the run has ended; the outcome once it has. (The
-    /// controller state is missing only when the start failed, which ended the run.)
-    fn step(&mut self) -> Option<Outcome> {
-        if self.progress.outcome.is_none() {
-            if let Some(mut cs) = self.ctrl_state {
-                let r = self.sample_and_hold(&mut cs);
-                self.ctrl_state = Some(cs);
-                if let Err((stop, t)) = r {
-                    self.end(stop, t);
-                }
-            }
-        }
-        self.progress.outcome
+        progress::finish(self)
     }
 
     /// Takes sample `k` and, unless it is the last, integrates its hold interval to `t_{k+1}`.
@@ -273,12 +250,6 @@ where
         Ok(())
     }
 
-    fn end(&mut self, stop: Stop, t: T) -> Outcome {
-        let outcome = self.progress.end(stop, t);
-        self.observer.finish(&outcome);
-        outcome
-    }
-
     /// The current time: the sample instant `t_k` whose sample is pending (after the run has
     /// ended, the last instant reached before the stop).
     pub fn time(&self) -> T {
@@ -332,6 +303,30 @@ where
     /// Gives back the sensor and the observer.
     pub fn into_parts(self) -> (Se, O) {
         (self.sensor, self.observer)
+    }
+}
+
+impl<'a, T, const N: usize, P, C, Se, O> GridLoop<T> for SampledSimulator<'a, T, N, P, C, Se, O>
+where
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+    Se: Sensor<T, N>,
+    O: Observer<T, N, P::State, C::State>,
+{
+    fn progress(&self) -> &Progress<T> {
+        &self.progress
+    }
+    fn instant(&mut self) -> Option<Result<(), (Stop, T)>> {
+        let mut cs = self.ctrl_state?;
+        let r = self.sample_and_hold(&mut cs);
+        self.ctrl_state = Some(cs);
+        Some(r)
+    }
+    fn end(&mut self, stop: Stop, t: T) -> Outcome {
+        let outcome = self.progress.end(stop, t);
+        self.observer.finish(&outcome);
+        outcome
     }
 }
 
