@@ -1,11 +1,16 @@
 //! The control step allocates nothing: a counting global allocator watches law (9)'s
-//! `evaluate`/`step` (and a whole sampled run without observers) on the paper's box.
+//! `evaluate`/`step` (and a whole sampled run without observers) on the paper's box, every other
+//! law's step, and both simulators advanced in pieces (they hold the loop's state by value and
+//! never box).
 
 // A counting allocator needs `unsafe impl GlobalAlloc`; the library itself forbids unsafe.
 #![allow(unsafe_code)]
 
 mod common;
-use asmc_core::sim::{run_sampled, SampledConfig};
+use asmc_core::sim::{
+    run_sampled, ContinuousConfig, ContinuousSimulator, Integrator, SampledConfig,
+    SampledSimulator, Status, Stop,
+};
 use asmc_core::{
     barrier_law, leakage_law, obeid_law, ptpb_law, BarrierLawParams, BarrierPolicy,
     FeedbackController, FnModel, LeakageLawParams, ObeidParams, PerfectSensor, PtpbParams,
@@ -180,4 +185,36 @@ fn the_other_laws_allocate_nothing_either() {
     let funnel = asmc_constraints::FunnelMap::over_box(d1, d2, &eta).unwrap();
     let api = asmc_core::laws::adaptive_pi_law(model, funnel, &pi).unwrap();
     assert_eq!(allocations_of(&api, 5_000), 0, "adaptive PI [31]");
+}
+
+#[test]
+fn simulators_advanced_in_pieces_allocate_nothing() {
+    let law = leakage_law(
+        common::identity_model(),
+        common::square_box(1.0),
+        &LeakageLawParams::paper(),
+    )
+    .unwrap();
+    let plant = common::test_plant();
+    let x0 = (Vector2::new(0.5, -0.5), Vector2::zeros());
+    let mut cfg = SampledConfig::new(10.0, 30.0);
+    cfg.integrator = Integrator::Dopri5 {
+        rtol: 1e-6,
+        atol: 1e-9,
+        max_step: 1.0 / 30.0,
+    };
+    let before = allocs();
+    let mut sim = SampledSimulator::new(&plant, &law, PerfectSensor, (), x0, &cfg).unwrap();
+    for t in [1.0, 2.5, 2.5, 7.0] {
+        assert_eq!(sim.advance_to(t).unwrap(), Status::Reached);
+    }
+    let out = sim.finish();
+    let mut sim =
+        ContinuousSimulator::new(&plant, &law, (), x0, &ContinuousConfig::new(5.0, 0.01)).unwrap();
+    sim.advance_to(2.0).unwrap();
+    let out_c = sim.finish();
+    let after = allocs();
+    assert_eq!((out.stop, out.samples), (Stop::Completed, 301));
+    assert_eq!((out_c.stop, out_c.samples), (Stop::Completed, 501));
+    assert_eq!(after - before, 0);
 }
