@@ -4,6 +4,7 @@
 //! text (`--help`), the usage line of an error and the accepted values all come from here.
 
 use crate::designs::Design;
+use crate::shard::ShardSpec;
 use asmc_core::{BarrierPolicy, PForm};
 use asmc_plants::formation::ActuatorMode;
 use clap::builder::NonEmptyStringValueParser;
@@ -349,6 +350,19 @@ pub struct Table1Args {
     /// Output
     #[arg(long, value_enum, default_value_t)]
     pub format: TableFormat,
+    /// Run only shard K of N (0 <= K < N): the runs i with i % N == K, as JSON lines for --merge
+    #[arg(long, value_name = "K/N", value_parser = shard_value,
+          conflicts_with_all = ["merge", "plots", "format"])]
+    pub shard: Option<ShardSpec>,
+    /// Print the table from the JSON lines of all shards (--shard K/N), as the unsharded run does
+    #[arg(long, value_name = "FILE", num_args = 1.., value_parser = non_empty_path,
+          conflicts_with_all = ["seeds", "jobs", "actuator", "scenario", "scenario_file",
+                                "gains_file", "limits", "plots"])]
+    pub merge: Vec<PathBuf>,
+}
+
+fn shard_value(s: &str) -> Result<ShardSpec, String> {
+    s.parse()
 }
 
 /// The `asmc` binary: both programs as subcommands.

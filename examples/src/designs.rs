@@ -14,7 +14,7 @@ use asmc_plants::formation::{
     Pose, RelativePose,
 };
 use nalgebra::{Matrix2, Vector2};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A controller configuration of Table 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -172,7 +172,7 @@ impl Design {
 }
 
 /// A value of the paper's Table 1 (measured on robots).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum PaperEntry {
     /// `(RMSE mm, MAPE %)`.
     Value(f64, f64),

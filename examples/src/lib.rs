@@ -12,6 +12,7 @@ pub mod program;
 pub mod run;
 pub mod scenario;
 mod scenario_text;
+pub mod shard;
 pub mod table;
 
 pub use designs::{Design, GainOverrides};

@@ -6,7 +6,8 @@ use crate::cli::{FormationArgs, FormationFormat, Table1Args, TableFormat};
 use crate::designs::run_design;
 use crate::output::{formation_json, formation_text, write_trace_csv};
 use crate::scenario::{figure_stem, GainsFile, ScenarioFile};
-use crate::table::{markdown, run_table_files, write_table_figures};
+use crate::shard::{merge_files, ShardLine, ShardSpec};
+use crate::table::{markdown, write_table_figures, Campaign};
 use crate::{Design, GainOverrides, RunSpec};
 use asmc_plants::formation::ActuatorMode;
 use std::path::Path;
@@ -161,13 +162,13 @@ pub fn table_scenarios(a: &Table1Args) -> Result<Vec<ScenarioFile>, String> {
     Ok(scenarios)
 }
 
-/// The summary line under the Markdown table.
-fn table_summary(
-    rows: &[crate::table::Row],
+/// The summary line under the Markdown table, without its wall time: runs, configurations,
+/// scenarios and seeds, the actuator and the timing.
+fn table_summary_head(
+    runs: usize,
+    configurations: usize,
     scenarios: &[ScenarioFile],
     a: &Table1Args,
-    wall: f64,
-    jobs: usize,
 ) -> String {
     let mode = match a.actuator {
         Some(m) => ActuatorMode::from(m).name().to_string(),
@@ -187,17 +188,19 @@ fn table_summary(
     }))
     .unwrap_or_else(|| "timing per scenario".into());
     format!(
-        "{} runs ({} configurations x {} scenarios x {} seeds), actuator {mode}, {timing}; wall time {wall:.2} s on {jobs} jobs.",
-        rows.iter().map(|r| r.runs.len()).sum::<usize>(),
-        rows.len() / scenarios.len(),
+        "{runs} runs ({configurations} configurations x {} scenarios x {} seeds), actuator {mode}, {timing}",
         scenarios.len(),
         a.seeds,
     )
 }
 
 /// The `table1` program: every configuration on every scenario and seed, as Markdown or JSON,
-/// and the figures of seed 1.
+/// and the figures of seed 1; with `--shard K/N` one shard's runs as JSON lines, with
+/// `--merge FILE...` the table from the shards' lines ([`crate::shard`]).
 pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
+    if !a.merge.is_empty() {
+        return table1_merge(a);
+    }
     let scenarios = table_scenarios(a).map_err(usage)?;
     let gains = match &a.gains_file {
         Some(path) => GainsFile::load(path)
@@ -209,14 +212,45 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
         .jobs
         .map_or(available, |j| usize::try_from(j).unwrap_or(usize::MAX));
     let designs = Design::all();
-    let runs = designs.len() * scenarios.len() * a.seeds as usize;
-    let jobs = requested.min(runs).max(1);
     let seeds: Vec<u64> = (1..=a.seeds).collect();
     let actuator = a.actuator.map(ActuatorMode::from);
+    let campaign = Campaign::new(&designs, &scenarios, &seeds, actuator, &gains);
+    let head = table_summary_head(campaign.len(), designs.len(), &scenarios, a);
+    let shard = a.shard.unwrap_or(ShardSpec { index: 0, count: 1 });
+    let selected = (0..campaign.len()).filter(|&i| shard.holds(i)).count();
+    let jobs = requested.min(selected).max(1);
     let started = Instant::now();
-    let rows =
-        run_table_files(&designs, &scenarios, &seeds, actuator, &gains, jobs).map_err(usage)?;
+    let runs = campaign.run(|i| shard.holds(i), jobs).map_err(usage)?;
     let wall = started.elapsed().as_secs_f64();
+    if a.shard.is_some() {
+        let id = campaign.fingerprint();
+        let mut out = String::new();
+        for (index, run) in runs {
+            let (design, scenario, paper) = campaign.row_of(index);
+            let line = ShardLine {
+                campaign: id.clone(),
+                runs: campaign.len(),
+                seeds: campaign.seeds(),
+                shards: shard.count,
+                shard: shard.index,
+                summary: head.clone(),
+                index,
+                design,
+                scenario,
+                paper,
+                run,
+            };
+            out.push_str(&serde_json::to_string(&line).map_err(usage)?);
+            out.push('\n');
+        }
+        print!("{out}");
+        eprintln!(
+            "shard {shard}: {selected} of {} runs in {wall:.2} s on {jobs} jobs",
+            campaign.len()
+        );
+        return Ok(());
+    }
+    let rows = campaign.rows(runs.into_iter().map(|(_, r)| r));
     if let Some(dir) = &a.plots {
         let written = write_table_figures(&rows, 1, dir)
             .map_err(|e| usage(format!("--plots {}: {e}", dir.display())))?;
@@ -226,7 +260,24 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
         TableFormat::Json => println!("{}", serde_json::to_string_pretty(&rows).map_err(usage)?),
         TableFormat::Markdown => {
             println!("{}", markdown(&rows));
-            println!("{}", table_summary(&rows, &scenarios, a, wall, jobs));
+            println!("{head}; wall time {wall:.2} s on {jobs} jobs.");
+        }
+    }
+    Ok(())
+}
+
+/// `table1 --merge FILE...`: the table from the shards' JSON lines, as the unsharded run prints
+/// it; the Markdown summary says how many shards were merged instead of the wall time.
+fn table1_merge(a: &Table1Args) -> Result<(), ProgramError> {
+    let merged = merge_files(&a.merge).map_err(|e| usage(format!("--merge: {e}")))?;
+    match a.format {
+        TableFormat::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&merged.rows).map_err(usage)?
+        ),
+        TableFormat::Markdown => {
+            println!("{}", markdown(&merged.rows));
+            println!("{}; merged from {} shards.", merged.summary, merged.shards);
         }
     }
     Ok(())

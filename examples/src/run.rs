@@ -8,10 +8,10 @@ use asmc_plants::formation::{
 };
 use asmc_plants::GaussianSensor;
 use nalgebra::Vector2;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What to run: scenario, actuator, noise, seed and timing.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RunSpec {
     /// Leader profile (with a [`plant`](Self::plant) override: the paper scenario whose
     /// leader profile has the same form, a label only).
@@ -125,7 +125,7 @@ pub struct TraceRow {
 }
 
 /// Table 1's metrics over the final window, at the controller's samples.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// RMSE (mm) of `r_ij - r_d`.
     pub rmse_mm: f64,
@@ -140,7 +140,7 @@ pub struct Metrics {
 }
 
 /// How a run went.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunResult {
     /// Design label.
     pub design: String,

@@ -96,68 +96,184 @@ pub fn run_table_files(
     gains: &GainsFile,
     jobs: usize,
 ) -> Result<Vec<Row>, RunError> {
-    let scenarios: Vec<ScenarioFile> = scenarios
-        .iter()
-        .map(|s| match actuator {
-            Some(m) => s.clone().with_actuator(m),
-            None => s.clone(),
-        })
-        .collect();
-    let work: Vec<(usize, usize, usize)> = (0..designs.len())
-        .flat_map(|d| {
-            (0..scenarios.len()).flat_map(move |s| (0..seeds.len()).map(move |k| (d, s, k)))
-        })
-        .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.clamp(1, work.len().max(1)))
-        .build()
-        .map_err(|e| RunError {
-            design: "(all)".into(),
-            scenario: "(all)".into(),
-            error: ParamError::new(
-                "jobs",
-                jobs as f64,
-                format!("a thread count the system allows ({e})"),
-            ),
-        })?;
-    // `collect` keeps the input order whatever thread ran each run.
-    let results: Vec<Result<RunResult, ParamError>> = pool.install(|| {
-        work.par_iter()
-            .map(|&(d, s, k)| {
-                let spec = scenarios[s].spec(seeds[k]);
-                run_design::<f64>(&designs[d], &gains.overrides(&designs[d]), &spec)
+    let campaign = Campaign::new(designs, scenarios, seeds, actuator, gains);
+    let runs = campaign.run(|_| true, jobs)?;
+    Ok(campaign.rows(runs.into_iter().map(|(_, r)| r)))
+}
+
+/// The runs of a table, numbered: run `index` is design `index / (S k)`, scenario
+/// `(index / k) % S`, seed `index % k` (`S` scenarios, `k` seeds), the order of the table's
+/// rows and of the runs in a row. A shard of a campaign ([`crate::shard`]) is a subset of
+/// these indices.
+#[derive(Debug, Clone)]
+pub struct Campaign<'a> {
+    designs: &'a [Design],
+    /// The scenarios with the actuator mode applied.
+    scenarios: Vec<ScenarioFile>,
+    seeds: &'a [u64],
+    gains: &'a GainsFile,
+}
+
+impl<'a> Campaign<'a> {
+    /// `designs` x `scenarios` x `seeds`, with `actuator` (or each file's own) and `gains` on top
+    /// of the paper's.
+    pub fn new(
+        designs: &'a [Design],
+        scenarios: &[ScenarioFile],
+        seeds: &'a [u64],
+        actuator: Option<ActuatorMode>,
+        gains: &'a GainsFile,
+    ) -> Self {
+        let scenarios = scenarios
+            .iter()
+            .map(|s| match actuator {
+                Some(m) => s.clone().with_actuator(m),
+                None => s.clone(),
             })
-            .collect()
-    });
-    let mut results = results.into_iter();
-    let mut rows = Vec::new();
-    for d in designs {
-        for s in &scenarios {
-            let mut runs = Vec::with_capacity(seeds.len());
-            for _ in 0..seeds.len() {
-                match results.next().expect("one result per run") {
-                    Ok(r) => runs.push(r),
-                    Err(error) => {
-                        return Err(RunError {
-                            design: d.label(),
-                            scenario: s.name.clone(),
-                            error,
-                        })
-                    }
-                }
-            }
-            rows.push(Row {
-                design: d.label(),
-                scenario: s.name.clone(),
-                runs,
-                paper: match s.paper_scenario() {
-                    Some(p) => d.paper_values()[usize::from(matches!(p, Scenario::Varying))],
-                    None => PaperEntry::NotReported,
-                },
-            });
+            .collect();
+        Self {
+            designs,
+            scenarios,
+            seeds,
+            gains,
         }
     }
-    Ok(rows)
+
+    /// The number of runs.
+    pub fn len(&self) -> usize {
+        self.designs.len() * self.scenarios.len() * self.seeds.len()
+    }
+
+    /// Whether there is no run.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The number of seeds (runs per row).
+    pub fn seeds(&self) -> usize {
+        self.seeds.len()
+    }
+
+    /// The scenarios, with the actuator mode applied.
+    pub fn scenarios(&self) -> &[ScenarioFile] {
+        &self.scenarios
+    }
+
+    /// The campaign's fingerprint ([`crate::shard::fingerprint`]) over the crate version,
+    /// the designs, the scenarios (plant and run settings), the seeds and every design's gains:
+    /// what a run of the campaign depends on.
+    pub fn fingerprint(&self) -> String {
+        let gains: Vec<_> = self
+            .designs
+            .iter()
+            .map(|d| self.gains.overrides(d))
+            .collect();
+        let canonical = serde_json::json!({
+            "version": env!("CARGO_PKG_VERSION"),
+            "designs": self.designs,
+            "scenarios": self.scenarios,
+            "seeds": self.seeds,
+            "gains": gains,
+        });
+        crate::shard::fingerprint(&canonical.to_string())
+    }
+
+    /// `(design, scenario, seed)` of run `index`, as indices into the campaign's lists.
+    fn parts(&self, index: usize) -> (usize, usize, usize) {
+        let (s, k) = (self.scenarios.len(), self.seeds.len());
+        (index / (s * k), (index / k) % s, index % k)
+    }
+
+    /// Design label, scenario name and the paper's values of the row of run `index`.
+    pub fn row_of(&self, index: usize) -> (String, String, PaperEntry) {
+        let (d, s, _) = self.parts(index);
+        let (d, s) = (&self.designs[d], &self.scenarios[s]);
+        let paper = match s.paper_scenario() {
+            Some(p) => d.paper_values()[usize::from(matches!(p, Scenario::Varying))],
+            None => PaperEntry::NotReported,
+        };
+        (d.label(), s.name.clone(), paper)
+    }
+
+    /// Runs the indices `select` accepts on `jobs` threads (at most one per run), in index
+    /// order; the first error in index order, if any. Each run depends only on its own inputs,
+    /// so the result is the same whatever `jobs` is.
+    pub fn run(
+        &self,
+        select: impl Fn(usize) -> bool,
+        jobs: usize,
+    ) -> Result<Vec<(usize, RunResult)>, RunError> {
+        let work: Vec<usize> = (0..self.len()).filter(|&i| select(i)).collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs.clamp(1, work.len().max(1)))
+            .build()
+            .map_err(|e| RunError {
+                design: "(all)".into(),
+                scenario: "(all)".into(),
+                error: ParamError::new(
+                    "jobs",
+                    jobs as f64,
+                    format!("a thread count the system allows ({e})"),
+                ),
+            })?;
+        // `collect` keeps the input order whatever thread ran each run.
+        let results: Vec<Result<RunResult, ParamError>> = pool.install(|| {
+            work.par_iter()
+                .map(|&i| {
+                    let (d, s, k) = self.parts(i);
+                    let spec = self.scenarios[s].spec(self.seeds[k]);
+                    let design = &self.designs[d];
+                    run_design::<f64>(design, &self.gains.overrides(design), &spec)
+                })
+                .collect()
+        });
+        work.into_iter()
+            .zip(results)
+            .map(|(i, r)| {
+                r.map(|r| (i, r)).map_err(|error| {
+                    let (design, scenario, _) = self.row_of(i);
+                    RunError {
+                        design,
+                        scenario,
+                        error,
+                    }
+                })
+            })
+            .collect()
+    }
+
+    /// The rows of the table from all its runs in index order.
+    pub fn rows(&self, runs: impl IntoIterator<Item = RunResult>) -> Vec<Row> {
+        rows_from_runs(self.seeds.len(), runs.into_iter().enumerate(), |i| {
+            self.row_of(i)
+        })
+    }
+}
+
+/// Groups `runs` (index, result), in index order and complete, into rows of `seeds` runs; `row_of`
+/// gives a row's design label, scenario name and paper values from the index of its first run.
+pub fn rows_from_runs(
+    seeds: usize,
+    runs: impl IntoIterator<Item = (usize, RunResult)>,
+    row_of: impl Fn(usize) -> (String, String, PaperEntry),
+) -> Vec<Row> {
+    let mut rows: Vec<Row> = Vec::new();
+    for (i, r) in runs {
+        if i % seeds == 0 {
+            let (design, scenario, paper) = row_of(i);
+            rows.push(Row {
+                design,
+                scenario,
+                runs: Vec::with_capacity(seeds),
+                paper,
+            });
+        }
+        rows.last_mut()
+            .expect("a row starts at index 0")
+            .runs
+            .push(r);
+    }
+    rows
 }
 
 /// Writes the figures ([`crate::plots::write_run_figures`]) of the run with seed `seed` of
