@@ -36,6 +36,8 @@ const TABLE1_OPTIONS: &[&str] = &[
     "--limits",
     "--plots",
     "--format",
+    "--shard",
+    "--merge",
 ];
 
 /// A program and the arguments that select it.
