@@ -1,0 +1,71 @@
+//! The workload of `scripts/callgrind.sh`, a stable figure for regressions: `instructions step
+//! K` runs K control steps of law (9) (N = 2, f64, mu = 1, the formation-like regressor of
+//! `asmc-core/benches/control_step.rs`), `instructions run K` runs K 120 s formation runs
+//! (law (9), constant leader, `gain` actuator, noise on, seed 1). The script counts the
+//! instructions of K = 0 and K > 0 under callgrind and divides the difference by K, so that
+//! process start-up does not count.
+
+use asmc_constraints::LogisticBox;
+use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageLawParams};
+use asmc_examples::designs::run_design;
+use asmc_examples::{Design, GainOverrides, RunSpec};
+use asmc_plants::formation::{ActuatorMode, Scenario};
+use nalgebra::{Matrix2, Vector2};
+use std::hint::black_box;
+use std::process::ExitCode;
+
+fn phi(x: &Vector2<f64>) -> Matrix2<f64> {
+    let (u, v, z) = (x[0] - 0.016, x[1] + 0.17, 0.25);
+    Matrix2::new(u * v / z, -u * u - 1.0, v * v / z, -u * v)
+}
+
+fn alpha0(x: &Vector2<f64>) -> f64 {
+    let (u, v) = (x[0] - 0.016, x[1] + 0.17);
+    v.abs() * (1.0 + u * u + v * v).sqrt()
+}
+
+fn steps(k: u64) -> f64 {
+    let model = FnModel::new(phi, alpha0, 0.5).expect("beta_lo > 0");
+    let bx = LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11))
+        .expect("a valid box");
+    let law = leakage_law(model, bx, &LeakageLawParams::paper()).expect("the paper's gains");
+    let st = law
+        .initial_state(0.0, &Vector2::new(0.18, 0.04))
+        .expect("inside the box");
+    let x = Vector2::new(0.05, -0.02);
+    let mut acc = 0.0;
+    for _ in 0..k {
+        let (eval, _) = law
+            .step(black_box(1.0), black_box(&x), black_box(&st), 1.0 / 30.0)
+            .expect("a valid step");
+        acc += eval.u[0];
+    }
+    acc
+}
+
+fn runs(k: u64) -> f64 {
+    let spec = RunSpec::paper(Scenario::Constant, ActuatorMode::Gain, 1);
+    let gains = GainOverrides::default();
+    let mut acc = 0.0;
+    for _ in 0..k {
+        let r = run_design::<f64>(black_box(&Design::Law9 { mu: 1.0 }), &gains, &spec)
+            .expect("the paper's run");
+        acc += r.metrics.map_or(0.0, |m| m.rmse_mm);
+    }
+    acc
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let k = args.get(1).and_then(|k| k.parse::<u64>().ok());
+    let out = match (args.first().map(String::as_str), k) {
+        (Some("step"), Some(k)) => steps(k),
+        (Some("run"), Some(k)) => runs(k),
+        _ => {
+            eprintln!("usage: instructions step|run K");
+            return ExitCode::from(2);
+        }
+    };
+    println!("{out}");
+    ExitCode::SUCCESS
+}
