@@ -45,7 +45,7 @@ def test_verification_and_sweeps_on_dask(client):
     seeds = list(range(4))
     local = campaign.verify("9", 2, seeds, t_end=3.0)
     assert campaign.verify("9", 2, seeds, t_end=3.0, client=client, timeout=120) == local
-    points = [{"law": "9", "mu": m, "seed": s, "t_end": 20.0} for m in (0.75, 1.0) for s in (1, 2)]
+    points = [{"law": "9", "mu": m, "seed": s, "t_end": 30.0} for m in (0.75, 1.0) for s in (1, 2)]
     reports = lambda rs: [r["report"] for r in rs]
     assert reports(campaign.sweep(asmc.run_formation, points, client=client, timeout=120)) == reports(
         [asmc.run_formation(**p) for p in points]

@@ -54,11 +54,13 @@ def test_law19_runs_unconstrained_and_the_box_is_only_monitored():
         x0=[0.1],
         beta_lo=0.5,
         law="19",
-        params={"eta": 1.0, "rho": 20.0, "kbar0": 0.5},
-        t_end=10.0,
+        params=GAINS["9"],
+        lower=[-0.2],
+        upper=[0.2],
+        t_end=15.0,
     )
     assert r["stop_reason"] == "completed"
-    assert abs(r["x"][-1, 0]) < 0.05
+    assert np.abs(r["x"][-90:]).max() < 1e-3
 
 
 def test_gains_by_name_change_the_run_and_runs_are_deterministic():
