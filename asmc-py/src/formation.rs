@@ -19,7 +19,8 @@ use pyo3::types::PyDict;
 /// The trace as columns: name -> flat list (row-major for the vector columns).
 fn trace_columns<'py>(py: Python<'py>, trace: &[TraceRow]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let col = |f: &dyn Fn(&TraceRow) -> Vec<f64>| -> Vec<f64> { trace.iter().flat_map(f).collect() };
+    let col =
+        |f: &dyn Fn(&TraceRow) -> Vec<f64>| -> Vec<f64> { trace.iter().flat_map(f).collect() };
     d.set_item("t", col(&|r| vec![r.t]))?;
     d.set_item("leader", col(&|r| r.leader.to_vec()))?;
     d.set_item("follower", col(&|r| r.follower.to_vec()))?;
@@ -41,10 +42,8 @@ pub fn formation_run<'py>(
     py: Python<'py>,
     argv: Vec<String>,
 ) -> PyResult<(String, Bound<'py, PyDict>)> {
-    let args = FormationArgs::try_parse_from(
-        std::iter::once("formation".to_string()).chain(argv.into_iter()),
-    )
-    .map_err(|e| value_error(e.render().to_string().trim_end()))?;
+    let args = FormationArgs::try_parse_from(std::iter::once("formation".to_string()).chain(argv))
+        .map_err(|e| value_error(e.render().to_string().trim_end()))?;
     let o = FormationRun::from_args(&args).map_err(value_error)?;
     let r = py
         .detach(|| run_design::<f64>(&o.design, &o.gains, &o.spec))
@@ -54,7 +53,7 @@ pub fn formation_run<'py>(
 }
 
 fn table_args(argv: Vec<String>) -> PyResult<Table1Args> {
-    Table1Args::try_parse_from(std::iter::once("table1".to_string()).chain(argv.into_iter()))
+    Table1Args::try_parse_from(std::iter::once("table1".to_string()).chain(argv))
         .map_err(|e| value_error(e.render().to_string().trim_end()))
 }
 
@@ -85,10 +84,4 @@ pub fn table1_rows(
         .detach(|| run_table_files(&designs, &scenarios, &seeds, actuator, &gains, jobs.max(1)))
         .map_err(value_error)?;
     serde_json::to_string(&rows).map_err(value_error)
-}
-
-/// The seeds `table1 ARGV...` would run (`1..=--seeds`), after checking the options.
-#[pyfunction]
-pub fn table1_seeds(argv: Vec<String>) -> PyResult<Vec<u64>> {
-    Ok((1..=table_args(argv)?.seeds).collect())
 }

@@ -24,7 +24,6 @@ pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
 fn _asmc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(formation::formation_run, m)?)?;
     m.add_function(wrap_pyfunction!(formation::table1_rows, m)?)?;
-    m.add_function(wrap_pyfunction!(formation::table1_seeds, m)?)?;
     m.add_function(wrap_pyfunction!(user_plant::simulate_plant, m)?)?;
     m.add_function(wrap_pyfunction!(verify::verify_random, m)?)?;
     m.add_function(wrap_pyfunction!(verify::verify_case, m)?)?;

@@ -217,10 +217,7 @@ fn run<'py, const N: usize, C: FeedbackController<f64, N>>(
 }
 
 /// Gains: the paper's (`P::paper()` as JSON) with the user's keys on top.
-fn gains<P: serde::Serialize + serde::de::DeserializeOwned>(
-    paper: &P,
-    user: &str,
-) -> PyResult<P> {
+fn gains<P: serde::Serialize + serde::de::DeserializeOwned>(paper: &P, user: &str) -> PyResult<P> {
     let mut v = serde_json::to_value(paper).map_err(value_error)?;
     let overrides: serde_json::Map<String, serde_json::Value> =
         serde_json::from_str(user).map_err(|e| value_error(format!("params: {e}")))?;
@@ -271,7 +268,11 @@ fn simulate_n<'py, const N: usize>(
     let bounds = match (q.lower, q.upper) {
         (Some(lo), Some(hi)) => Some((vector::<N>("lower", lo)?, vector::<N>("upper", hi)?)),
         (None, None) => None,
-        _ => return Err(value_error("lower and upper go together (the box lower < x < upper)")),
+        _ => {
+            return Err(value_error(
+                "lower and upper go together (the box lower < x < upper)",
+            ))
+        }
     };
     let plant = PerturbedPlant::new(
         |x: &SVector<f64, N>, t: f64| cb.alpha(x, t),
@@ -288,9 +289,8 @@ fn simulate_n<'py, const N: usize>(
     )
     .map_err(value_error)?;
     let logistic = || -> PyResult<LogisticBox<f64, N>> {
-        let (lo, hi) = bounds.ok_or_else(|| {
-            value_error(format!("law {} needs the box: lower and upper", q.law))
-        })?;
+        let (lo, hi) = bounds
+            .ok_or_else(|| value_error(format!("law {} needs the box: lower and upper", q.law)))?;
         LogisticBox::new(lo, hi).map_err(value_error)
     };
     match q.law {

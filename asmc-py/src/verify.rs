@@ -8,7 +8,9 @@ use asmc_core::{BarrierLawParams, LeakageLawParams};
 use asmc_verify::case::{verify_law19, verify_law21, verify_law9, Case, CaseSpace, Report};
 use asmc_verify::check::CheckConfig;
 use asmc_verify::falsify::{minimize, perturbation_point, perturbation_search, SearchConfig};
-use asmc_verify::strategy::{barrier_gains, cases, leakage_gains, BarrierGainSpace, LeakageGainSpace};
+use asmc_verify::strategy::{
+    barrier_gains, cases, leakage_gains, BarrierGainSpace, LeakageGainSpace,
+};
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use pyo3::prelude::*;
@@ -57,7 +59,10 @@ struct Law21;
 impl<const N: usize> Law<N> for Law9 {
     type Gains = LeakageLawParams<f64, N>;
     fn random(space: &CaseSpace, r: &mut TestRunner) -> PyResult<Case<N, Self::Gains>> {
-        draw(&cases::<N, _>(space, leakage_gains::<N>(&LeakageGainSpace::informative())), r)
+        draw(
+            &cases::<N, _>(space, leakage_gains::<N>(&LeakageGainSpace::informative())),
+            r,
+        )
     }
     fn verify(c: &Case<N, Self::Gains>) -> PyResult<Report<N, Self::Gains>> {
         verify_law9(c, &check_config()).map_err(value_error)
@@ -77,7 +82,10 @@ impl<const N: usize> Law<N> for Law19 {
 impl<const N: usize> Law<N> for Law21 {
     type Gains = BarrierLawParams<f64, N>;
     fn random(space: &CaseSpace, r: &mut TestRunner) -> PyResult<Case<N, Self::Gains>> {
-        draw(&cases::<N, _>(space, barrier_gains::<N>(&BarrierGainSpace::moderate())), r)
+        draw(
+            &cases::<N, _>(space, barrier_gains::<N>(&BarrierGainSpace::moderate())),
+            r,
+        )
     }
     fn verify(c: &Case<N, Self::Gains>) -> PyResult<Report<N, Self::Gains>> {
         verify_law21(c, &check_config()).map_err(value_error)
@@ -132,7 +140,10 @@ fn falsify_n<const N: usize, L: Law<N>>(
     let res = minimize(
         &perturbation_point(&base, max_fraction),
         |z| match L::verify(&perturbation_search(&base, z, max_fraction)) {
-            Ok(r) => r.trajectory.claim(claim).map_or(f64::INFINITY, |c| c.worst_margin),
+            Ok(r) => r
+                .trajectory
+                .claim(claim)
+                .map_or(f64::INFINITY, |c| c.worst_margin),
             Err(e) => {
                 error.get_or_insert(e);
                 f64::INFINITY
