@@ -13,6 +13,7 @@ command -v python3 >/dev/null || { echo "python3 not found: install Python >= 3.
 venv="$CARGO_TARGET_DIR/ci-python-venv"
 echo "== python: venv $venv"
 python3 -m venv "$venv"
+export PATH="$venv/bin:$PATH"  # the maturin build backend runs the `maturin` executable
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
   "maturin==1.16.0" "pytest==9.2.0" "numpy==2.4.6" "dask[distributed]==2026.11.0"
 
