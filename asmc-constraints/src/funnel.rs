@@ -5,6 +5,7 @@ use asmc_core::real::{c, is_finite, to_f64};
 use asmc_core::validate;
 use asmc_core::{ConstraintMap, ControlError, ParamError, Real};
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// A prescribed-performance funnel with asymmetric walls, as a [`ConstraintMap`]:
@@ -57,12 +58,19 @@ use serde::{Deserialize, Serialize};
 /// // At t = 30 s the upper v wall is 0.11 * (0.9 e^{-6} + 0.1) = 0.01125: x is outside.
 /// assert!(f.to_unconstrained(&x, 30.0).is_err());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "FunnelSpec<T, N>", into = "FunnelSpec<T, N>")]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "FunnelSpec<T, N>", into = "FunnelSpec<T, N>")
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct FunnelMap<T: Real, const N: usize> {
     c_lo: SVector<T, N>,
     c_up: SVector<T, N>,
@@ -73,11 +81,15 @@ pub struct FunnelMap<T: Real, const N: usize> {
 
 /// The serialised form of a [`FunnelMap`]: deserialising goes through [`FunnelMap::new`], so
 /// a stored funnel is validated like a constructed one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct FunnelSpec<T: Real, const N: usize> {
     /// Lower-wall scales `c_lo > 0`: the lower wall is `-c_lo rho(t)`.
     pub lower_scale: SVector<T, N>,
@@ -128,7 +140,8 @@ impl<T: Real, const N: usize> From<FunnelMap<T, N>> for FunnelSpec<T, N> {
 /// let err = FunnelMap::over_box(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11), &bad);
 /// assert_eq!(err.unwrap_err().name, "rho_inf");
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct PerformanceFunction<T> {
     /// `rho(0) >= rho_inf`.
     pub rho0: T,
@@ -186,12 +199,12 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
     ) -> Result<Self, ParamError> {
         for k in 0..N {
             validate::positive_as(
-                &format!("c_lo[{k}]"),
+                &validate::component_name("c_lo", k),
                 lower_scale[k],
                 "> 0 (the funnel must contain the origin)",
             )?;
             validate::positive_as(
-                &format!("c_up[{k}]"),
+                &validate::component_name("c_up", k),
                 upper_scale[k],
                 "> 0 (the funnel must contain the origin)",
             )?;
@@ -202,7 +215,7 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
             return Err(ParamError::new(
                 "rho(0)",
                 to_f64(rho0),
-                format!(">= rho_inf = {}", to_f64(rho_inf)),
+                format_args!(">= rho_inf = {}", to_f64(rho_inf)),
             ));
         }
         Ok(Self {
@@ -241,12 +254,12 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
     ) -> Result<Self, ParamError> {
         for k in 0..N {
             validate::negative_as(
-                &format!("delta1[{k}]"),
+                &validate::component_name("delta1", k),
                 delta1[k],
                 "< 0 (the funnel must contain the origin)",
             )?;
             validate::positive_as(
-                &format!("delta2[{k}]"),
+                &validate::component_name("delta2", k),
                 delta2[k],
                 "> 0 (the funnel must contain the origin)",
             )?;
@@ -343,9 +356,9 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
                 upper,
                 ..
             }) => Err(ParamError::new(
-                format!("x0[{component}]"),
+                format_args!("x0[{component}]"),
                 value,
-                format!("in ({lower}, {upper}) (inside the funnel at t0)"),
+                format_args!("in ({lower}, {upper}) (inside the funnel at t0)"),
             )),
             Err(_) => Err(ParamError::new(
                 "t0",

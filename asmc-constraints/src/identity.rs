@@ -1,9 +1,11 @@
 use asmc_core::{ConstraintMap, ControlError, Real};
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// The identity map `zeta = x`: no constraint. With it the leakage law is law (19).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct IdentityMap;
 
 impl<T: Real, const N: usize> ConstraintMap<T, N> for IdentityMap {

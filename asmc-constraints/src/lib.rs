@@ -2,6 +2,7 @@
 //!
 //! Constraint maps for asmc's [`ConstraintMap`] trait: the logistic box (4)-(6) of the paper,
 //! the identity (no constraint, law (19)), and time-varying prescribed-performance funnels.
+#![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
 mod funnel;

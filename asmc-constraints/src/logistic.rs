@@ -1,6 +1,7 @@
 use asmc_core::real::to_f64;
 use asmc_core::{validate, ConstraintMap, ControlError, ParamError, Real};
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// The logistic box map of the paper, (4)-(6), on the open box `delta1 < x < delta2` with
@@ -17,12 +18,19 @@ use serde::{Deserialize, Serialize};
 ///
 /// Serialised as its [`LogisticBoxSpec`] (the corners only): deserialising goes through
 /// [`LogisticBox::new`], and `Lambda`, `zeta0` are recomputed, never read.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "LogisticBoxSpec<T, N>", into = "LogisticBoxSpec<T, N>")]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "LogisticBoxSpec<T, N>", into = "LogisticBoxSpec<T, N>")
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct LogisticBox<T: Real, const N: usize> {
     delta1: SVector<T, N>,
     delta2: SVector<T, N>,
@@ -44,12 +52,12 @@ impl<T: Real, const N: usize> LogisticBox<T, N> {
     pub fn new(delta1: SVector<T, N>, delta2: SVector<T, N>) -> Result<Self, ParamError> {
         for k in 0..N {
             validate::negative_as(
-                &format!("delta1[{k}]"),
+                &validate::component_name("delta1", k),
                 delta1[k],
                 "< 0 (the box must contain the origin)",
             )?;
             validate::positive_as(
-                &format!("delta2[{k}]"),
+                &validate::component_name("delta2", k),
                 delta2[k],
                 "> 0 (the box must contain the origin)",
             )?;
@@ -79,11 +87,15 @@ impl<T: Real, const N: usize> LogisticBox<T, N> {
 
 /// The serialised form of a [`LogisticBox`]: its corners. Deserialising goes through
 /// [`LogisticBox::new`], so a stored box is validated like a constructed one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct LogisticBoxSpec<T: Real, const N: usize> {
     /// Lower corner `delta1 < 0`.
     pub delta1: SVector<T, N>,

@@ -1,35 +1,148 @@
 //! Typed errors: invalid parameters at construction, and runtime conditions in the control step.
 
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// A parameter rejected at construction: its name, its value and what is allowed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize, Deserialize)]
+///
+/// With the `std` feature the three parts are public `String` fields (and the error is
+/// serialisable with `serde`). Without it there is no allocator: they are held in fixed buffers
+/// of [`ParamError::NAME_CAPACITY`], [`ParamError::VALUE_CAPACITY`] and
+/// [`ParamError::RULE_CAPACITY`] bytes (a longer text is cut at a character boundary) and read
+/// through [`name`](ParamError::name), [`value`](ParamError::value) and
+/// [`allowed`](ParamError::allowed), which exist in both builds; code meant for both reads those.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[cfg_attr(
+    all(feature = "std", feature = "serde"),
+    derive(serde::Serialize, serde::Deserialize)
+)]
 #[error("invalid parameter `{name}` = {value}: must be {allowed}")]
 pub struct ParamError {
     /// The parameter's name as the paper writes it (`mu`, `eps`, `delta1[0]`, ...).
+    #[cfg(feature = "std")]
     pub name: String,
     /// The rejected value, formatted.
+    #[cfg(feature = "std")]
     pub value: String,
     /// The admissible range or rule, in words.
+    #[cfg(feature = "std")]
     pub allowed: String,
+    #[cfg(not(feature = "std"))]
+    name: InlineText<{ ParamError::NAME_CAPACITY }>,
+    #[cfg(not(feature = "std"))]
+    value: InlineText<{ ParamError::VALUE_CAPACITY }>,
+    #[cfg(not(feature = "std"))]
+    allowed: InlineText<{ ParamError::RULE_CAPACITY }>,
 }
 
 impl ParamError {
-    /// Builds an error for parameter `name` with value `value` and rule `allowed`.
+    /// Bytes kept of the name without `std`.
+    pub const NAME_CAPACITY: usize = 48;
+    /// Bytes kept of the formatted value without `std`.
+    pub const VALUE_CAPACITY: usize = 64;
+    /// Bytes kept of the rule without `std`.
+    pub const RULE_CAPACITY: usize = 112;
+
+    /// Builds an error for parameter `name` with value `value` and rule `allowed`, each taken
+    /// as it displays (`format_args!` builds a composed one without allocating).
     ///
     /// ```
     /// let e = asmc_core::ParamError::new("mu", 1.5, "in (0, 1]");
     /// assert_eq!(e.to_string(), "invalid parameter `mu` = 1.5: must be in (0, 1]");
+    /// assert_eq!((e.name(), e.value(), e.allowed()), ("mu", "1.5", "in (0, 1]"));
     /// ```
     pub fn new(
-        name: impl Into<String>,
+        name: impl core::fmt::Display,
         value: impl core::fmt::Display,
-        allowed: impl Into<String>,
+        allowed: impl core::fmt::Display,
     ) -> Self {
-        Self {
-            name: name.into(),
+        #[cfg(feature = "std")]
+        return Self {
+            name: name.to_string(),
             value: value.to_string(),
-            allowed: allowed.into(),
+            allowed: allowed.to_string(),
+        };
+        #[cfg(not(feature = "std"))]
+        return Self {
+            name: InlineText::from_display(name),
+            value: InlineText::from_display(value),
+            allowed: InlineText::from_display(allowed),
+        };
+    }
+
+    /// The parameter's name (`mu`, `delta1[0]`, ...).
+    pub fn name(&self) -> &str {
+        self.name.as_str()
+    }
+
+    /// The rejected value, formatted.
+    pub fn value(&self) -> &str {
+        self.value.as_str()
+    }
+
+    /// The admissible range or rule, in words.
+    pub fn allowed(&self) -> &str {
+        self.allowed.as_str()
+    }
+}
+
+#[cfg(not(feature = "std"))]
+pub(crate) use inline::InlineText;
+
+/// Text in a fixed buffer, for the no-std (no allocator) build.
+#[cfg(not(feature = "std"))]
+mod inline {
+    use core::fmt;
+
+    /// At most `CAP` bytes of UTF-8, written through [`fmt::Write`]; what does not fit is cut
+    /// at a character boundary.
+    #[derive(Clone, Copy, PartialEq, Eq)]
+    pub(crate) struct InlineText<const CAP: usize> {
+        bytes: [u8; CAP],
+        len: usize,
+    }
+
+    impl<const CAP: usize> InlineText<CAP> {
+        /// `x` as it displays, cut to `CAP` bytes.
+        pub(crate) fn from_display(x: impl fmt::Display) -> Self {
+            let mut t = Self {
+                bytes: [0; CAP],
+                len: 0,
+            };
+            // The writer never fails (it cuts instead), so neither does the formatting.
+            let _ = fmt::write(&mut t, format_args!("{x}"));
+            t
+        }
+
+        /// The text.
+        pub(crate) fn as_str(&self) -> &str {
+            // Only whole characters are ever copied in (see `write_str`).
+            core::str::from_utf8(&self.bytes[..self.len]).unwrap_or("")
+        }
+    }
+
+    impl<const CAP: usize> fmt::Write for InlineText<CAP> {
+        fn write_str(&mut self, s: &str) -> fmt::Result {
+            let room = CAP - self.len;
+            let mut take = s.len().min(room);
+            while !s.is_char_boundary(take) {
+                take -= 1;
+            }
+            self.bytes[self.len..self.len + take].copy_from_slice(&s.as_bytes()[..take]);
+            self.len += take;
+            Ok(())
+        }
+    }
+
+    impl<const CAP: usize> fmt::Display for InlineText<CAP> {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str(self.as_str())
+        }
+    }
+
+    impl<const CAP: usize> fmt::Debug for InlineText<CAP> {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            fmt::Debug::fmt(self.as_str(), f)
         }
     }
 }
@@ -37,7 +150,8 @@ impl ParamError {
 /// A condition met while computing a control action. Carries the time and, where it applies,
 /// the offending component and value. Allocation-free, so it can be returned from the control
 /// step of a real-time loop.
-#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 #[non_exhaustive]
 pub enum ControlError {
     /// The state is on or outside the constraint set: the map (5) is undefined there.

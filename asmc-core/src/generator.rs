@@ -22,10 +22,12 @@ use crate::reference::Reference;
 use crate::state::StateSpace;
 use crate::validate;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// Which rate `p(t)` the generator uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum PForm {
     /// `p = theta_dot/(1 - theta + iota)`: the form for which Lemma 2 holds (reading 1 of `docs/readings.md`).
     #[default]
@@ -36,7 +38,8 @@ pub enum PForm {
 
 /// The generator's state: `kappa` and the (discrete) start time of the current run of the
 /// generator.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct GeneratorState<T: Real, const N: usize> {
     /// `kappa(t)` (continuous).
     pub kappa: SVector<T, N>,
@@ -77,15 +80,22 @@ impl<T: Real, const N: usize> StateSpace<T> for GeneratorState<T, N> {
 /// ```
 ///
 /// Serialised as its [`TimeBaseGeneratorSpec`]: deserialising goes through the constructor's checks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(
-    try_from = "TimeBaseGeneratorSpec<T>",
-    into = "TimeBaseGeneratorSpec<T>"
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        try_from = "TimeBaseGeneratorSpec<T>",
+        into = "TimeBaseGeneratorSpec<T>"
+    )
 )]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct TimeBaseGenerator<T: Real> {
     tc: T,
     iota: T,
@@ -181,11 +191,15 @@ impl<T: Real> TimeBaseGenerator<T> {
 
 /// The serialised form of a [`TimeBaseGenerator`], its constructor's arguments: deserialising goes
 /// through the same checks, so a stored value is validated like a constructed one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct TimeBaseGeneratorSpec<T: Real> {
     /// Prescribed time `Tc > 0`.
     pub tc: T,

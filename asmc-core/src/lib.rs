@@ -17,6 +17,7 @@
 //! *reading* by number: reading N is section N of `docs/readings.md` in the repository, which
 //! says what is printed, what is implemented instead, and the test that checks it. The
 //! comparison designs' reconstructions are in `docs/reconstructions.md`.
+#![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 // Negated comparisons (`!(x > 0)`) are deliberate throughout: they reject NaN as well.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -32,6 +33,7 @@ pub mod plant;
 pub mod real;
 pub mod reference;
 pub mod signals;
+#[cfg(feature = "std")]
 pub mod sim;
 pub mod state;
 pub mod surface;

@@ -6,6 +6,7 @@
 use crate::real::Real;
 use crate::state::StateSpace;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// A reference `kappa(t)` for `sigma`, with its own state.
@@ -33,7 +34,8 @@ pub trait Reference<T: Real, const N: usize> {
 }
 
 /// `kappa = 0`: the law drives `sigma` itself.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct ZeroReference;
 
 impl<T: Real, const N: usize> Reference<T, N> for ZeroReference {

@@ -6,6 +6,7 @@ use crate::signals::sig_pow;
 use crate::state::StateSpace;
 use crate::validate;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// A sliding variable `sigma(chi, state)` with its own state and the drift it adds to
@@ -38,12 +39,19 @@ pub trait SlidingSurface<T: Real, const N: usize> {
 /// positive definite, `0 < mu <= 1` (`mu = 1`: conventional PI; `mu < 1`: non-singular terminal).
 ///
 /// Serialised as its [`PiSurfaceSpec`]: deserialising goes through the constructor's checks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "PiSurfaceSpec<T, N>", into = "PiSurfaceSpec<T, N>")]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "PiSurfaceSpec<T, N>", into = "PiSurfaceSpec<T, N>")
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct PiSurface<T: Real, const N: usize> {
     omega: SVector<T, N>,
     mu: T,
@@ -77,11 +85,15 @@ impl<T: Real, const N: usize> PiSurface<T, N> {
 
 /// The serialised form of a [`PiSurface`], its constructor's arguments: deserialising goes
 /// through the same checks, so a stored value is validated like a constructed one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct PiSurfaceSpec<T: Real, const N: usize> {
     /// Diagonal of `Omega > 0`.
     pub omega: SVector<T, N>,
@@ -134,7 +146,8 @@ impl<T: Real, const N: usize> SlidingSurface<T, N> for PiSurface<T, N> {
 }
 
 /// The plain surface `sigma = chi`, for designs without integral action (\[12\], \[13\]).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct PlainSurface;
 
 impl<T: Real, const N: usize> SlidingSurface<T, N> for PlainSurface {

@@ -6,10 +6,12 @@ use crate::real::Real;
 use crate::signals::{norm, sat, sign, unit};
 use crate::validate;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// A gain as a law computes it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum Gain<T: Real, const N: usize> {
     /// One gain `K` for all channels.
     Scalar(T),
@@ -52,12 +54,19 @@ pub trait Switching<T: Real, const N: usize> {
 /// The saturation `sat(e/eps)` of (10).
 ///
 /// Serialised as its [`SaturationSpec`]: deserialising goes through the constructor's checks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "SaturationSpec<T>", into = "SaturationSpec<T>")]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "SaturationSpec<T>", into = "SaturationSpec<T>")
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct Saturation<T: Real> {
     eps: T,
 }
@@ -82,11 +91,15 @@ impl<T: Real> Saturation<T> {
 
 /// The serialised form of a [`Saturation`], its constructor's arguments: deserialising goes
 /// through the same checks, so a stored value is validated like a constructed one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct SaturationSpec<T: Real> {
     /// Boundary-layer width `eps > 0`.
     pub eps: T,
@@ -122,7 +135,8 @@ impl<T: Real, const N: usize> Switching<T, N> for Saturation<T> {
 }
 
 /// The unit vector `[e]^0 = e/||e||`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct UnitVector;
 
 impl<T: Real, const N: usize> Switching<T, N> for UnitVector {
@@ -137,7 +151,8 @@ impl<T: Real, const N: usize> Switching<T, N> for UnitVector {
 }
 
 /// The componentwise sign (\[12\]).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct Sign;
 
 impl<T: Real, const N: usize> Switching<T, N> for Sign {
@@ -154,7 +169,8 @@ impl<T: Real, const N: usize> Switching<T, N> for Sign {
 /// The linear "switching" `s(e) = e`: `K s(e) = K e` for every [`Gain`] form, so a gain law
 /// can drive a linear (proportional) term (the proportional term of \[1\] and \[31\] in
 /// [`FunnelPi`](crate::FunnelPi)).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct Linear;
 
 impl<T: Real, const N: usize> Switching<T, N> for Linear {

@@ -65,9 +65,41 @@ pub fn per_channel<T: Real, const N: usize>(
     check: impl Fn(&str, T) -> Result<T, ParamError>,
 ) -> Result<SVector<T, N>, ParamError> {
     for i in 0..N {
-        check(&format!("{name}[{i}]"), v[i])?;
+        check(&component_name(name, i), v[i])?;
     }
     Ok(*v)
+}
+
+/// The name `name[i]` of component `i` of a vector parameter, formatted without allocating
+/// where there is no allocator (then cut to [`ParamError::NAME_CAPACITY`] bytes).
+///
+/// ```
+/// assert_eq!(&*asmc_core::validate::component_name("delta1", 0), "delta1[0]");
+/// ```
+pub fn component_name(name: &str, i: usize) -> ComponentName {
+    #[cfg(feature = "std")]
+    return ComponentName(format!("{name}[{i}]"));
+    #[cfg(not(feature = "std"))]
+    return ComponentName(crate::error::InlineText::from_display(format_args!(
+        "{name}[{i}]"
+    )));
+}
+
+/// A component's name built by [`component_name`]; reads as a `&str`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComponentName(
+    #[cfg(feature = "std")] String,
+    #[cfg(not(feature = "std"))] crate::error::InlineText<{ ParamError::NAME_CAPACITY }>,
+);
+
+impl core::ops::Deref for ComponentName {
+    type Target = str;
+    fn deref(&self) -> &str {
+        #[cfg(feature = "std")]
+        return &self.0;
+        #[cfg(not(feature = "std"))]
+        return self.0.as_str();
+    }
 }
 
 /// `v > 0` and finite.
@@ -97,7 +129,7 @@ pub fn in_half_open<T: Real>(name: &str, v: T, lo: f64, hi: f64) -> Result<T, Pa
     if x > lo && x <= hi {
         Ok(v)
     } else {
-        Err(ParamError::new(name, x, format!("in ({lo}, {hi}]")))
+        Err(ParamError::new(name, x, format_args!("in ({lo}, {hi}]")))
     }
 }
 
@@ -107,7 +139,7 @@ pub fn in_open<T: Real>(name: &str, v: T, lo: f64, hi: f64) -> Result<T, ParamEr
     if x > lo && x < hi {
         Ok(v)
     } else {
-        Err(ParamError::new(name, x, format!("in ({lo}, {hi})")))
+        Err(ParamError::new(name, x, format_args!("in ({lo}, {hi})")))
     }
 }
 
@@ -131,13 +163,13 @@ pub fn spd<T: Real, const N: usize>(
         return Err(ParamError::new(name, "a non-finite entry", "finite"));
     }
     if (m - m.transpose()).amax() > tol {
-        return Err(ParamError::new(name, format!("{m:?}"), "symmetric"));
+        return Err(ParamError::new(name, format_args!("{m:?}"), "symmetric"));
     }
     match m.cholesky() {
         Some(_) => Ok(*m),
         None => Err(ParamError::new(
             name,
-            format!("{m:?} (Cholesky factorisation fails)"),
+            format_args!("{m:?} (Cholesky factorisation fails)"),
             "positive definite",
         )),
     }
@@ -156,14 +188,14 @@ pub fn spsd<T: Real, const N: usize>(
     }
     let tol = T::default_epsilon().sqrt() * (T::one() + m.amax());
     if (m - m.transpose()).amax() > tol {
-        return Err(ParamError::new(name, format!("{m:?}"), "symmetric"));
+        return Err(ParamError::new(name, format_args!("{m:?}"), "symmetric"));
     }
     // Semi-definite iff m + tol I admits a Cholesky factorisation for every tol > 0.
     let shifted = m + SMatrix::<T, N, N>::identity() * tol;
     if shifted.cholesky().is_none() {
         return Err(ParamError::new(
             name,
-            format!("{m:?}"),
+            format_args!("{m:?}"),
             "positive semi-definite",
         ));
     }

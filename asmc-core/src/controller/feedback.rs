@@ -6,10 +6,12 @@ use crate::real::{to_f64, Real};
 use crate::state::StateSpace;
 use crate::switching::Gain;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// The signals of one evaluation, for observers, metrics and certificates.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct Signals<T: Real, const N: usize> {
     /// Unconstrained state `zeta`.
     pub zeta: SVector<T, N>,

@@ -3,10 +3,12 @@
 
 use crate::real::Real;
 use nalgebra::SMatrix;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// How the virtual input is scaled into the command.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum InputScaling {
     /// `u = beta_lo^{-1} Phi^{-1} J v` (laws (9), (19), (21)).
     #[default]
@@ -16,7 +18,8 @@ pub enum InputScaling {
 }
 
 /// How the virtual input `v`, defined in `zeta` coordinates, is mapped to `x` coordinates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum InputMap {
     /// `J v` with `J = dx/dzeta`: then `zeta_dot = (beta/beta_lo) v + ...`, the exact inversion of
     /// the map used by laws (9) and (21) (`Lambda Psi_zeta v`).
@@ -28,7 +31,8 @@ pub enum InputMap {
 }
 
 /// What the controller does when the gain law reports its barrier exceeded.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum BarrierPolicy {
     /// Return [`ControlError::BarrierExceeded`](crate::ControlError::BarrierExceeded): the run stops there, visibly.
     #[default]
@@ -39,7 +43,8 @@ pub enum BarrierPolicy {
 }
 
 /// Structural parameters of the composition.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct ControllerParams<T: Real, const N: usize> {
     /// Linear feedback `Gamma` on `e` (symmetric positive semi-definite; zero for none).
     pub gamma: SMatrix<T, N, N>,

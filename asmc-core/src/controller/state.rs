@@ -5,10 +5,12 @@ use crate::real::Real;
 use crate::reference::Reference;
 use crate::state::StateSpace;
 use crate::surface::SlidingSurface;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// The controller's state: the surface's integral, the reference's state and the gain's state.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct ControllerState<SS, RS, GS> {
     /// The sliding surface's state.
     pub surface: SS,

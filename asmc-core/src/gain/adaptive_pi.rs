@@ -6,6 +6,7 @@ use crate::real::Real;
 use crate::signals::norm;
 use crate::switching::Gain;
 use crate::validate;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// `Khat' = gamma ||sigma||^2 - sigma_l Khat`, `Khat(0) = khat0 >= 0`, where `sigma` is the
@@ -16,12 +17,19 @@ use serde::{Deserialize, Serialize};
 /// for `sigma_l dt < 1`).
 ///
 /// Serialised as its [`AdaptivePiGainSpec`]: deserialising goes through the constructor's checks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "AdaptivePiGainSpec<T>", into = "AdaptivePiGainSpec<T>")]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "AdaptivePiGainSpec<T>", into = "AdaptivePiGainSpec<T>")
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct AdaptivePiGain<T: Real> {
     kp_bar: T,
     gamma: T,
@@ -65,11 +73,15 @@ impl<T: Real> AdaptivePiGain<T> {
 
 /// The serialised form of a [`AdaptivePiGain`], its constructor's arguments: deserialising goes
 /// through the same checks, so a stored value is validated like a constructed one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct AdaptivePiGainSpec<T: Real> {
     /// Nominal gain `Kp_bar > 0`.
     pub kp_bar: T,

@@ -6,6 +6,7 @@ use crate::real::{is_finite, to_f64, Real};
 use crate::signals::norm;
 use crate::switching::Gain;
 use crate::validate;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// The barrier gain of law (21): with `e = sigma - kappa`,
@@ -31,12 +32,19 @@ use serde::{Deserialize, Serialize};
 /// ```
 ///
 /// Serialised as its [`BarrierGainSpec`]: deserialising goes through the constructor's checks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "BarrierGainSpec<T>", into = "BarrierGainSpec<T>")]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "BarrierGainSpec<T>", into = "BarrierGainSpec<T>")
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct BarrierGain<T: Real> {
     varrho: T,
     eps_t: T,
@@ -103,11 +111,15 @@ impl<T: Real> BarrierGain<T> {
 
 /// The serialised form of a [`BarrierGain`], its constructor's arguments: deserialising goes
 /// through the same checks, so a stored value is validated like a constructed one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct BarrierGainSpec<T: Real> {
     /// `varrho > 0`.
     pub varrho: T,

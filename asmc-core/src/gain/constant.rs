@@ -6,18 +6,26 @@ use crate::real::Real;
 use crate::switching::Gain;
 use crate::validate;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// A non-adaptive gain `K = diag(k)` (per channel), e.g. \[1\]'s `K1`. Usable in any
 /// composition that takes a [`GainLaw`].
 ///
 /// Serialised as its [`ConstantGainSpec`]: deserialising goes through the constructor's checks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "ConstantGainSpec<T, N>", into = "ConstantGainSpec<T, N>")]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "ConstantGainSpec<T, N>", into = "ConstantGainSpec<T, N>")
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct ConstantGain<T: Real, const N: usize> {
     k: SVector<T, N>,
 }
@@ -47,11 +55,15 @@ impl<T: Real, const N: usize> ConstantGain<T, N> {
 
 /// The serialised form of a [`ConstantGain`], its constructor's arguments: deserialising goes
 /// through the same checks, so a stored value is validated like a constructed one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct ConstantGainSpec<T: Real, const N: usize> {
     /// The diagonal `k > 0`.
     pub k: SVector<T, N>,

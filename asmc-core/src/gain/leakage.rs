@@ -6,6 +6,7 @@ use crate::real::Real;
 use crate::signals::norm;
 use crate::switching::Gain;
 use crate::validate;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// The leakage (sigma-modification) adaptive gain of law (9):
@@ -15,12 +16,19 @@ use serde::{Deserialize, Serialize};
 /// (`theta_i' = eta_i ||s|| ||xi||^i - alpha_i eta_i theta_i` with `||xi|| <-> h ||f||`).
 ///
 /// Serialised as its [`LeakageGainSpec`]: deserialising goes through the constructor's checks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "LeakageGainSpec<T>", into = "LeakageGainSpec<T>")]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "LeakageGainSpec<T>", into = "LeakageGainSpec<T>")
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct LeakageGain<T: Real> {
     eta: T,
     rho: T,
@@ -58,11 +66,15 @@ impl<T: Real> LeakageGain<T> {
 
 /// The serialised form of a [`LeakageGain`], its constructor's arguments: deserialising goes
 /// through the same checks, so a stored value is validated like a constructed one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct LeakageGainSpec<T: Real> {
     /// Adaptation rate `eta > 0`.
     pub eta: T,
@@ -112,7 +124,7 @@ impl<T: Real, const N: usize> GainLaw<T, N> for LeakageGain<T> {
             Err(ParamError::new(
                 "fs",
                 crate::real::to_f64(T::one() / dt),
-                format!(
+                format_args!(
                     "> rho * eta = {} so that a forward-Euler step keeps Kbar > 0 (rho eta / fs < 1)",
                     crate::real::to_f64(self.rho * self.eta)
                 ),

@@ -7,6 +7,7 @@ use crate::state::StateSpace;
 use crate::switching::Gain;
 use crate::validate;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// The state of [`ObeidGain`]: the reaching-phase gains `gamma_a` (continuous) and, per
@@ -59,12 +60,19 @@ impl<T: Real, const N: usize> StateSpace<T> for ObeidState<T, N> {
 /// channel's index.
 ///
 /// Serialised as its [`ObeidGainSpec`]: deserialising goes through the constructor's checks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "ObeidGainSpec<T, N>", into = "ObeidGainSpec<T, N>")]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "ObeidGainSpec<T, N>", into = "ObeidGainSpec<T, N>")
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct ObeidGain<T: Real, const N: usize> {
     gbar: T,
     gamma0: SVector<T, N>,
@@ -109,11 +117,15 @@ impl<T: Real, const N: usize> ObeidGain<T, N> {
 
 /// The serialised form of a [`ObeidGain`], its constructor's arguments: deserialising goes
 /// through the same checks, so a stored value is validated like a constructed one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(bound(
-    serialize = "T: Real + Serialize",
-    deserialize = "T: Real + Deserialize<'de>"
-))]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct ObeidGainSpec<T: Real, const N: usize> {
     /// Reaching-phase adaptation rate `gbar >= 0`.
     pub gbar: T,

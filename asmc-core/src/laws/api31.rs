@@ -8,6 +8,7 @@ use crate::model::Model;
 use crate::real::{c, Real};
 use crate::validate;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// Gains of the adaptive PI with performance constraints of \[31\] (reconstruction; Sec. V.C
@@ -32,7 +33,8 @@ use serde::{Deserialize, Serialize};
 /// (`beta = 0.1` or `iota = 0.5`); the reconstruction takes `beta`, and no other role
 /// (an initial gain, an integral exponent) is supported by anything that could be read. It is
 /// kept, and validated as finite and `>= 0`, so that Table 1's gain set is recorded whole.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct AdaptivePiParams<T: Real> {
     /// Nominal proportional gain `Kp_bar > 0`.
     pub kp_bar: T,

@@ -10,10 +10,12 @@ use crate::reference::ZeroReference;
 use crate::surface::PlainSurface;
 use crate::switching::Sign;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// Gains of \[12\] as the Access paper uses it (Sec. V.C).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct ObeidParams<T: Real, const N: usize> {
     /// Reaching-phase adaptation rate `gbar >= 0`.
     pub gbar: T,
@@ -24,7 +26,7 @@ pub struct ObeidParams<T: Real, const N: usize> {
     /// Barrier-phase scales `F_a > 0`.
     pub f: SVector<T, N>,
     /// What the controller does at a barrier (absent in a stored set: reject).
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub policy: BarrierPolicy,
 }
 

@@ -40,10 +40,12 @@ use crate::signals::{max_one, norm};
 use crate::switching::{Linear, Switching};
 use crate::validate;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// How the proportional term reaches `x` coordinates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum ProportionalForm {
     /// `Q (K eps)`, `Q = d eps/dx = J^{-1}`: the gradient form of PPC (\[1\]'s `K1 Q eps`),
     /// which pushes harder near the walls.

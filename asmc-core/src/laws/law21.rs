@@ -11,12 +11,14 @@ use crate::surface::PiSurface;
 use crate::switching::UnitVector;
 use crate::validate;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// Gains of the barrier-function law (21): `Omega`, `mu` (surface (7)), the generator's `iota`
 /// and `Tc` ((20), (22)), the barrier `eps_t` and `varrho`, the form of `p` and the barrier
 /// policy.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct BarrierLawParams<T: Real, const N: usize> {
     /// Diagonal of `Omega > 0`.
     pub omega: SVector<T, N>,

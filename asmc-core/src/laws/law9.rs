@@ -11,11 +11,13 @@ use crate::surface::PiSurface;
 use crate::switching::Saturation;
 use crate::validate;
 use nalgebra::{SMatrix, SVector};
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// Gains of the leakage law (9)/(19): `Omega`, `mu` (surface (7)), `Gamma`, `eta`, `rho`,
 /// `eps` (saturation (10)) and `Kbar(0)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct LeakageLawParams<T: Real, const N: usize> {
     /// Diagonal of `Omega > 0`.
     pub omega: SVector<T, N>,

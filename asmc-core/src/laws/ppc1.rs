@@ -7,6 +7,7 @@ use crate::map::ConstraintMap;
 use crate::model::Model;
 use crate::real::{c, Real};
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// Gains of the PPC of \[1\] (reconstruction; Sec. V.C prints `K1 = diag[0.1, 0.16]`,
@@ -33,7 +34,8 @@ use serde::{Deserialize, Serialize};
 /// loop with these gains loses the funnel once it has shrunk, while the continuous-time loop
 /// keeps it. A reproduction of Table 1 should report this next to the paper's numbers rather
 /// than tune it away.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct PpcParams<T: Real, const N: usize> {
     /// `K1` (diagonal, `> 0`): the proportional gain on `Q eps`.
     pub k1: SVector<T, N>,

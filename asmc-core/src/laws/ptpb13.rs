@@ -10,6 +10,7 @@ use crate::real::{c, Real};
 use crate::surface::PlainSurface;
 use crate::switching::UnitVector;
 use crate::validate;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// Gains of the PTPB design \[13\] as reconstructed here (confidence low: the source was not
@@ -20,7 +21,8 @@ use serde::{Deserialize, Serialize};
 /// barrier gain (law (21)'s `varrho`), `kappa = 0.1` the generator's offset `iota`, and
 /// `Theta = 1` a dimensionless scale of the robust gain, `K = Theta alpha ||e||/(eps - ||e||)`
 /// (idle at the paper's value).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct PtpbParams<T: Real> {
     /// Prescribed time `Tc > 0`.
     pub tc: T,

@@ -4,12 +4,14 @@ use super::integrate::Integrator;
 use crate::error::ParamError;
 use crate::real::{c, to_f64, Real};
 use crate::validate;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 use super::monitor::BoxMonitor;
 
 /// How a sampled controller's states advance between samples.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum ControllerUpdate {
     /// One forward-Euler step per sample from the sampled measurement (deployed behaviour).
     #[default]
@@ -19,7 +21,8 @@ pub enum ControllerUpdate {
 }
 
 /// Settings of a sampled run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct SampledConfig<T: Real, const N: usize> {
     /// Start time.
     pub t0: T,
@@ -83,7 +86,8 @@ fn check_integrator<T: Real>(m: &Integrator<T>) -> Result<(), ParamError> {
 }
 
 /// Settings of a continuous-time run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct ContinuousConfig<T: Real, const N: usize> {
     /// Start time.
     pub t0: T,

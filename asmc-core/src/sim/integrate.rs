@@ -8,10 +8,12 @@
 
 use crate::real::{c, Real};
 use crate::state::StateSpace;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// The integration method for each continuous segment.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum Integrator<T: Real> {
     /// Classical fourth-order Runge-Kutta with steps of at most `max_step` (each segment is
     /// split into equal steps).
@@ -31,7 +33,8 @@ pub enum Integrator<T: Real> {
 }
 
 /// Counters of one integration.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct StepStats {
     /// Accepted steps.
     pub accepted: usize,

@@ -6,10 +6,12 @@ use crate::plant::Plant;
 use crate::real::{to_f64, Real};
 use crate::state::StateSpace;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// An open box `lower < x < upper` checked after every integrator step.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct BoxMonitor<T: Real, const N: usize> {
     /// Lower bounds.
     pub lower: SVector<T, N>,

@@ -5,6 +5,7 @@ use crate::controller::Evaluation;
 use crate::real::Real;
 use core::ops::ControlFlow;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// One observation.
@@ -109,7 +110,8 @@ where
 }
 
 /// One recorded row: time, `x`, `zeta`, `sigma`, the gain's magnitude and `u`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct Record<T: Real, const N: usize> {
     /// Time.
     pub t: T,

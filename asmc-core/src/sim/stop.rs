@@ -2,10 +2,12 @@
 
 use super::integrate::StepStats;
 use crate::error::ControlError;
+#[cfg(feature = "serde")]
 use serde::Serialize;
 
 /// Why a run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
 #[non_exhaustive]
 pub enum Stop {
     /// The run reached its end time.
@@ -97,7 +99,8 @@ impl core::fmt::Display for Stop {
 }
 
 /// How a run ended, with counters.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
 pub struct Outcome {
     /// Why it ended.
     pub stop: Stop,
