@@ -58,12 +58,7 @@ impl<T: Real> FormationModel<T> {
 impl<T: Real> Model<T, 2> for FormationModel<T> {
     fn regressor(&self, x: &Vector2<T>) -> Matrix2<T> {
         let (u, v) = (x[0] + self.pi_d[0], x[1] + self.pi_d[1]);
-        Matrix2::new(
-            u * v / self.z,
-            -u * u - T::one(),
-            v * v / self.z,
-            -u * v,
-        )
+        Matrix2::new(u * v / self.z, -u * u - T::one(), v * v / self.z, -u * v)
     }
     fn alpha0(&self, x: &Vector2<T>) -> T {
         let (u, v) = (x[0] + self.pi_d[0], x[1] + self.pi_d[1]);
@@ -123,34 +118,42 @@ pub fn period<T: Real>() -> T {
     c(1.0 / 30.0)
 }
 
-/// The measurement at sample `k` of [`trace`]'s path: it starts at `x0 = [0.39, -0.46]`, a
-/// hundredth from the box's walls (where the map (5) is steepest and its `ln` least forgiving),
-/// and follows `x(k+1) = 0.97 x(k) + [0.002, -0.001]` (plain arithmetic, so the path is the same
-/// for every float library).
-pub fn measurement<T: Real>(k: usize) -> Vector2<T> {
-    let mut x = Vector2::new(c(0.39), c(-0.46));
-    for _ in 0..k {
-        x = x * c::<T>(0.97) + Vector2::new(c(0.002), c(-0.001));
-    }
-    x
+/// The start of [`trace`]'s loop, `x0 = [0.39, 0.10]`: a hundredth from the box's upper walls
+/// (where the map (5) is steepest and its `ln` least forgiving).
+pub fn start<T: Real>() -> Vector2<T> {
+    Vector2::new(c(0.39), c(0.10))
 }
 
-/// Runs `law` for `u.len()` samples of [`period`] along [`measurement`]'s path from `t = 0`,
-/// advancing its state by [`FeedbackController::step`], and writes the commands into `u`.
-/// Allocates nothing.
+/// One sample of the plant [`trace`] closes the loop with: the model's own regressor, input
+/// gain `beta = 0.8` and a constant perturbation `alpha = [0.01, -0.005]`, by forward Euler:
+/// `x+ = x + dt (alpha + beta Phi(x) u)`.
+pub fn plant_step<T: Real>(
+    model: &FormationModel<T>,
+    x: &Vector2<T>,
+    u: &Vector2<T>,
+    dt: T,
+) -> Vector2<T> {
+    let alpha = Vector2::new(c(0.01), c(-0.005));
+    x + (alpha + model.regressor(x) * u * c::<T>(0.8)) * dt
+}
+
+/// Runs `law` in closed loop with [`plant_step`] for `u.len()` samples of [`period`] from
+/// [`start`] at `t = 0`, advancing its state by [`FeedbackController::step`], and writes the
+/// commands into `u`. Allocates nothing.
 pub fn trace<T: Real, L: FeedbackController<T, 2>>(
     law: &L,
     u: &mut [[T; 2]],
 ) -> Result<(), ControlError> {
+    let model = FormationModel::paper();
     let dt = period::<T>();
-    let mut x = measurement::<T>(0);
+    let mut x = start::<T>();
     let mut state = law.initial_state(T::zero(), &x)?;
     for (k, out) in u.iter_mut().enumerate() {
         let t = dt * c::<T>(k as f64);
         let (ev, next) = law.step(t, &x, &state, dt)?;
         *out = [ev.u[0], ev.u[1]];
         state = next;
-        x = x * c::<T>(0.97) + Vector2::new(c(0.002), c(-0.001));
+        x = plant_step(&model, &x, &ev.u, dt);
     }
     Ok(())
 }
