@@ -1,4 +1,6 @@
-//! One control step of law (9), N = 2, f64, on the paper's box with a formation-like regressor.
+//! One control step of law (9), N = 2, on the paper's box with a formation-like regressor: f64
+//! with `mu = 1` and `mu = 0.75`, and f32 (std's float functions; the no_std build's libm step
+//! is measured by `nostd-check/benches/step.rs`).
 
 use asmc_constraints::LogisticBox;
 use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageLawParams};
@@ -12,6 +14,16 @@ fn phi(x: &Vector2<f64>) -> Matrix2<f64> {
 }
 
 fn alpha0(x: &Vector2<f64>) -> f64 {
+    let (u, v) = (x[0] - 0.016, x[1] + 0.17);
+    v.abs() * (1.0 + u * u + v * v).sqrt()
+}
+
+fn phi_f32(x: &Vector2<f32>) -> Matrix2<f32> {
+    let (u, v, z) = (x[0] - 0.016, x[1] + 0.17, 0.25);
+    Matrix2::new(u * v / z, -u * u - 1.0, v * v / z, -u * v)
+}
+
+fn alpha0_f32(x: &Vector2<f32>) -> f32 {
     let (u, v) = (x[0] - 0.016, x[1] + 0.17);
     v.abs() * (1.0 + u * u + v * v).sqrt()
 }
@@ -30,6 +42,17 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    let model = FnModel::new(phi_f32, alpha0_f32, 0.5f32).unwrap();
+    let bx = LogisticBox::new(Vector2::new(-0.38f32, -0.47), Vector2::new(0.40, 0.11)).unwrap();
+    let law = leakage_law(model, bx, &LeakageLawParams::paper()).unwrap();
+    let st = law.initial_state(0.0, &Vector2::new(0.18, 0.04)).unwrap();
+    let x = Vector2::new(0.05f32, -0.02);
+    c.bench_function("law9_step_mu1_f32", |b| {
+        b.iter(|| {
+            law.step(black_box(1.0), black_box(&x), black_box(&st), 1.0 / 30.0)
+                .unwrap()
+        })
+    });
 }
 
 criterion_group!(benches, bench);
