@@ -57,17 +57,18 @@ impl ParamError {
         allowed: impl core::fmt::Display,
     ) -> Self {
         #[cfg(feature = "std")]
-        return Self {
+        let e = Self {
             name: name.to_string(),
             value: value.to_string(),
             allowed: allowed.to_string(),
         };
         #[cfg(not(feature = "std"))]
-        return Self {
+        let e = Self {
             name: InlineText::from_display(name),
             value: InlineText::from_display(value),
             allowed: InlineText::from_display(allowed),
         };
+        e
     }
 
     /// The parameter's name (`mu`, `delta1[0]`, ...).

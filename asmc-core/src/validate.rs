@@ -78,11 +78,10 @@ pub fn per_channel<T: Real, const N: usize>(
 /// ```
 pub fn component_name(name: &str, i: usize) -> ComponentName {
     #[cfg(feature = "std")]
-    return ComponentName(format!("{name}[{i}]"));
+    let text = format!("{name}[{i}]");
     #[cfg(not(feature = "std"))]
-    return ComponentName(crate::error::InlineText::from_display(format_args!(
-        "{name}[{i}]"
-    )));
+    let text = crate::error::InlineText::from_display(format_args!("{name}[{i}]"));
+    ComponentName(text)
 }
 
 /// A component's name built by [`component_name`]; reads as a `&str`.
@@ -95,10 +94,7 @@ pub struct ComponentName(
 impl core::ops::Deref for ComponentName {
     type Target = str;
     fn deref(&self) -> &str {
-        #[cfg(feature = "std")]
-        return &self.0;
-        #[cfg(not(feature = "std"))]
-        return self.0.as_str();
+        self.0.as_str()
     }
 }
 

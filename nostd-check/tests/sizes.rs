@@ -11,10 +11,30 @@ type State<L, T> = <L as FeedbackController<T, 2>>::State;
 /// `(law, scalar, controller bytes, state bytes)`.
 fn sizes() -> [(&'static str, &'static str, usize, usize); 4] {
     [
-        ("(9)", "f32", size_of::<Law9<f32>>(), size_of::<State<Law9<f32>, f32>>()),
-        ("(9)", "f64", size_of::<Law9<f64>>(), size_of::<State<Law9<f64>, f64>>()),
-        ("(21)", "f32", size_of::<Law21<f32>>(), size_of::<State<Law21<f32>, f32>>()),
-        ("(21)", "f64", size_of::<Law21<f64>>(), size_of::<State<Law21<f64>, f64>>()),
+        (
+            "(9)",
+            "f32",
+            size_of::<Law9<f32>>(),
+            size_of::<State<Law9<f32>, f32>>(),
+        ),
+        (
+            "(9)",
+            "f64",
+            size_of::<Law9<f64>>(),
+            size_of::<State<Law9<f64>, f64>>(),
+        ),
+        (
+            "(21)",
+            "f32",
+            size_of::<Law21<f32>>(),
+            size_of::<State<Law21<f32>, f32>>(),
+        ),
+        (
+            "(21)",
+            "f64",
+            size_of::<Law21<f64>>(),
+            size_of::<State<Law21<f64>, f64>>(),
+        ),
     ]
 }
 
@@ -28,7 +48,10 @@ fn sizes_match_the_readme() {
         })
         .collect();
     println!("{}", rows.join("\n"));
-    let missing: Vec<&String> = rows.iter().filter(|r| !readme.contains(r.as_str())).collect();
+    let missing: Vec<&String> = rows
+        .iter()
+        .filter(|r| !readme.contains(r.as_str()))
+        .collect();
     assert!(
         missing.is_empty(),
         "README.md lacks the rows {missing:?} (the sizes changed: update the table)"
