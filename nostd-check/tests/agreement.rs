@@ -84,10 +84,11 @@ fn f32_step_tracks_f64() {
 
 /// Writes the std build's f32 commands: run with
 /// `cargo test -p nostd-check --features std --test agreement -- --ignored write_std_golden`.
+/// (It exists only with the `std` feature: the golden file is the std build's.)
+#[cfg(feature = "std")]
 #[test]
-#[ignore = "writes tests/golden/std_f32.txt; run with --features std"]
+#[ignore = "writes tests/golden/std_f32.txt"]
 fn write_std_golden() {
-    assert!(cfg!(feature = "std"), "the golden file is the std build's");
     let mut out = String::from(
         "# f32 commands of nostd_check::trace (300 samples) in the std build: law k u0 u1 (bits)\n",
     );
