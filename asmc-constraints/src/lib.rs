@@ -3,6 +3,9 @@
 //! Constraint maps for asmc's [`ConstraintMap`] trait: the logistic box (4)-(6) of the paper,
 //! the identity (no constraint, law (19)), and time-varying prescribed-performance funnels.
 #![cfg_attr(not(feature = "std"), no_std)]
+// Without std a `ParamError` carries its texts inline (~250 bytes); it is returned only by
+// constructors, never by the control step (which returns the small, `Copy` `ControlError`).
+#![cfg_attr(not(feature = "std"), allow(clippy::result_large_err))]
 #![warn(missing_docs)]
 
 mod funnel;

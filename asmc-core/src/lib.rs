@@ -18,6 +18,9 @@
 //! says what is printed, what is implemented instead, and the test that checks it. The
 //! comparison designs' reconstructions are in `docs/reconstructions.md`.
 #![cfg_attr(not(feature = "std"), no_std)]
+// Without std a `ParamError` carries its texts inline (~250 bytes); it is returned only by
+// constructors, never by the control step (which returns the small, `Copy` `ControlError`).
+#![cfg_attr(not(feature = "std"), allow(clippy::result_large_err))]
 #![warn(missing_docs)]
 // Negated comparisons (`!(x > 0)`) are deliberate throughout: they reject NaN as well.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

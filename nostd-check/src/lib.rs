@@ -19,6 +19,8 @@
 //! assert!(u.iter().flatten().all(|v| v.is_finite()));
 //! ```
 #![no_std]
+// A no_std `ParamError` carries its texts inline (~250 bytes); only the constructors return it.
+#![allow(clippy::result_large_err)]
 #![warn(missing_docs)]
 
 use asmc_constraints::LogisticBox;
