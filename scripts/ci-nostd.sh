@@ -15,6 +15,11 @@ cargo build --quiet -p asmc-constraints --no-default-features
 cargo build --quiet -p asmc-constraints --no-default-features --features serde
 cargo build --quiet -p nostd-check
 
+echo "== clippy and rustdoc of the no_std configuration (its cfg'd code is not in the workspace's)"
+cargo clippy --quiet -p asmc-core -p asmc-constraints -p nostd-check --no-default-features -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --quiet -p asmc-core -p asmc-constraints -p nostd-check \
+    --no-default-features --no-deps
+
 echo "== no std or alloc feature under nostd-check"
 if cargo tree -p nostd-check -e normal,features | grep -E 'feature "(std|alloc)"'; then
     echo "a dependency of nostd-check turns std or alloc on"

@@ -4,7 +4,11 @@
 //! integrates ([`Plant`]), constraint maps ([`ConstraintMap`]), sliding surfaces
 //! ([`SlidingSurface`]), references ([`Reference`]), gain laws ([`GainLaw`]) and switching
 //! functions ([`Switching`]), composed by one generic [`Controller`]; the paper's laws as
-//! compositions ([`laws`]); and a hybrid simulator ([`sim`]).
+//! compositions ([`laws`]); and, with the `std` feature, a hybrid simulator (`sim`).
+//!
+//! Features: `std` (default; the simulator, `String` fields in [`ParamError`], std's float
+//! functions) and `serde` (default). Without `std` the crate is `no_std` and allocation-free,
+//! its float functions from `libm` (README, "Deploying a controller: no_std").
 //!
 //! Everything is generic over the scalar (`f32`, `f64`) and a static dimension `N`; a control
 //! step ([`FeedbackController::evaluate`]) allocates nothing. Parameters are immutable and
