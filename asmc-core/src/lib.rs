@@ -4,7 +4,11 @@
 //! integrates ([`Plant`]), constraint maps ([`ConstraintMap`]), sliding surfaces
 //! ([`SlidingSurface`]), references ([`Reference`]), gain laws ([`GainLaw`]) and switching
 //! functions ([`Switching`]), composed by one generic [`Controller`]; the paper's laws as
-//! compositions ([`laws`]); and a hybrid simulator ([`sim`]).
+//! compositions ([`laws`]); and, with the `std` feature, a hybrid simulator (`sim`).
+//!
+//! Features: `std` (default; the simulator, `String` fields in [`ParamError`], std's float
+//! functions) and `serde` (default). Without `std` the crate is `no_std` and allocation-free,
+//! its float functions from `libm` (README, "Deploying a controller: no_std").
 //!
 //! Everything is generic over the scalar (`f32`, `f64`) and a static dimension `N`; a control
 //! step ([`FeedbackController::evaluate`]) allocates nothing. Parameters are immutable and
@@ -17,6 +21,10 @@
 //! *reading* by number: reading N is section N of `docs/readings.md` in the repository, which
 //! says what is printed, what is implemented instead, and the test that checks it. The
 //! comparison designs' reconstructions are in `docs/reconstructions.md`.
+#![cfg_attr(not(feature = "std"), no_std)]
+// Without std a `ParamError` carries its texts inline (~250 bytes); it is returned only by
+// constructors, never by the control step (which returns the small, `Copy` `ControlError`).
+#![cfg_attr(not(feature = "std"), allow(clippy::result_large_err))]
 #![warn(missing_docs)]
 // Negated comparisons (`!(x > 0)`) are deliberate throughout: they reject NaN as well.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -32,6 +40,7 @@ pub mod plant;
 pub mod real;
 pub mod reference;
 pub mod signals;
+#[cfg(feature = "std")]
 pub mod sim;
 pub mod state;
 pub mod surface;
