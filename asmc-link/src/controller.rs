@@ -154,13 +154,19 @@ struct Active<S, const N: usize> {
 /// [`SessionEnd::Restarted`]); a `k` already answered or older is discarded; a gap of `g`
 /// missed samples is bridged by `min(g, hold_max)` steps on the last measurement; then one
 /// [`FeedbackController::step`] with `dt = period` and its command is sent with the same `k`.
-/// Corrupt and non-finite frames are discarded. Returns `Err` only for socket errors.
+/// Corrupt and non-finite frames are discarded. Returns `Err` for socket errors, `N >`
+/// [`MAX_VALUES`](crate::MAX_VALUES) and a period the controller refuses
+/// ([`FeedbackController::check_step`]).
 pub fn serve<C: FeedbackController<f64, N>, const N: usize>(
     socket: &UdpSocket,
     ctrl: &C,
     cfg: &ControllerConfig,
     shutdown: Option<&AtomicBool>,
 ) -> Result<ControllerReport, LinkError> {
+    if N > crate::MAX_VALUES {
+        return Err(LinkError::TooManyChannels { n: N });
+    }
+    ctrl.check_step(cfg.period)?;
     let tick = cfg
         .silence
         .min(cfg.idle)

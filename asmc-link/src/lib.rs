@@ -53,6 +53,9 @@ pub enum LinkError {
     /// A frame could not be built.
     #[error("frame: {0}")]
     Encode(#[from] EncodeError),
+    /// The controller refuses the period.
+    #[error("{0}")]
+    Param(#[from] asmc_core::ParamError),
     /// More channels than a frame carries.
     #[error("n = {n} channels: must be at most {MAX_VALUES} (the values of one frame)")]
     TooManyChannels {
