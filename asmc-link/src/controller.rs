@@ -213,6 +213,27 @@ pub fn serve<C: FeedbackController<f64, N>, const N: usize>(
             report.end = LoopEnd::MaxFrames;
             break;
         }
+        // The sensor fell silent (no valid measurement, whatever else arrives).
+        if active
+            .as_ref()
+            .is_some_and(|a| a.last_valid.elapsed() >= cfg.silence)
+        {
+            let a = active.take().expect("checked");
+            let f = Frame::new(Kind::Command, a.session, a.seq + 1, 0.0, &zeros)
+                .expect("zeros are finite");
+            send(&f, a.peer, &mut report);
+            let last_seq = a.seq;
+            ended = Some(end_session(
+                a,
+                SessionEnd::SafeStopSilence { last_seq },
+                &mut report,
+            ));
+            last_activity = Instant::now();
+        }
+        if active.is_none() && last_activity.elapsed() >= cfg.idle {
+            report.end = LoopEnd::Idle;
+            break;
+        }
         let (n, src) = match socket.recv_from(&mut buf) {
             Ok(r) => r,
             Err(e)
@@ -223,25 +244,6 @@ pub fn serve<C: FeedbackController<f64, N>, const N: usize>(
                         | std::io::ErrorKind::ConnectionRefused
                 ) =>
             {
-                if let Some(a) = active.take() {
-                    if a.last_valid.elapsed() >= cfg.silence {
-                        let f = Frame::new(Kind::Command, a.session, a.seq + 1, 0.0, &zeros)
-                            .expect("zeros are finite");
-                        send(&f, a.peer, &mut report);
-                        let last_seq = a.seq;
-                        ended = Some(end_session(
-                            a,
-                            SessionEnd::SafeStopSilence { last_seq },
-                            &mut report,
-                        ));
-                        last_activity = Instant::now();
-                    } else {
-                        active = Some(a);
-                    }
-                } else if last_activity.elapsed() >= cfg.idle {
-                    report.end = LoopEnd::Idle;
-                    break;
-                }
                 continue;
             }
             Err(e) => return Err(e.into()),
