@@ -260,7 +260,7 @@ pub fn serve<C: FeedbackController<f64, N>, const N: usize>(
                 continue;
             }
         };
-        if ended == Some(frame.session) {
+        if ended == Some(frame.session) && frame.kind != Kind::Stop {
             report.discards.ended_session += 1;
             continue;
         }
