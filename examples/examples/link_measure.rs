@@ -126,4 +126,49 @@ fn main() {
             }
         }
     }
+
+    println!("\n## Every design: constant scenario, 60 s at 30 Hz, hold at most 30, both directions\n");
+    println!("| design | drop rate (each way) | dropped frames/s | held | outcome |");
+    println!("|---|---|---|---|---|");
+    for design in Design::all() {
+        for p in [0.0, 0.1, 0.3, 0.5] {
+            let mut spec = RunSpec::paper(Scenario::Constant, ActuatorMode::Lag, 1);
+            spec.t_end = 60.0;
+            let faults = Faults {
+                drop: p,
+                ..Faults::none()
+            };
+            let (r, plant, relay) = served(&design, &spec, |addr| {
+                let relay = Relay::start(addr, faults, faults, 7, Duration::from_secs(300))
+                    .expect("relay");
+                let cfg = PlantLinkConfig {
+                    session: 1,
+                    reply_timeout: Duration::from_millis(10),
+                    hold_max: 30,
+                    clock: Clock::Virtual,
+                };
+                let remote =
+                    RemoteController::<2>::connect(relay.plant_side, cfg).expect("connect");
+                let r = simulate_remote(&design.label(), &spec, &remote).expect("run");
+                remote.stop().expect("stop");
+                std::thread::sleep(Duration::from_millis(10));
+                (r, remote.report(), relay.finish().expect("relay"))
+            });
+            let span = r.trace.last().map_or(spec.t_end, |row| row.t).max(1.0 / spec.fs);
+            let dropped = (relay.dropped[0] + relay.dropped[1]) as f64;
+            let outcome = match plant.safe_stop {
+                Some(s) => format!("safe stop {s:?}"),
+                None if r.constraint_violated => {
+                    format!("constraint lost at {:?} s", r.feature_lost_at)
+                }
+                None => r.stop_reason.clone(),
+            };
+            println!(
+                "| {} | {p} | {:.1} | {} | {outcome} |",
+                design.label(),
+                dropped / span,
+                plant.held
+            );
+        }
+    }
 }
