@@ -127,7 +127,9 @@ fn main() {
         }
     }
 
-    println!("\n## Every design: constant scenario, 60 s at 30 Hz, hold at most 30, both directions\n");
+    println!(
+        "\n## Every design: constant scenario, 60 s at 30 Hz, hold at most 30, both directions\n"
+    );
     println!("| design | drop rate (each way) | dropped frames/s | held | outcome |");
     println!("|---|---|---|---|---|");
     for design in Design::all() {
@@ -139,8 +141,8 @@ fn main() {
                 ..Faults::none()
             };
             let (r, plant, relay) = served(&design, &spec, |addr| {
-                let relay = Relay::start(addr, faults, faults, 7, Duration::from_secs(300))
-                    .expect("relay");
+                let relay =
+                    Relay::start(addr, faults, faults, 7, Duration::from_secs(300)).expect("relay");
                 let cfg = PlantLinkConfig {
                     session: 1,
                     reply_timeout: Duration::from_millis(10),
@@ -154,7 +156,11 @@ fn main() {
                 std::thread::sleep(Duration::from_millis(10));
                 (r, remote.report(), relay.finish().expect("relay"))
             });
-            let span = r.trace.last().map_or(spec.t_end, |row| row.t).max(1.0 / spec.fs);
+            let span = r
+                .trace
+                .last()
+                .map_or(spec.t_end, |row| row.t)
+                .max(1.0 / spec.fs);
             let dropped = (relay.dropped[0] + relay.dropped[1]) as f64;
             let outcome = match plant.safe_stop {
                 Some(s) => format!("safe stop {s:?}"),
