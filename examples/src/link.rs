@@ -155,9 +155,26 @@ pub fn plant_link_summary(r: &PlantLinkReport) -> String {
     )
 }
 
+/// `--csv` and `--plots` need the controller's signals, which stay in the controller process:
+/// refused by both link programs rather than ignored.
+fn refuse_trace_options(run: &FormationArgs, program: &str) -> Result<(), ProgramError> {
+    let refused = match (&run.csv, &run.plots) {
+        (Some(_), _) => Some("--csv"),
+        (None, Some(_)) => Some("--plots"),
+        (None, None) => None,
+    };
+    match refused {
+        Some(option) => Err(ProgramError::Usage(format!(
+            "{option} does not apply to {program}: the trace is written by `asmc run`"
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// The `asmc-controller` program: binds, prints `listening on ADDR` (one line, flushed), serves
 /// until a stop frame or the plant's loss, and prints its report on stderr.
 pub fn controller_program(a: &ControllerArgs) -> Result<(), ProgramError> {
+    refuse_trace_options(&a.run, "asmc-controller")?;
     let o = FormationRun::from_args(&a.run).map_err(ProgramError::Usage)?;
     if !a.listen.ip().is_loopback() {
         return Err(ProgramError::Usage(format!(
@@ -194,6 +211,7 @@ pub fn controller_program(a: &ControllerArgs) -> Result<(), ProgramError> {
 /// sends a stop frame at the end, prints `formation`'s report on stdout and the link's on
 /// stderr.
 pub fn plant_program(a: &PlantArgs) -> Result<(), ProgramError> {
+    refuse_trace_options(&a.run, "asmc-plant")?;
     let o = FormationRun::from_args(&a.run).map_err(ProgramError::Usage)?;
     if !a.controller.ip().is_loopback() {
         return Err(ProgramError::Usage(format!(
