@@ -1,5 +1,7 @@
 //! The barrier family: law (21), \[12\] (Obeid et al.) and the PTPB reconstruction \[13\].
 
+mod common;
+
 use asmc_constraints::{IdentityMap, LogisticBox};
 use asmc_core::sim::{
     run_continuous, run_sampled, BoxMonitor, ContinuousConfig, Integrator, Outcome, Sample,
@@ -441,7 +443,7 @@ fn x_in_box(a: f64, b: f64) -> V2 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: common::case_count(64), ..ProptestConfig::default() })]
     /// Theorem 2 (with reading 2's correction), continuous-time mode, the paper's gains with
     /// `Tc = 5`: the run completes (no barrier reached at any integrator stage, the box is
     /// never left), `||e(t)|| < eps_t` throughout, and for `t >= Tc`
@@ -487,12 +489,49 @@ fn theorem2_hard_case_continuous() {
 
 // ---------------------------------------------------------------- sampled mode
 
+/// The outcome of every run of `sampled_mode_measurement` (rate, policy, case, stop, restarts),
+/// as measured: the near-wall cases 1-2 end within the first 0.06 s below 1 kHz (case 1) and
+/// 10 kHz (case 2), by leaving the box or at the barrier, and complete above.
+const SAMPLED_OUTCOMES: [(f64, BarrierPolicy, usize, &str, usize); 30] = [
+    (10.0, BarrierPolicy::Reject, 0, "constraint_violated", 0),
+    (10.0, BarrierPolicy::Reject, 1, "constraint_violated", 0),
+    (10.0, BarrierPolicy::Reject, 2, "constraint_violated", 0),
+    (10.0, BarrierPolicy::RestartReference, 0, "constraint_violated", 0),
+    (10.0, BarrierPolicy::RestartReference, 1, "constraint_violated", 0),
+    (10.0, BarrierPolicy::RestartReference, 2, "constraint_violated", 0),
+    (30.0, BarrierPolicy::Reject, 0, "completed", 0),
+    (30.0, BarrierPolicy::Reject, 1, "barrier_exceeded", 0),
+    (30.0, BarrierPolicy::Reject, 2, "constraint_violated", 0),
+    (30.0, BarrierPolicy::RestartReference, 0, "completed", 0),
+    (30.0, BarrierPolicy::RestartReference, 1, "constraint_violated", 1),
+    (30.0, BarrierPolicy::RestartReference, 2, "constraint_violated", 0),
+    (100.0, BarrierPolicy::Reject, 0, "completed", 0),
+    (100.0, BarrierPolicy::Reject, 1, "barrier_exceeded", 0),
+    (100.0, BarrierPolicy::Reject, 2, "barrier_exceeded", 0),
+    (100.0, BarrierPolicy::RestartReference, 0, "completed", 0),
+    (100.0, BarrierPolicy::RestartReference, 1, "constraint_violated", 2),
+    (100.0, BarrierPolicy::RestartReference, 2, "constraint_violated", 1),
+    (1000.0, BarrierPolicy::Reject, 0, "completed", 0),
+    (1000.0, BarrierPolicy::Reject, 1, "completed", 0),
+    (1000.0, BarrierPolicy::Reject, 2, "barrier_exceeded", 0),
+    (1000.0, BarrierPolicy::RestartReference, 0, "completed", 0),
+    (1000.0, BarrierPolicy::RestartReference, 1, "completed", 0),
+    (1000.0, BarrierPolicy::RestartReference, 2, "constraint_violated", 3),
+    (10000.0, BarrierPolicy::Reject, 0, "completed", 0),
+    (10000.0, BarrierPolicy::Reject, 1, "completed", 0),
+    (10000.0, BarrierPolicy::Reject, 2, "completed", 0),
+    (10000.0, BarrierPolicy::RestartReference, 0, "completed", 0),
+    (10000.0, BarrierPolicy::RestartReference, 1, "completed", 0),
+    (10000.0, BarrierPolicy::RestartReference, 2, "completed", 0),
+];
+
 /// The same law sampled (ZOH, forward-Euler controller states). Measures what sampling does
 /// to the guarantees; prints a table. Case 0 is moderate; cases 1 and 2 start at 90 % of the
 /// way to a wall with a bias pushing outwards (case 1 is the continuous-time hard case above,
-/// which holds there). Asserted: case 0 keeps both guarantees from the paper's 30 Hz up; a run
-/// ends only completed, at the barrier (Reject only: never a silently wrong gain) or by
-/// leaving the box (cases 1-2, or below 30 Hz); Reject never restarts.
+/// which holds there). Asserted: every outcome equals the measured table `SAMPLED_OUTCOMES`;
+/// case 0 keeps both guarantees from the paper's 30 Hz up; a run ends only completed, at the
+/// barrier (Reject only: never a silently wrong gain) or by leaving the box (cases 1-2, or
+/// below 30 Hz); Reject never restarts.
 ///
 /// Why sampling breaks the near-wall cases: `e(0) = 0` makes the robust term zero for the
 /// whole first hold, and near a wall `g = Psi_zeta^{-1}` is large, so one hold is enough for
@@ -505,6 +544,7 @@ fn sampled_mode_measurement() {
         (0.5, V2::new(0.3, -0.3), (0.9, -0.9)),
         (0.5, V2::new(-0.3, 0.3), (-0.9, 0.9)),
     ];
+    let mut outcomes = SAMPLED_OUTCOMES.iter();
     println!("fs    policy   case  stop                 t_end   max||e||  margin   restarts");
     for fs in [10.0, 30.0, 100.0, 1000.0, 10000.0] {
         for policy in [BarrierPolicy::Reject, BarrierPolicy::RestartReference] {
@@ -530,6 +570,18 @@ fn sampled_mode_measurement() {
                     margin,
                     r.restarts
                 );
+                let &(want_fs, want_policy, want_case, want_stop, want_restarts) =
+                    outcomes.next().unwrap();
+                assert_eq!((want_fs, want_policy, want_case), (fs, policy, i));
+                assert_eq!(
+                    (r.outcome.stop.name(), r.restarts),
+                    (want_stop, want_restarts),
+                    "fs {fs} {policy:?} case {i}"
+                );
+                if i > 0 && want_stop != "completed" {
+                    // Broken within the first holds, before the barrier gain can act.
+                    assert!(r.outcome.t_end < 0.06, "fs {fs} {policy:?} case {i}: {}", r.outcome.t_end);
+                }
                 match r.outcome.stop {
                     Stop::Completed => {}
                     // Sampling can take the state out of the box: reported, not a guarantee.

@@ -126,7 +126,7 @@ fn rk4_matches_closed_form_with_fourth_order() {
 }
 
 /// Dopri5 with rtol = 1e-10, atol = 1e-12: the global error is a small multiple of the
-/// tolerance; asserted below 1e-8 relative (measured ~1e-10).
+/// tolerance; asserted below 1e-10 relative (measured 2.3e-11).
 #[test]
 fn dopri5_matches_closed_form_to_tolerance() {
     let g = gen(10.0, 0.1);
@@ -137,7 +137,7 @@ fn dopri5_matches_closed_form_to_tolerance() {
     };
     let e = max_rel_error(&g, &m, 15.0, 0.5);
     println!("Dopri5 max rel error {e:.3e}");
-    assert!(e < 1e-8, "{e}");
+    assert!(e < 1e-10, "{e}");
     // Loosening the tolerance must loosen the result: the test sees the integrator.
     let loose = Integrator::Dopri5 {
         rtol: 1e-4,

@@ -251,6 +251,9 @@ fn continuous_mode_matches_fine_sampling() {
     assert!((xc - xs).norm() < 2e-3, "{xc} vs {xs}");
 }
 
+/// When the 2 Hz loop of `monitor_and_controller_errors_stop_with_time` leaves its box.
+const EXIT_T: f64 = 0.125;
+
 #[test]
 fn monitor_and_controller_errors_stop_with_time() {
     // Law with a tiny box that the perturbation pushes x out of between samples at a low rate.
@@ -283,7 +286,12 @@ fn monitor_and_controller_errors_stop_with_time() {
     )
     .unwrap();
     match out.stop {
-        Stop::ConstraintViolated { t, .. } => assert!(t > 0.0 && t <= 10.0),
+        // The perturbation pushes x out between two samples of the 2 Hz loop: the monitor
+        // stops the run at the exit (at t = 0.125 s, a quarter of the way into the first hold), not at a sample instant.
+        Stop::ConstraintViolated { t, .. } => {
+            println!("exit at t = {t}");
+            assert!((t - EXIT_T).abs() < 1e-9, "exit at t = {t}");
+        }
         other => panic!("{other:?}"),
     }
     cfg.monitor = None;

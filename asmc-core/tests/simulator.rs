@@ -156,7 +156,7 @@ fn targets(t_max: f64) -> impl Strategy<Value = Vec<f64>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(ProptestConfig::with_cases(common::case_count(64)))]
 
     #[test]
     fn sampled_runs_in_pieces_are_bit_identical(mode in 0u8..4, ts in targets(5.0)) {

@@ -39,9 +39,11 @@ fn law9_sampled_and_continuous_run() {
     .unwrap();
     assert_eq!(out2.stop, Stop::Completed);
     let last2 = rec2.rows.last().unwrap().x;
-    // 100 Hz forward Euler against the continuous loop: first order in 1/fs (measured 7e-5).
+    // 100 Hz forward Euler against the continuous loop: first order in 1/fs (measured 7e-5;
+    // asserted within 3x of that).
+    println!("sampled vs continuous: {:.3e}", (last - last2).norm());
     assert!(
-        (last - last2).norm() < 1e-3,
+        (last - last2).norm() < 2e-4,
         "sampled {last} vs continuous {last2}"
     );
     let l19 = leakage_law(&model, IdentityMap, &p).unwrap();

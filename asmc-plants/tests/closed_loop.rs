@@ -73,8 +73,9 @@ fn law9_holds_the_formation_in_f64_for_every_scenario_and_actuator() {
             assert_eq!(s.stop, Stop::Completed, "{scenario:?}/{mode:?}: {}", s.stop);
             assert_eq!(s.samples, 3601);
             if mode == ActuatorMode::Lag {
-                // Unit-gain lag: the formation is held to about a centimetre.
-                assert!(s.tail_error < 0.05, "{scenario:?}: {}", s.tail_error);
+                // Unit-gain lag: the formation is held to about a centimetre (measured 8.4 mm
+                // constant, 11.4 mm varying; asserted within about 2x of that).
+                assert!(s.tail_error < 0.025, "{scenario:?}: {}", s.tail_error);
             }
         }
     }

@@ -13,31 +13,18 @@ use asmc_verify::check::{check_trajectory, CheckConfig, GENERIC_CLAIMS};
 use asmc_verify::plant::BoxParams;
 use asmc_verify::{case::*, strategy::*};
 use nalgebra::{SVector, Vector2};
-use proptest::strategy::{Strategy, ValueTree};
-use proptest::test_runner::TestRunner;
 
 type Case9 = Case<2, LeakageLawParams<f64, 2>>;
 
+/// A law (9) case (the first the deterministic runner drew from the standard space and the
+/// informative gains), stored as data.
 fn case9() -> Case9 {
-    let strat = cases::<2, _>(
-        &CaseSpace::standard(),
-        leakage_gains::<2>(&LeakageGainSpace::informative()),
-    );
-    strat
-        .new_tree(&mut TestRunner::deterministic())
-        .unwrap()
-        .current()
+    common::stored("law9_standard_0")
 }
 
+/// A law (21) case (the first drawn from the standard space and the moderate gains), stored.
 fn case21() -> Case<2, asmc_core::BarrierLawParams<f64, 2>> {
-    let strat = cases::<2, _>(
-        &CaseSpace::standard(),
-        barrier_gains::<2>(&BarrierGainSpace::moderate()),
-    );
-    strat
-        .new_tree(&mut TestRunner::deterministic())
-        .unwrap()
-        .current()
+    common::stored("law21_standard_0")
 }
 
 /// A strict claim fails at equality and when violated by less than the tolerance; a

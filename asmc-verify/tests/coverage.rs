@@ -9,22 +9,14 @@ use asmc_verify::certificate::{
     THEOREM1_CLAIMS, THEOREM2_CLAIMS,
 };
 use asmc_verify::check::{check_trajectory, CheckConfig, TrajectoryReport};
-use asmc_verify::{case::*, strategy::*};
+use asmc_verify::case::*;
 use nalgebra::Vector2;
-use proptest::strategy::{Strategy, ValueTree};
-use proptest::test_runner::TestRunner;
 
-/// A law (9) case from the deterministic runner, 1 s (what matters here is only that the run
-/// completes inside its box, which the tests assert).
+/// A law (9) case (the first the deterministic runner drew from the standard space and the
+/// informative gains, stored as data), 1 s (what matters here is only that the run completes
+/// inside its box, which the tests assert).
 fn case9() -> Case<2, LeakageLawParams<f64, 2>> {
-    let strat = cases::<2, _>(
-        &CaseSpace::standard(),
-        leakage_gains::<2>(&LeakageGainSpace::informative()),
-    );
-    let mut c = strat
-        .new_tree(&mut TestRunner::deterministic())
-        .unwrap()
-        .current();
+    let mut c: Case<2, LeakageLawParams<f64, 2>> = common::stored("law9_standard_0");
     c.t_end = 1.0;
     c
 }

@@ -4,7 +4,6 @@ mod common;
 
 use asmc_verify::{case::*, strategy::*};
 use proptest::prelude::*;
-use proptest::strategy::ValueTree;
 use proptest::test_runner::{TestError, TestRunner};
 
 fn narrow_space() -> CaseSpace {
@@ -21,18 +20,20 @@ fn strat() -> impl Strategy<Value = Case<2, asmc_core::LeakageLawParams<f64, 2>>
     )
 }
 
+/// The README's "(19) leaves narrow boxes in 7 of 24 cases ... (9) stays inside on the same
+/// cases (smallest wall margin 0.044)": the 24 cases the deterministic runner first drew from
+/// the narrow space, stored as data (`tests/data/law9_narrow_24.json`).
 #[test]
 fn law19_leaves_the_box_where_law9_does_not() {
     let cfg = common::check_config();
-    let mut runner = TestRunner::deterministic();
-    let s = strat();
-    let n = common::case_count(24);
+    let cases: Vec<Case<2, asmc_core::LeakageLawParams<f64, 2>>> =
+        common::stored("law9_narrow_24");
+    assert_eq!(cases.len(), 24);
     let mut exits19 = 0;
     let mut worst9 = f64::INFINITY;
-    for _ in 0..n {
-        let case = s.new_tree(&mut runner).unwrap().current();
-        let r9 = verify_law9(&case, &cfg).unwrap();
-        let r19 = verify_law19(&case, &cfg).unwrap();
+    for case in &cases {
+        let r9 = verify_law9(case, &cfg).unwrap();
+        let r19 = verify_law19(case, &cfg).unwrap();
         let inv9 = r9.trajectory.claim("invariance").unwrap();
         let inv19 = r19.trajectory.claim("invariance").unwrap();
         assert!(inv9.holds(), "law (9) left the box: {inv9:?}");
@@ -53,9 +54,10 @@ fn law19_leaves_the_box_where_law9_does_not() {
         }
     }
     println!(
-        "law (19) left the box in {exits19}/{n} cases; law (9)'s smallest wall margin {worst9:.3e}"
+        "law (19) left the box in {exits19}/24 cases; law (9)'s smallest wall margin {worst9:.3e}"
     );
-    assert!(exits19 > 0, "law (19) stayed inside on all {n} cases");
+    assert_eq!(exits19, 7, "law (19) exits");
+    assert!((worst9 - 0.044).abs() < 0.0005, "law (9)'s smallest wall margin {worst9}");
 }
 
 /// proptest shrinks a case on which law (19) leaves the box (kept in

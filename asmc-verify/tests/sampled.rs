@@ -2,21 +2,12 @@
 mod common;
 
 use asmc_verify::sampled::{fit_power, sampled_band};
-use asmc_verify::{case::*, strategy::*};
-use proptest::strategy::{Strategy, ValueTree};
-use proptest::test_runner::TestRunner;
+use asmc_verify::case::*;
 
+/// Case `i` (0 or 3) of the deterministic runner's draws from the standard space and the
+/// informative gains, stored as data (`tests/data/law9_standard_<i>.json`).
 fn case(i: usize) -> Case<2, asmc_core::LeakageLawParams<f64, 2>> {
-    let strat = cases::<2, _>(
-        &CaseSpace::standard(),
-        leakage_gains::<2>(&LeakageGainSpace::informative()),
-    );
-    let mut runner = TestRunner::deterministic();
-    let mut c = strat.new_tree(&mut runner).unwrap().current();
-    for _ in 0..i {
-        c = strat.new_tree(&mut runner).unwrap().current();
-    }
-    c
+    common::stored(&format!("law9_standard_{i}"))
 }
 
 /// At moderate gains the box stays invariant at every rate tried, and the sampled band
@@ -70,7 +61,13 @@ fn high_gain_invariance_needs_a_fast_loop() {
     let law = law9(&c).unwrap();
     let plant = c.plant.plant();
     let slow = sampled_band(&plant, &law, &c.bx, c.x0(), 100.0, 20.0, 10.0).unwrap();
+    // "the state leaves the box at 100 Hz": stopped by the box monitor, not by another stop.
     assert!(!slow.completed, "100 Hz stayed inside: {slow:?}");
+    assert!(
+        slow.stop.contains("constraint violated"),
+        "100 Hz ended otherwise: {}",
+        slow.stop
+    );
     let fast = sampled_band(&plant, &law, &c.bx, c.x0(), 8000.0, 20.0, 10.0).unwrap();
     let reference = sampled_band(&plant, &law, &c.bx, c.x0(), 64000.0, 20.0, 10.0).unwrap();
     println!(

@@ -98,33 +98,54 @@ fn initial_lyapunov(
     (ev.signals.sigma.norm(), cert.lyapunov(&p), cert.k)
 }
 
-proptest! {
-    #![proptest_config(common::config(24, "proptest-regressions/theorem1.txt"))]
-
-    /// Over random plants, perturbations (Assumption 1), initial states and informative gains:
-    /// the corrected inequalities, the trajectory-dependent (a posteriori) envelope and
-    /// ultimate bound hold, the box is invariant.
-    #[test]
-    fn law9_corrected_theorem1_holds(
-        case in cases::<2, _>(&CaseSpace::standard(), leakage_gains::<2>(&LeakageGainSpace::informative()))
-    ) {
-        let r = verify_law9(&case, &common::check_config()).unwrap();
-        assert_true_claims(&case, &r)?;
-        // Tightness of the a posteriori ultimate bound: observed over guaranteed, at most 1.
-        let t = r.trajectory.claim("T1.ultimate.a_posteriori").unwrap().tightness.unwrap_or(0.0);
-        prop_assert!(t <= 1.0 + 1e-6, "tightness {t}");
-    }
-}
-
-/// A base case for the boundary-layer counterexample: wide layer, large initial gain, small
-/// perturbation bound, `beta = beta_lo`.
-fn layer_base() -> Case<2, asmc_core::LeakageLawParams<f64, 2>> {
+/// Over random plants, perturbations (Assumption 1), initial states and informative gains
+/// (`common::CENTRAL_CASES` cases, `ASMC_CASES` for more): the corrected inequalities, the
+/// trajectory-dependent (a posteriori) envelope and ultimate bound hold, the box is invariant;
+/// and the README's "Theorem 1's ultimate bound `varpi`: not falsified, tightness 0.08-0.94":
+/// the printed ultimate bound is never violated, and where it applies its tightness (worst
+/// `||sigma||` over `varpi`) spans an informative range: at least one case above 0.5 (the
+/// bound is not loose by orders of magnitude) and none below 0.01.
+#[test]
+fn law9_corrected_theorem1_holds() {
     let strat = cases::<2, _>(
         &CaseSpace::standard(),
         leakage_gains::<2>(&LeakageGainSpace::informative()),
     );
-    let mut runner = TestRunner::deterministic();
-    let mut base = proptest::strategy::ValueTree::current(&strat.new_tree(&mut runner).unwrap());
+    let mut runner = TestRunner::new(common::config(
+        common::CENTRAL_CASES,
+        "proptest-regressions/theorem1.txt",
+    ));
+    let tightness = std::cell::RefCell::new(Vec::new());
+    runner
+        .run(&strat, |case| {
+            let r = verify_law9(&case, &common::check_config()).unwrap();
+            assert_true_claims(&case, &r)?;
+            let printed = r.trajectory.claim("T1.ultimate.printed").unwrap();
+            prop_assert!(!printed.outcome.is_violated(), "{printed:?}");
+            if printed.evaluations() > 0 {
+                tightness.borrow_mut().push(printed.tightness.unwrap());
+            }
+            Ok(())
+        })
+        .unwrap();
+    let t = tightness.into_inner();
+    let (lo, hi) = t
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &q| (lo.min(q), hi.max(q)));
+    println!(
+        "printed ultimate bound: evaluated on {} cases, tightness {lo:.3}-{hi:.3}",
+        t.len()
+    );
+    assert!(!t.is_empty(), "the printed ultimate bound never applied");
+    assert!(hi > 0.5 && lo > 0.01, "tightness {lo}-{hi}");
+}
+
+/// A base case for the boundary-layer counterexample: wide layer, large initial gain, small
+/// perturbation bound, `beta = beta_lo`.
+/// Built on the stored first draw of the standard space and the informative gains.
+fn layer_base() -> Case<2, asmc_core::LeakageLawParams<f64, 2>> {
+    let mut base: Case<2, asmc_core::LeakageLawParams<f64, 2>> =
+        common::stored("law9_standard_0");
     base.gains.eps = 1.0;
     base.gains.kbar0 = 3.0;
     base.plant.perturbation.alpha_bar = 0.05;

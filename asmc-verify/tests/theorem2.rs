@@ -24,7 +24,7 @@ fn strat() -> impl Strategy<Value = Case<2, asmc_core::BarrierLawParams<f64, 2>>
 }
 
 proptest! {
-    #![proptest_config(common::config(24, "proptest-regressions/theorem2.txt"))]
+    #![proptest_config(common::config(common::CENTRAL_CASES, "proptest-regressions/theorem2.txt"))]
 
     /// `||e|| < eps_t` always (and below the proof's `eps_t q~/(varrho + q~)`), the note-2
     /// ultimate bound after `Tc`, invariance of the box; `Wdot <= 0` above the threshold (26) is

@@ -12,12 +12,15 @@ fn norm(v: [f64; 2]) -> f64 {
     v[0].hypot(v[1])
 }
 
+/// Over the five noise seeds of Table 1, both scenarios, every actuator model and both `mu`;
+/// the README's "peak `||e||` 0.61-0.90" is pinned as the range of the peaks over all runs.
 #[test]
 fn theorem2_bounds_hold_at_the_samples_of_the_30hz_loop() {
     let (eps_t, iota, tc) = (1.0, 0.1, 10.0);
+    let (mut lowest_peak, mut highest_peak) = (f64::INFINITY, 0.0f64);
     for scenario in [Scenario::Constant, Scenario::Varying] {
         for actuator in [ActuatorMode::Lag, ActuatorMode::Gain, ActuatorMode::LagBeta] {
-            for mu in [1.0, 0.75] {
+            for (mu, seed) in [1.0, 0.75].into_iter().flat_map(|mu| (1..=5).map(move |s| (mu, s))) {
                 let d = Design::Law21 {
                     mu,
                     p_form: PForm::ThetaDot,
@@ -26,12 +29,12 @@ fn theorem2_bounds_hold_at_the_samples_of_the_30hz_loop() {
                 let r = run_design::<f64>(
                     &d,
                     &GainOverrides::default(),
-                    &RunSpec::paper(scenario, actuator, 1),
+                    &RunSpec::paper(scenario, actuator, seed),
                 )
                 .unwrap();
                 assert!(
                     r.held(),
-                    "{scenario:?} {actuator:?} mu={mu}: {}",
+                    "{scenario:?} {actuator:?} mu={mu} seed={seed}: {}",
                     r.stop_detail
                 );
                 let s0 = norm(r.trace[0].sigma);
@@ -44,10 +47,12 @@ fn theorem2_bounds_hold_at_the_samples_of_the_30hz_loop() {
                     .map(|s| norm(s.sigma))
                     .fold(0.0, f64::max);
                 println!(
-                    "{scenario:?} {:>8} mu={mu}: max||e|| = {max_e:.4} (< {eps_t}), max||sigma|| after Tc = {max_sigma_after:.4} <= {bound:.4}",
+                    "{scenario:?} {:>8} mu={mu} seed={seed}: max||e|| = {max_e:.4} (< {eps_t}), max||sigma|| after Tc = {max_sigma_after:.4} <= {bound:.4}",
                     actuator.name()
                 );
                 assert!(max_e < eps_t, "||e|| reached {max_e}");
+                lowest_peak = lowest_peak.min(max_e);
+                highest_peak = highest_peak.max(max_e);
                 assert!(
                     max_sigma_after <= bound,
                     "||sigma|| = {max_sigma_after} > {bound}"
@@ -55,6 +60,11 @@ fn theorem2_bounds_hold_at_the_samples_of_the_30hz_loop() {
             }
         }
     }
+    println!("peak ||e|| over all runs: {lowest_peak:.3}-{highest_peak:.3}");
+    assert!(
+        lowest_peak > 0.55 && highest_peak < 0.95,
+        "peak ||e|| {lowest_peak}-{highest_peak}, the README states 0.61-0.90"
+    );
 }
 
 #[test]

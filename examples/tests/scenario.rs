@@ -4,7 +4,7 @@
 use asmc_examples::designs::{formation_plant, gain_defaults, run_design};
 use asmc_examples::scenario::{
     design_key, design_of_key, figure_stem, FileError, GainsFile, RunSettings, ScenarioFile,
-    CONSTANT_JSON, DESIGN_KEYS, PAPER_GAINS_JSON, VARYING_JSON,
+    CONSTANT_JSON, DESIGN_KEYS, VARYING_JSON,
 };
 use asmc_examples::table::{run_table, run_table_files, write_table_figures};
 use asmc_examples::{Design, GainOverrides, RunResult, RunSpec};
@@ -58,16 +58,21 @@ fn short(design: &Design, gains: &GainOverrides, spec: &RunSpec) -> RunResult {
 #[test]
 fn shipped_scenarios_are_the_papers() {
     for s in SCENARIOS {
+        // The shipped file against values built independently of it (the plant's and the
+        // run's constructors), not against another parse of the same text.
         let f = ScenarioFile::builtin(s);
-        assert_eq!(f, ScenarioFile::parse(shipped(s)).unwrap());
-        assert_eq!(f, ScenarioFile::named(s.name()).unwrap());
         assert_eq!(f.name, s.name());
         assert_eq!(f.plant, FormationParams::paper(s, ActuatorMode::Lag));
-        assert_eq!(f.paper_scenario(), Some(s));
         for mode in MODES {
             let g = f.clone().with_actuator(mode);
             assert_eq!(g.plant, FormationParams::paper(s, mode));
-            assert_eq!(g.paper_scenario(), Some(s));
+            // A file assembled from the constructors is recognised as the paper's scenario.
+            let assembled = ScenarioFile {
+                name: "assembled".to_string(),
+                plant: FormationParams::paper(s, mode),
+                run: RunSettings::of(&RunSpec::paper(s, mode, 1)),
+            };
+            assert_eq!(assembled.paper_scenario(), Some(s));
             for seed in [1, 7] {
                 let paper = RunSpec::paper(s, mode, seed);
                 assert_eq!(
@@ -121,8 +126,8 @@ fn a_built_in_scenario_runs_exactly_as_the_papers_spec() {
 
 #[test]
 fn shipped_gains_are_the_defaults() {
+    // The shipped file against the designs' own defaults (built without the file).
     let file = GainsFile::paper();
-    assert_eq!(file, GainsFile::parse(PAPER_GAINS_JSON).unwrap());
     assert_eq!(file, GainsFile::defaults());
     let keys: Vec<&str> = file.designs.keys().map(String::as_str).collect();
     let mut all = DESIGN_KEYS.to_vec();

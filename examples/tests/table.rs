@@ -33,9 +33,26 @@ fn json_is_identical_for_one_and_two_jobs() {
         3,
     ))
     .unwrap();
-    assert!(one.contains("rmse_mm"));
     assert_eq!(one, two);
     assert_eq!(one, three);
+    // The compared table is not a degenerate one (all lost, or empty): every row is there with
+    // both seeds, and the paper's laws (9) and (21) held every run with metrics.
+    let rows = run_table(&designs, &scenarios, &seeds, ActuatorMode::Lag, 1);
+    assert_eq!(rows.len(), designs.len() * scenarios.len());
+    assert_eq!(serde_json::to_string(&rows).unwrap(), one);
+    let paper_laws: Vec<_> = rows
+        .iter()
+        .filter(|r| r.design.starts_with("(9)") || r.design.starts_with("(21)"))
+        .collect();
+    assert_eq!(paper_laws.len(), 8, "(9) and (21) at two mu, two scenarios");
+    for r in paper_laws {
+        assert_eq!(r.runs.len(), seeds.len());
+        for run in &r.runs {
+            assert!(run.held(), "{} {}: {}", r.design, r.scenario, run.stop_detail);
+            let m = run.metrics.as_ref().expect("metrics of a held run");
+            assert!(m.rmse_mm > 0.0 && m.rmse_mm < 10.0, "{} {}: {m:?}", r.design, r.scenario);
+        }
+    }
 }
 
 #[test]

@@ -4,6 +4,15 @@
 use asmc_core::{OutputLost, Plant};
 use nalgebra::Vector2;
 
+/// The number of cases of a central property: `ASMC_CASES` if set (e.g. `ASMC_CASES=2000` for
+/// a long local run), else `PROPTEST_CASES` if set, else `default` (what CI runs, at least 64).
+pub fn case_count(default: u32) -> u32 {
+    ["ASMC_CASES", "PROPTEST_CASES"]
+        .iter()
+        .find_map(|k| std::env::var(k).ok().and_then(|v| v.parse().ok()))
+        .unwrap_or(default)
+}
+
 /// `xdot = alpha(t) + beta(t) Phi u` with `Phi = I`, latched command in the state.
 #[derive(Debug, Clone, Copy)]
 pub struct TestPlant {

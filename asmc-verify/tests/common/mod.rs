@@ -4,13 +4,17 @@
 use asmc_verify::check::{CheckConfig, TrajectoryReport};
 use proptest::test_runner::{Config, FileFailurePersistence};
 
-/// `PROPTEST_CASES` if set, else `default`.
+/// The number of cases of a property: `ASMC_CASES` if set (e.g. `ASMC_CASES=2000` for a long
+/// local run), else `PROPTEST_CASES` if set, else `default` (what CI runs).
 pub fn case_count(default: u32) -> u32 {
-    std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
+    ["ASMC_CASES", "PROPTEST_CASES"]
+        .iter()
+        .find_map(|k| std::env::var(k).ok().and_then(|v| v.parse().ok()))
         .unwrap_or(default)
 }
+
+/// The number of cases the central properties run in CI (`ASMC_CASES` overrides it).
+pub const CENTRAL_CASES: u32 = 64;
 
 /// A runner config persisting failures next to the crate (`proptest-regressions/<name>.txt`).
 pub fn config(default_cases: u32, name: &'static str) -> Config {
@@ -53,4 +57,13 @@ pub fn assert_violations_inside_layer(tag: &str, r: &TrajectoryReport) {
         "{tag}: {} violations, {inside} points inside the layer",
         printed.violations()
     );
+}
+
+/// A case stored as data in `tests/data/NAME.json`: drawn once from a strategy (the docs of
+/// each file's user say which) and kept, so that a change of proptest's generator or of a
+/// strategy cannot shift a base case silently.
+pub fn stored<T: serde::de::DeserializeOwned>(name: &str) -> T {
+    let path = format!("{}/tests/data/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
