@@ -496,27 +496,75 @@ const SAMPLED_OUTCOMES: [(f64, BarrierPolicy, usize, &str, usize); 30] = [
     (10.0, BarrierPolicy::Reject, 0, "constraint_violated", 0),
     (10.0, BarrierPolicy::Reject, 1, "constraint_violated", 0),
     (10.0, BarrierPolicy::Reject, 2, "constraint_violated", 0),
-    (10.0, BarrierPolicy::RestartReference, 0, "constraint_violated", 0),
-    (10.0, BarrierPolicy::RestartReference, 1, "constraint_violated", 0),
-    (10.0, BarrierPolicy::RestartReference, 2, "constraint_violated", 0),
+    (
+        10.0,
+        BarrierPolicy::RestartReference,
+        0,
+        "constraint_violated",
+        0,
+    ),
+    (
+        10.0,
+        BarrierPolicy::RestartReference,
+        1,
+        "constraint_violated",
+        0,
+    ),
+    (
+        10.0,
+        BarrierPolicy::RestartReference,
+        2,
+        "constraint_violated",
+        0,
+    ),
     (30.0, BarrierPolicy::Reject, 0, "completed", 0),
     (30.0, BarrierPolicy::Reject, 1, "barrier_exceeded", 0),
     (30.0, BarrierPolicy::Reject, 2, "constraint_violated", 0),
     (30.0, BarrierPolicy::RestartReference, 0, "completed", 0),
-    (30.0, BarrierPolicy::RestartReference, 1, "constraint_violated", 1),
-    (30.0, BarrierPolicy::RestartReference, 2, "constraint_violated", 0),
+    (
+        30.0,
+        BarrierPolicy::RestartReference,
+        1,
+        "constraint_violated",
+        1,
+    ),
+    (
+        30.0,
+        BarrierPolicy::RestartReference,
+        2,
+        "constraint_violated",
+        0,
+    ),
     (100.0, BarrierPolicy::Reject, 0, "completed", 0),
     (100.0, BarrierPolicy::Reject, 1, "barrier_exceeded", 0),
     (100.0, BarrierPolicy::Reject, 2, "barrier_exceeded", 0),
     (100.0, BarrierPolicy::RestartReference, 0, "completed", 0),
-    (100.0, BarrierPolicy::RestartReference, 1, "constraint_violated", 2),
-    (100.0, BarrierPolicy::RestartReference, 2, "constraint_violated", 1),
+    (
+        100.0,
+        BarrierPolicy::RestartReference,
+        1,
+        "constraint_violated",
+        2,
+    ),
+    (
+        100.0,
+        BarrierPolicy::RestartReference,
+        2,
+        "constraint_violated",
+        1,
+    ),
     (1000.0, BarrierPolicy::Reject, 0, "completed", 0),
     (1000.0, BarrierPolicy::Reject, 1, "completed", 0),
     (1000.0, BarrierPolicy::Reject, 2, "barrier_exceeded", 0),
     (1000.0, BarrierPolicy::RestartReference, 0, "completed", 0),
     (1000.0, BarrierPolicy::RestartReference, 1, "completed", 0),
-    (1000.0, BarrierPolicy::RestartReference, 2, "constraint_violated", 3),
+    (
+        1000.0,
+        BarrierPolicy::RestartReference,
+        2,
+        "constraint_violated",
+        3,
+    ),
     (10000.0, BarrierPolicy::Reject, 0, "completed", 0),
     (10000.0, BarrierPolicy::Reject, 1, "completed", 0),
     (10000.0, BarrierPolicy::Reject, 2, "completed", 0),
@@ -580,7 +628,11 @@ fn sampled_mode_measurement() {
                 );
                 if i > 0 && want_stop != "completed" {
                     // Broken within the first holds, before the barrier gain can act.
-                    assert!(r.outcome.t_end < 0.06, "fs {fs} {policy:?} case {i}: {}", r.outcome.t_end);
+                    assert!(
+                        r.outcome.t_end < 0.06,
+                        "fs {fs} {policy:?} case {i}: {}",
+                        r.outcome.t_end
+                    );
                 }
                 match r.outcome.stop {
                     Stop::Completed => {}

@@ -4,12 +4,12 @@
 mod common;
 
 use asmc_core::LeakageLawParams;
+use asmc_verify::case::*;
 use asmc_verify::certificate::{
     Certificate, ClaimOutcome, ClaimReport, ClaimSink, ClaimSpec, Coverage, FlowPoint,
     THEOREM1_CLAIMS, THEOREM2_CLAIMS,
 };
 use asmc_verify::check::{check_trajectory, CheckConfig, TrajectoryReport};
-use asmc_verify::case::*;
 use nalgebra::Vector2;
 
 /// A law (9) case (the first the deterministic runner drew from the standard space and the

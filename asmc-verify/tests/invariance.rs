@@ -26,8 +26,7 @@ fn strat() -> impl Strategy<Value = Case<2, asmc_core::LeakageLawParams<f64, 2>>
 #[test]
 fn law19_leaves_the_box_where_law9_does_not() {
     let cfg = common::check_config();
-    let cases: Vec<Case<2, asmc_core::LeakageLawParams<f64, 2>>> =
-        common::stored("law9_narrow_24");
+    let cases: Vec<Case<2, asmc_core::LeakageLawParams<f64, 2>>> = common::stored("law9_narrow_24");
     assert_eq!(cases.len(), 24);
     let mut exits19 = 0;
     let mut worst9 = f64::INFINITY;
@@ -57,7 +56,10 @@ fn law19_leaves_the_box_where_law9_does_not() {
         "law (19) left the box in {exits19}/24 cases; law (9)'s smallest wall margin {worst9:.3e}"
     );
     assert_eq!(exits19, 7, "law (19) exits");
-    assert!((worst9 - 0.044).abs() < 0.0005, "law (9)'s smallest wall margin {worst9}");
+    assert!(
+        (worst9 - 0.044).abs() < 0.0005,
+        "law (9)'s smallest wall margin {worst9}"
+    );
 }
 
 /// proptest shrinks a case on which law (19) leaves the box (kept in

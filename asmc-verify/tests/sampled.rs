@@ -1,8 +1,8 @@
 //! Sampled-data (ZOH) properties of law (9).
 mod common;
 
-use asmc_verify::sampled::{fit_power, sampled_band};
 use asmc_verify::case::*;
+use asmc_verify::sampled::{fit_power, sampled_band};
 
 /// Case `i` (0 or 3) of the deterministic runner's draws from the standard space and the
 /// informative gains, stored as data (`tests/data/law9_standard_<i>.json`).

@@ -129,9 +129,9 @@ fn law9_corrected_theorem1_holds() {
         })
         .unwrap();
     let t = tightness.into_inner();
-    let (lo, hi) = t
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &q| (lo.min(q), hi.max(q)));
+    let (lo, hi) = t.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &q| {
+        (lo.min(q), hi.max(q))
+    });
     println!(
         "printed ultimate bound: evaluated on {} cases, tightness {lo:.3}-{hi:.3}",
         t.len()
@@ -144,8 +144,7 @@ fn law9_corrected_theorem1_holds() {
 /// perturbation bound, `beta = beta_lo`.
 /// Built on the stored first draw of the standard space and the informative gains.
 fn layer_base() -> Case<2, asmc_core::LeakageLawParams<f64, 2>> {
-    let mut base: Case<2, asmc_core::LeakageLawParams<f64, 2>> =
-        common::stored("law9_standard_0");
+    let mut base: Case<2, asmc_core::LeakageLawParams<f64, 2>> = common::stored("law9_standard_0");
     base.gains.eps = 1.0;
     base.gains.kbar0 = 3.0;
     base.plant.perturbation.alpha_bar = 0.05;
@@ -252,5 +251,12 @@ fn proptest_shrinks_a_counterexample_to_printed_17() {
 fn paper_gains_make_the_bound_vacuous() {
     let k = asmc_verify::certificate::Theorem1Constants::new(0.0005, 0.025, 500.0, 0.1, 1.0, 0.5);
     assert!((k.omega1 - 2.5e-5).abs() < 1e-12, "{}", k.omega1);
-    assert!(k.varpi > 1000.0, "varpi/q* = {}", k.varpi);
+    // The README's "varpi/q* ≈ 6,325": sqrt(rho/(omega1 - omega2)) = sqrt(500/1.25e-5).
+    let closed_form = (500.0f64 / 1.25e-5).sqrt();
+    assert!(
+        (k.varpi - closed_form).abs() < 1e-6 * closed_form,
+        "varpi/q* = {}, closed form {closed_form}",
+        k.varpi
+    );
+    assert!((k.varpi - 6325.0).abs() < 1.0, "varpi/q* = {}", k.varpi);
 }

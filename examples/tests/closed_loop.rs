@@ -18,8 +18,9 @@ fn run<T: asmc_core::Real>(scenario: Scenario, mu: f64, seed: u64) -> RunResult 
 const LOWER: [f64; 2] = [-0.38, -0.47];
 const UPPER: [f64; 2] = [0.40, 0.11];
 
-/// A lower bound on the smallest wall margin of law (9)'s runs (measured: see the test output).
-const WALL_MARGIN: f64 = 0.0;
+/// A lower bound on the smallest wall margin of law (9)'s runs (measured 0.0717 in every run
+/// of the tests below: the initial transient sets it).
+const WALL_MARGIN: f64 = 0.07;
 
 /// The golden Table 1 run (`tests/golden/table1.json`) of law (9) at `mu`, `scenario`, `seed`:
 /// RMSE (mm) and MAPE (%), and the standard deviation of both over the row's five seeds.
@@ -47,7 +48,10 @@ fn golden(scenario: Scenario, mu: f64, seed: u64) -> ([f64; 2], [f64; 2]) {
         .unwrap();
     let (rmse, mape) = (of("rmse_mm"), of("mape_pct"));
     (
-        [run["rmse_mm"].as_f64().unwrap(), run["mape_pct"].as_f64().unwrap()],
+        [
+            run["rmse_mm"].as_f64().unwrap(),
+            run["mape_pct"].as_f64().unwrap(),
+        ],
         [sd(&rmse), sd(&mape)],
     )
 }

@@ -20,7 +20,10 @@ fn theorem2_bounds_hold_at_the_samples_of_the_30hz_loop() {
     let (mut lowest_peak, mut highest_peak) = (f64::INFINITY, 0.0f64);
     for scenario in [Scenario::Constant, Scenario::Varying] {
         for actuator in [ActuatorMode::Lag, ActuatorMode::Gain, ActuatorMode::LagBeta] {
-            for (mu, seed) in [1.0, 0.75].into_iter().flat_map(|mu| (1..=5).map(move |s| (mu, s))) {
+            for (mu, seed) in [1.0, 0.75]
+                .into_iter()
+                .flat_map(|mu| (1..=5).map(move |s| (mu, s)))
+            {
                 let d = Design::Law21 {
                     mu,
                     p_form: PForm::ThetaDot,
@@ -62,7 +65,7 @@ fn theorem2_bounds_hold_at_the_samples_of_the_30hz_loop() {
     }
     println!("peak ||e|| over all runs: {lowest_peak:.3}-{highest_peak:.3}");
     assert!(
-        lowest_peak > 0.55 && highest_peak < 0.95,
+        lowest_peak > 0.60 && highest_peak < 0.91,
         "peak ||e|| {lowest_peak}-{highest_peak}, the README states 0.61-0.90"
     );
 }

@@ -70,7 +70,12 @@ fn parse_rows(v: &Value) -> Vec<Row> {
         .map(|r| Row {
             design: r["design"].as_str().unwrap().to_string(),
             scenario: r["scenario"].as_str().unwrap().to_string(),
-            runs: r["runs"].as_array().unwrap().iter().map(parse_run).collect(),
+            runs: r["runs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(parse_run)
+                .collect(),
         })
         .collect()
 }
@@ -145,7 +150,12 @@ fn assert_matches_golden(name: &str, now: &[Row], gold: &[Row]) {
         for (a, b) in n.runs.iter().zip(&g.runs) {
             assert_eq!(a.seed, b.seed, "{tag}");
             assert_eq!(a.stop_reason, b.stop_reason, "{tag} seed {}", a.seed);
-            assert_eq!(a.metrics.is_some(), b.metrics.is_some(), "{tag} seed {}", a.seed);
+            assert_eq!(
+                a.metrics.is_some(),
+                b.metrics.is_some(),
+                "{tag} seed {}",
+                a.seed
+            );
             match (a.lost_at, b.lost_at) {
                 (None, None) => {}
                 (Some(x), Some(y)) => assert!(

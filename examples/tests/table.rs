@@ -48,9 +48,20 @@ fn json_is_identical_for_one_and_two_jobs() {
     for r in paper_laws {
         assert_eq!(r.runs.len(), seeds.len());
         for run in &r.runs {
-            assert!(run.held(), "{} {}: {}", r.design, r.scenario, run.stop_detail);
+            assert!(
+                run.held(),
+                "{} {}: {}",
+                r.design,
+                r.scenario,
+                run.stop_detail
+            );
             let m = run.metrics.as_ref().expect("metrics of a held run");
-            assert!(m.rmse_mm > 0.0 && m.rmse_mm < 10.0, "{} {}: {m:?}", r.design, r.scenario);
+            assert!(
+                m.rmse_mm > 0.0 && m.rmse_mm < 10.0,
+                "{} {}: {m:?}",
+                r.design,
+                r.scenario
+            );
         }
     }
 }
