@@ -4,21 +4,20 @@ mod common;
 use asmc_verify::case::*;
 use asmc_verify::sampled::{fit_power, sampled_band};
 
-/// Case `i` (0 or 3) of the deterministic runner's draws from the standard space and the
-/// informative gains, stored as data (`tests/data/law9_standard_<i>.json`).
-fn case(i: usize) -> Case<2, asmc_core::LeakageLawParams<f64, 2>> {
-    common::stored(&format!("law9_standard_{i}"))
+/// The first 8 draws of the deterministic runner from the standard space and the informative
+/// gains, stored as data (`tests/data/law9_standard_8.json`).
+fn cases8() -> Vec<Case<2, asmc_core::LeakageLawParams<f64, 2>>> {
+    common::stored("law9_standard_8")
 }
 
 /// At moderate gains the box stays invariant at every rate tried, and the sampled band
 /// `sup_{t >= 10 s} ||sigma(t_k)||` converges to the continuous-time band with an excess
 /// `|band(fs) - band(12.8 kHz)| ~ C / fs^p` with `p` between 0.9 and 1.6 on 100-1600 Hz
-/// (first-order hold and forward-Euler controller states are both O(1/fs); the test prints
-/// the measured slopes: 1.21 (r2 0.998) for case 0 and 1.04 (r2 0.9997) for case 3).
+/// (first-order hold and forward-Euler controller states are both O(1/fs)), on each of 8
+/// stored cases (the test prints the measured slopes: 1.03-1.21, r2 >= 0.998).
 #[test]
 fn band_excess_scales_with_sampling_period() {
-    for i in [0usize, 3] {
-        let mut c = case(i);
+    for (i, mut c) in cases8().into_iter().enumerate() {
         c.gains.eps = 0.01;
         let law = law9(&c).unwrap();
         let plant = c.plant.plant();
@@ -41,10 +40,13 @@ fn band_excess_scales_with_sampling_period() {
             "case {i}: band(12.8 kHz) = {:.4e}, excess {:?} at {rates:?} Hz, fit {fit:?}",
             reference.band, excess
         );
-        // Measured (printed above): slope 1.21 for case 0, 1.04 for case 3 (a first-order
-        // term plus a higher-order one at the low rates): at least first order, not second.
-        assert!(fit.slope > 0.9 && fit.slope < 1.6, "slope {fit:?}");
-        assert!(fit.r2 > 0.95, "{fit:?}");
+        // Measured (printed above): slopes 1.03-1.21 (a first-order term plus a higher-order
+        // one at the low rates): first order, not second.
+        assert!(
+            fit.slope > 0.95 && fit.slope < 1.35,
+            "case {i}: slope {fit:?}"
+        );
+        assert!(fit.r2 > 0.99, "case {i}: {fit:?}");
     }
 }
 
@@ -53,7 +55,7 @@ fn band_excess_scales_with_sampling_period() {
 /// within 2x of the 64 kHz band.
 #[test]
 fn high_gain_invariance_needs_a_fast_loop() {
-    let mut c = case(0);
+    let mut c = cases8().swap_remove(0);
     c.gains.eps = 1e-3;
     c.gains.gamma = nalgebra::Matrix2::identity() * 30.0;
     c.gains.rho = 0.05;
