@@ -1,6 +1,6 @@
 //! The notation's signal functions: `[y]^mu`, `[y]^0`, `sat` (10), at 0 and across boundaries.
 
-use asmc_core::signals::{norm, sat, sig_pow, sign, unit};
+use asmc_core::signals::{half_sq, max_one, norm, sat, sig_pow, sign, unit};
 use nalgebra::{Vector2, Vector3};
 use proptest::prelude::*;
 
@@ -76,4 +76,45 @@ proptest! {
         let outside = sat(&(d * eps * (1.0 + 1e-9)), eps);
         prop_assert!((inside - outside).norm() < 1e-8);
     }
+}
+
+/// The componentwise sign keeps each component's sign and maps 0 to 0 (killed mutants of
+/// `cargo mutants` on signals.rs: `>`/`<` swapped, the `-` of `-1` deleted).
+#[test]
+fn sign_is_componentwise() {
+    assert_eq!(
+        sign(&Vector3::new(2.5, -3.0, 0.0)),
+        Vector3::new(1.0, -1.0, 0.0)
+    );
+    assert_eq!(
+        sign(&Vector2::new(-1e-300, 1e-300)),
+        Vector2::new(-1.0, 1.0)
+    );
+}
+
+/// An infinite component makes the unit vector undefined: the non-finite path divides by the
+/// (infinite) norm, so finite components become 0 and the infinite one NaN, never an infinite
+/// "unit" vector (a killed mutant: `/` replaced by `*`).
+#[test]
+fn unit_of_an_infinite_vector_is_not_infinite() {
+    let u = unit(&Vector2::new(f64::INFINITY, 1.0));
+    assert!(u[0].is_nan(), "{u}");
+    assert_eq!(u[1], 0.0, "{u}");
+}
+
+/// `h = max(alpha0, 1)`: above 1 the argument, at or below 1 one (a killed mutant: `>`
+/// replaced by `==`).
+#[test]
+fn max_one_is_the_larger_of_a_and_one() {
+    assert_eq!(max_one(2.5), 2.5);
+    assert_eq!(max_one(1.0), 1.0);
+    assert_eq!(max_one(0.3), 1.0);
+    assert_eq!(max_one(-4.0), 1.0);
+}
+
+/// `half_sq(y) = y^T y / 2` (killed mutants: `*` replaced by `+` or `/`).
+#[test]
+fn half_sq_is_half_the_squared_norm() {
+    assert_eq!(half_sq(&Vector2::new(3.0, 4.0)), 12.5);
+    assert_eq!(half_sq(&Vector3::new(0.0, 0.0, 0.0)), 0.0);
 }
