@@ -6,6 +6,7 @@
 pub mod cli;
 pub mod designs;
 pub mod file_error;
+mod gains;
 pub mod link;
 pub mod output;
 pub mod plots;

@@ -362,7 +362,7 @@ fn check_line(at: &Location, l: &ShardLine) -> Result<(), MergeError> {
             error,
         })
     };
-    if l.seeds == 0 || l.runs % l.seeds != 0 {
+    if l.seeds == 0 || !l.runs.is_multiple_of(l.seeds) {
         return bad(format!(
             "seeds = {}: must divide runs = {} and be > 0",
             l.seeds, l.runs
