@@ -383,3 +383,23 @@ fn runs_are_deterministic_bit_for_bit() {
     let b = std::thread::spawn(run).join().unwrap();
     assert_eq!(a, b);
 }
+
+/// A monitor built around `BoxMonitor::new` (its fields are public) is checked again before a
+/// run: an inverted box is a parameter error naming the bound, not an instant violation.
+#[test]
+fn an_inverted_monitor_is_refused_before_the_run() {
+    let plant = common::test_plant();
+    let x0 = (Vector2::new(0.1, 0.1), Vector2::zeros());
+    let bad = BoxMonitor {
+        lower: Vector2::new(1.0, -1.0),
+        upper: Vector2::new(-1.0, 1.0),
+    };
+    let mut cfg = SampledConfig::new(1.0, 30.0);
+    cfg.monitor = Some(bad);
+    let e = run_sampled(&plant, &law(), &mut PerfectSensor, &mut (), x0, &cfg).unwrap_err();
+    assert_eq!(e.name, "upper[0]");
+    let mut ccfg = ContinuousConfig::new(1.0, 0.1);
+    ccfg.monitor = Some(bad);
+    let e = run_continuous(&plant, &law(), &mut (), x0, &ccfg).unwrap_err();
+    assert_eq!(e.name, "upper[0]");
+}

@@ -219,7 +219,7 @@ pub fn serve<C: FeedbackController<f64, N>, const N: usize>(
             .is_some_and(|a| a.last_valid.elapsed() >= cfg.silence)
         {
             let a = active.take().expect("checked");
-            let f = Frame::new(Kind::Command, a.session, a.seq + 1, 0.0, &zeros)
+            let f = Frame::new(Kind::Command, a.session, a.seq.wrapping_add(1), 0.0, &zeros)
                 .expect("zeros are finite");
             send(&f, a.peer, &mut report);
             let last_seq = a.seq;
@@ -411,7 +411,8 @@ pub fn serve<C: FeedbackController<f64, N>, const N: usize>(
     }
     if let Some(a) = active.take() {
         if report.end == LoopEnd::Shutdown {
-            let f = Frame::new(Kind::Stop, a.session, a.seq + 1, 0.0, &[]).expect("no payload");
+            let f = Frame::new(Kind::Stop, a.session, a.seq.wrapping_add(1), 0.0, &[])
+                .expect("no payload");
             send(&f, a.peer, &mut report);
         }
         end_session(a, SessionEnd::LoopEnded, &mut report);

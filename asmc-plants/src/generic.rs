@@ -41,10 +41,46 @@ impl<T: Real, const N: usize> StateSpace<T> for PerturbedState<T, N> {
 }
 
 /// An open box `lower < x < upper` outside which a plant's output is lost.
+///
+/// Serialised as its [`OpenBoxSpec`]: deserialising goes through [`OpenBox::new`]'s checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "OpenBoxSpec<T, N>", into = "OpenBoxSpec<T, N>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct OpenBox<T: Real, const N: usize> {
     lower: SVector<T, N>,
     upper: SVector<T, N>,
+}
+
+/// The serialised form of an [`OpenBox`]: its constructor's arguments.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct OpenBoxSpec<T: Real, const N: usize> {
+    /// Lower bounds.
+    pub lower: SVector<T, N>,
+    /// Upper bounds.
+    pub upper: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> TryFrom<OpenBoxSpec<T, N>> for OpenBox<T, N> {
+    type Error = ParamError;
+    fn try_from(s: OpenBoxSpec<T, N>) -> Result<Self, ParamError> {
+        OpenBox::new(s.lower, s.upper)
+    }
+}
+
+impl<T: Real, const N: usize> From<OpenBox<T, N>> for OpenBoxSpec<T, N> {
+    fn from(b: OpenBox<T, N>) -> Self {
+        Self {
+            lower: b.lower,
+            upper: b.upper,
+        }
+    }
 }
 
 impl<T: Real, const N: usize> OpenBox<T, N> {

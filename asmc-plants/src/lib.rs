@@ -39,9 +39,9 @@ pub mod sensor;
 
 pub use formation::{
     feasibility, ActuatorMode, ActuatorParams, BetaProfile, CameraParams, Feasibility,
-    FormationModel, FormationParams, FormationPlant, FormationState, LeaderProfile,
-    PhaseFeasibility, Pose, RelativePose, Scenario, SteadyState, CONTROL_RATE_HZ, FOCAL_LENGTH_PX,
-    NOISE_STD, RUN_LENGTH_S,
+    FormationModel, FormationModelSpec, FormationParams, FormationPlant, FormationState,
+    LeaderProfile, PhaseFeasibility, Pose, RelativePose, Scenario, SteadyState, CONTROL_RATE_HZ,
+    FOCAL_LENGTH_PX, NOISE_STD, RUN_LENGTH_S,
 };
-pub use generic::{OpenBox, PerturbedPlant, PerturbedState};
+pub use generic::{OpenBox, OpenBoxSpec, PerturbedPlant, PerturbedState};
 pub use sensor::GaussianSensor;

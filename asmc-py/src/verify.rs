@@ -97,7 +97,7 @@ fn random_n<const N: usize, L: Law<N>>(count: usize, seed: u64, t_end: f64) -> P
     space.t_end = t_end;
     space.validate().map_err(value_error)?;
     let mut r = runner(seed);
-    let mut out = Vec::with_capacity(count);
+    let mut out = Vec::new();
     for _ in 0..count {
         let c = L::random(&space, &mut r)?;
         out.push(report_json(&L::verify(&c)?)?);

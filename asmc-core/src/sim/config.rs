@@ -54,7 +54,18 @@ impl<T: Real, const N: usize> SampledConfig<T, N> {
     }
     pub(crate) fn check(&self) -> Result<(), ParamError> {
         validate::positive("fs", self.fs)?;
+        check_monitor(&self.monitor)?;
         check_run(self.t0, self.t_end, &self.integrator)
+    }
+}
+
+/// The monitor's public fields can be set around [`BoxMonitor::new`]: its rule
+/// (`lower < upper`, no NaN) is checked again before a run, so that an inverted box is a
+/// parameter error rather than an instant constraint violation.
+fn check_monitor<T: Real, const N: usize>(m: &Option<BoxMonitor<T, N>>) -> Result<(), ParamError> {
+    match m {
+        Some(b) => BoxMonitor::new(b.lower, b.upper).map(|_| ()),
+        None => Ok(()),
     }
 }
 
@@ -118,6 +129,7 @@ impl<T: Real, const N: usize> ContinuousConfig<T, N> {
     }
     pub(crate) fn check(&self) -> Result<(), ParamError> {
         validate::positive("record_dt", self.record_dt)?;
+        check_monitor(&self.monitor)?;
         check_run(self.t0, self.t_end, &self.integrator)
     }
 }

@@ -12,7 +12,7 @@ pub use feasibility::{
     feasibility, phase_feasibility, steady_state_ratio, Feasibility, PhaseFeasibility, SteadyState,
 };
 pub use kinematics::{Pose, RelativePose};
-pub use model::FormationModel;
+pub use model::{FormationModel, FormationModelSpec};
 pub use params::{
     ActuatorMode, ActuatorParams, BetaProfile, CameraParams, FormationParams, LeaderProfile,
     Scenario, UnknownName, CONTROL_RATE_HZ, FOCAL_LENGTH_PX, NOISE_STD, RUN_LENGTH_S,

@@ -12,11 +12,51 @@ use serde::{Deserialize, Serialize};
 /// `det Phi = v^2 / z_i`, so `Phi` is invertible for `v != 0`; note that the paper's box
 /// admits `v <= 0` (`v > 0.17 - 0.47`), where the feature is behind the camera and the plant's
 /// output is lost first.
+///
+/// Serialised as its [`FormationModelSpec`]: deserialising goes through
+/// [`FormationModel::new`]'s checks.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "FormationModelSpec<T>", into = "FormationModelSpec<T>")]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
 pub struct FormationModel<T: Real> {
     z_i: T,
     pi_d: Vector2<T>,
     beta_lo: T,
+}
+
+/// The serialised form of a [`FormationModel`]: its constructor's arguments.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct FormationModelSpec<T: Real> {
+    /// Feature height `z_i > 0`.
+    pub z_i: T,
+    /// Desired image point `pi_d`.
+    pub pi_d: Vector2<T>,
+    /// `beta_lo > 0`.
+    pub beta_lo: T,
+}
+
+impl<T: Real> TryFrom<FormationModelSpec<T>> for FormationModel<T> {
+    type Error = ParamError;
+    fn try_from(s: FormationModelSpec<T>) -> Result<Self, ParamError> {
+        FormationModel::new(s.z_i, s.pi_d, s.beta_lo)
+    }
+}
+
+impl<T: Real> From<FormationModel<T>> for FormationModelSpec<T> {
+    fn from(m: FormationModel<T>) -> Self {
+        Self {
+            z_i: m.z_i,
+            pi_d: m.pi_d,
+            beta_lo: m.beta_lo,
+        }
+    }
 }
 
 impl<T: Real> FormationModel<T> {
