@@ -2,8 +2,8 @@
 # CI for the Python package (asmc-py, issue 13): a virtual environment with pinned maturin,
 # pytest, numpy and dask[distributed]; the package installed from the repository with one pip
 # command (maturin builds the abi3 wheel in release mode, sharing the workspace's target dir
-# and Cargo.lock); the Python tests, compared bit for bit with the built `formation` and
-# `table1` programs.
+# and Cargo.lock). .ci/run then runs the Python tests with pytest from this environment
+# ($CARGO_TARGET_DIR/ci-python-venv).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
@@ -24,16 +24,3 @@ echo "== python: pip install ./asmc-py"
 started=$(date +%s)
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-build-isolation ./asmc-py
 echo "asmc-py built and installed in $(( $(date +%s) - started )) s"
-
-echo "== python: pytest"
-# From the tests directory, so that `import asmc` is the installed package.
-cd asmc-py/tests
-set +e
-ASMC_REQUIRE_PROGRAMS=1 "$venv/bin/python" -m pytest -q -p no:cacheprovider
-rc=$?
-set -e
-if [ "$rc" -eq 5 ]; then
-  echo "pytest collected no tests (exit 5): the Python tests are missing"
-  exit 1
-fi
-exit "$rc"
