@@ -202,6 +202,22 @@ pub enum ControlError {
         /// The barrier's width.
         limit: f64,
     },
+    /// A gain law's own condition (a user's law converts its
+    /// [`GainLaw::Error`](crate::GainLaw::Error) into this): which law, which condition, the
+    /// value that broke it and the limit. Allocation-free: the texts are `'static`.
+    #[error("t = {t}: gain law `{law}`: {condition} ({value} against the limit {limit})")]
+    GainLaw {
+        /// Time of the evaluation.
+        t: f64,
+        /// The law's name.
+        law: &'static str,
+        /// The condition met, in words.
+        condition: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The limit it was held against.
+        limit: f64,
+    },
 }
 
 impl ControlError {
@@ -211,7 +227,8 @@ impl ControlError {
             ControlError::OutsideConstraint { t, .. }
             | ControlError::SingularRegressor { t, .. }
             | ControlError::NonFinite { t, .. }
-            | ControlError::BarrierExceeded { t, .. } => t,
+            | ControlError::BarrierExceeded { t, .. }
+            | ControlError::GainLaw { t, .. } => t,
         }
     }
 }

@@ -48,8 +48,8 @@ pub mod switching;
 pub mod validate;
 
 pub use controller::{
-    BarrierPolicy, Controller, ControllerParams, ControllerState, Evaluation, FeedbackController,
-    InputMap, InputScaling, Signals, Step,
+    BarrierPolicy, Controller, ControllerBuilder, ControllerParams, ControllerState, Evaluation,
+    FeedbackController, InputMap, InputScaling, Missing, Signals, Step,
 };
 pub use error::{ControlError, ParamError};
 pub use gain::{

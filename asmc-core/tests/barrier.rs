@@ -79,6 +79,9 @@ impl Plant<f64, 2> for PerturbedPlant {
 fn ctx(e: V2, h: f64, f_norm: f64) -> GainContext<f64, 2> {
     GainContext {
         t: 1.0,
+        dt: 0.0,
+        x: V2::zeros(),
+        chi: e,
         sigma: e,
         e,
         h,
@@ -118,6 +121,9 @@ fn robust_term_of_21_tiny_e_f32() {
     let e = Vector2::<f32>::new(1e-30, -2e-30);
     let c = GainContext {
         t: 0.0f32,
+        dt: 0.0,
+        x: Vector2::zeros(),
+        chi: e,
         sigma: e,
         e,
         h: 1.0,

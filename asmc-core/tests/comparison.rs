@@ -395,6 +395,9 @@ fn constant_gain_is_a_gain_law() {
     let g = ConstantGain::new(Vector2::new(0.1, 0.16)).unwrap();
     let ctx = GainContext {
         t: 0.0,
+        dt: 0.0,
+        x: Vector2::zeros(),
+        chi: Vector2::new(1.0, 1.0),
         sigma: Vector2::new(1.0, 1.0),
         e: Vector2::new(1.0, 1.0),
         h: 1.0,

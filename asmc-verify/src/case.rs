@@ -1,11 +1,13 @@
 //! Cases (a plant, a box, an initial state, gains and a horizon, all parameters) and the
 //! paper's laws verified on them through the public API.
 
-use crate::certificate::{Certificate, Leakage, Theorem1, Theorem2};
+use crate::certificate::{Certificate, Theorem1, Theorem2};
 use crate::check::{check_trajectory, CheckConfig, TrajectoryReport};
 use crate::plant::{BoxParams, KnownModel, PlantParams};
 use asmc_constraints::{IdentityMap, LogisticBox};
-use asmc_core::{barrier_law, leakage_law, BarrierLaw, BarrierLawParams, LeakageLawParams};
+use asmc_core::{
+    barrier_law, leakage_law, BarrierLaw, BarrierLawParams, LeakageLaw, LeakageLawParams,
+};
 use asmc_core::{FeedbackController, ParamError};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
@@ -127,7 +129,7 @@ impl<const N: usize, G> Report<N, G> {
 /// Law (9) for a case: the leakage law over the case's logistic box.
 pub fn law9<const N: usize>(
     c: &Case<N, LeakageLawParams<f64, N>>,
-) -> Result<Leakage<N, KnownModel<N>, LogisticBox<f64, N>>, ParamError> {
+) -> Result<LeakageLaw<f64, N, KnownModel<N>, LogisticBox<f64, N>>, ParamError> {
     let bx = LogisticBox::new(c.bx.delta1, c.bx.delta2)?;
     leakage_law(c.plant.model(), bx, &c.gains)
 }
@@ -135,7 +137,7 @@ pub fn law9<const N: usize>(
 /// Law (19) for a case: the same gains over the identity map (the box is ignored by the law).
 pub fn law19<const N: usize>(
     c: &Case<N, LeakageLawParams<f64, N>>,
-) -> Result<Leakage<N, KnownModel<N>, IdentityMap>, ParamError> {
+) -> Result<LeakageLaw<f64, N, KnownModel<N>, IdentityMap>, ParamError> {
     leakage_law(c.plant.model(), IdentityMap, &c.gains)
 }
 

@@ -64,7 +64,7 @@
 //! ```
 //! use asmc_verify::{certificate::*, check::*, plant::*, strategy::*, case::*};
 //! use proptest::{prelude::*, test_runner::TestRunner};
-//! struct SigmaEnergy<'a>(&'a Leakage<2, KnownModel<2>, asmc_constraints::LogisticBox<f64, 2>>, f64);
+//! struct SigmaEnergy<'a>(&'a asmc_core::LeakageLaw<f64, 2, KnownModel<2>, asmc_constraints::LogisticBox<f64, 2>>, f64);
 //! const CLAIMS: [ClaimSpec; 2] = [
 //!     ClaimSpec::new("energy", "sigma^T sigma_dot <= ||sigma|| (h||f|| q* - lambda ||sigma||)"),
 //!     ClaimSpec::new("energy.outside_layer", "the same where ||sigma|| >= eps").conditional(0),

@@ -221,11 +221,7 @@ fn law9_keeps_the_feature_in_the_image_box() {
 #[allow(clippy::too_many_arguments)]
 fn u_bound_21(
     p: &Formation,
-    law: &asmc_verify::certificate::Barrier<
-        2,
-        asmc_plants::FormationModel<f64>,
-        LogisticBox<f64, 2>,
-    >,
+    law: &asmc_core::BarrierLaw<f64, 2, asmc_plants::FormationModel<f64>, LogisticBox<f64, 2>>,
     r: &asmc_core::Evaluation<
         f64,
         2,

@@ -82,6 +82,23 @@ pub trait FeedbackController<T: Real, const N: usize> {
         self.evaluate(t, x, state)
     }
 
+    /// Evaluates for one sample of a sampled loop whose controller state then takes a
+    /// forward-Euler step of length `dt` ([`FeedbackController::step`] calls it): as
+    /// [`FeedbackController::evaluate`], with the step made known to the law (the composed
+    /// [`Controller`](crate::Controller) passes it to its gain law as
+    /// [`GainContext::dt`](crate::GainContext::dt)). The default is
+    /// [`FeedbackController::evaluate`].
+    fn evaluate_sampled(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &Self::State,
+        dt: T,
+    ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
+        let _ = dt;
+        self.evaluate(t, x, state)
+    }
+
     /// Checks that a sampled loop with period `dt` (forward-Euler state updates) keeps the
     /// controller's states admissible. The default accepts every period.
     fn check_step(&self, dt: T) -> Result<(), ParamError> {
@@ -106,7 +123,7 @@ pub trait FeedbackController<T: Real, const N: usize> {
         state: &Self::State,
         dt: T,
     ) -> Result<Step<T, N, Self::State>, ControlError> {
-        let ev = self.evaluate(t, x, state)?;
+        let ev = self.evaluate_sampled(t, x, state, dt)?;
         let next = ev.state.axpy(dt, &ev.derivative);
         if !next.is_finite() {
             return Err(ControlError::NonFinite {

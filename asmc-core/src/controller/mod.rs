@@ -13,10 +13,12 @@ use crate::switching::Switching;
 use crate::validate;
 use nalgebra::SVector;
 
+mod builder;
 mod feedback;
 mod params;
 mod state;
 
+pub use builder::{ControllerBuilder, Missing};
 pub use feedback::{Evaluation, FeedbackController, Signals, Step};
 pub use params::{BarrierPolicy, ControllerParams, InputMap, InputScaling};
 pub use state::{ControllerState, StateOf};
@@ -33,8 +35,9 @@ pub use state::{ControllerState, StateOf};
 /// saturation (10), this is law (9); with the identity map instead, law (19); with a time-base
 /// generator reference, the barrier gain and the unit vector, law (21).
 ///
-/// The fields are private: a controller is built by [`Controller::new`] (or a law function of
-/// [`laws`](crate::laws)), which checks the composition, and read through accessors. One part
+/// The fields are private: a controller is built by [`Controller::builder`] (parts by name,
+/// a missing part a compile error), [`Controller::new`] (all parts at once) or a law function of
+/// [`laws`](crate::laws), each of which checks the composition, and read through accessors. One part
 /// is replaced with `with_model`, `with_map`, `with_surface`, `with_reference`, `with_gain`,
 /// `with_switching` or `with_params`, which keep every check: the parts are validated types,
 /// so swapping a map, surface, reference, gain or switching cannot break the composition's
@@ -115,6 +118,7 @@ where
         x: &SVector<T, N>,
         state: &StateOf<S, R, G, T, N>,
         transitions: bool,
+        dt: T,
     ) -> Result<Evaluation<T, N, StateOf<S, R, G, T, N>>, ControlError> {
         check_finite(t, x, "measurement x")?;
         let zeta = self.map.to_unconstrained(x, t)?;
@@ -132,6 +136,9 @@ where
         let mut kappa = self.reference.value(t, &st.reference);
         let mut ctx = GainContext {
             t,
+            dt,
+            x: *x,
+            chi,
             sigma,
             e: sigma - kappa,
             h,
@@ -140,7 +147,7 @@ where
         if transitions {
             st.gain = self.gain.update(&ctx, &st.gain);
         }
-        let gain = match self.gain.gain(&ctx, &st.gain) {
+        let gain = match self.gain.gain(&ctx, &st.gain).map_err(Into::into) {
             Ok(k) => k,
             Err(ControlError::BarrierExceeded { .. })
                 if transitions && self.params.barrier == BarrierPolicy::RestartReference =>
@@ -149,7 +156,7 @@ where
                 restarted = true;
                 kappa = self.reference.value(t, &st.reference);
                 ctx.e = sigma - kappa;
-                self.gain.gain(&ctx, &st.gain)?
+                self.gain.gain(&ctx, &st.gain).map_err(Into::into)?
             }
             Err(err) => return Err(err),
         };
@@ -362,7 +369,17 @@ where
         x: &SVector<T, N>,
         state: &Self::State,
     ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
-        self.evaluate_with(t, x, state, true)
+        self.evaluate_with(t, x, state, true, T::zero())
+    }
+
+    fn evaluate_sampled(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &Self::State,
+        dt: T,
+    ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
+        self.evaluate_with(t, x, state, true, dt)
     }
 
     fn evaluate_stage(
@@ -371,7 +388,7 @@ where
         x: &SVector<T, N>,
         state: &Self::State,
     ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
-        self.evaluate_with(t, x, state, false)
+        self.evaluate_with(t, x, state, false, T::zero())
     }
 
     fn check_step(&self, dt: T) -> Result<(), ParamError> {

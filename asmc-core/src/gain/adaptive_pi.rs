@@ -113,6 +113,7 @@ impl<T: Real> From<AdaptivePiGain<T>> for AdaptivePiGainSpec<T> {
 
 impl<T: Real, const N: usize> GainLaw<T, N> for AdaptivePiGain<T> {
     type State = T;
+    type Error = ControlError;
     fn initial_state(&self) -> T {
         self.khat0
     }

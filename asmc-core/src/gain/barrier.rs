@@ -24,7 +24,10 @@ use serde::{Deserialize, Serialize};
 /// use asmc_core::{BarrierGain, GainContext, GainLaw, Gain};
 /// use nalgebra::Vector2;
 /// let g = BarrierGain::new(0.015, 1.0).unwrap();
-/// let ctx = GainContext { t: 0.0, sigma: Vector2::zeros(), e: Vector2::new(0.3, 0.4), h: 1.0, f_norm: 2.0 };
+/// let ctx = GainContext {
+///     t: 0.0, dt: 0.0, x: Vector2::zeros(), chi: Vector2::zeros(),
+///     sigma: Vector2::zeros(), e: Vector2::new(0.3, 0.4), h: 1.0, f_norm: 2.0,
+/// };
 /// let k = GainLaw::<f64, 2>::gain(&g, &ctx, &()).unwrap();
 /// assert_eq!(k, Gain::NormProportional(0.015 * 2.0 / 0.5));
 /// let far = GainContext { e: Vector2::new(0.6, 0.8), ..ctx };
@@ -152,6 +155,7 @@ impl<T: Real> From<BarrierGain<T>> for BarrierGainSpec<T> {
 
 impl<T: Real, const N: usize> GainLaw<T, N> for BarrierGain<T> {
     type State = ();
+    type Error = ControlError;
     fn initial_state(&self) {}
     #[inline]
     fn gain(&self, ctx: &GainContext<T, N>, _state: &()) -> Result<Gain<T, N>, ControlError> {

@@ -84,6 +84,7 @@ impl<T: Real, const N: usize> From<ConstantGain<T, N>> for ConstantGainSpec<T, N
 
 impl<T: Real, const N: usize> GainLaw<T, N> for ConstantGain<T, N> {
     type State = ();
+    type Error = ControlError;
     fn initial_state(&self) {}
     #[inline]
     fn gain(&self, _ctx: &GainContext<T, N>, _s: &()) -> Result<Gain<T, N>, ControlError> {

@@ -35,10 +35,26 @@ pub use leakage::{LeakageGain, LeakageGainSpec};
 pub use obeid::{ObeidGain, ObeidGainSpec, ObeidState};
 
 /// What a gain law sees at one evaluation.
+///
+/// The controller fills every field at each evaluation; a test or a hand-written design builds
+/// one as a struct literal.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GainContext<T: Real, const N: usize> {
     /// Time.
     pub t: T,
+    /// The step the controller's state is about to take: the sample period `1/fs` when a
+    /// sampled loop steps the controller ([`FeedbackController::step`](crate::FeedbackController::step),
+    /// through [`evaluate_sampled`](crate::FeedbackController::evaluate_sampled)), and **zero in
+    /// continuous time** ([`evaluate`](crate::FeedbackController::evaluate),
+    /// [`evaluate_stage`](crate::FeedbackController::evaluate_stage)): the continuous-time law
+    /// has no step, its state moves by the derivative the law returns, integrated by whoever
+    /// runs it. A law that uses `dt` (to bound a one-step jump, say) reads `0` as "no step".
+    pub dt: T,
+    /// The measured state `x` the controller was evaluated at.
+    pub x: SVector<T, N>,
+    /// The unconstrained error `chi = zeta - zeta0` (`zeta = Psi^{-1}(x, t)`, the map's
+    /// coordinates; `chi = x - zeta0` over the identity map).
+    pub chi: SVector<T, N>,
     /// The sliding variable `sigma`.
     pub sigma: SVector<T, N>,
     /// The error the robust term acts on, `e = sigma - kappa` (`= sigma` without a reference).
@@ -50,9 +66,19 @@ pub struct GainContext<T: Real, const N: usize> {
 }
 
 /// An adaptive (or state-dependent) gain with its own state.
+///
+/// A law's own failure is its associated [`Error`](GainLaw::Error): the library's laws use
+/// [`ControlError`] itself; a user's law may declare its own error type (allocation-free,
+/// `no_std`: a `Copy` enum, say) and convert it into a [`ControlError`] (typically
+/// [`ControlError::GainLaw`], which carries the law's name, the condition, the value and the
+/// limit), which is what the controller returns from its control step. The guide
+/// ([`guide`](crate::guide)) writes one.
 pub trait GainLaw<T: Real, const N: usize> {
     /// The gain's state (an adaptive gain, a phase flag, or nothing).
     type State: StateSpace<T> + Copy + PartialEq;
+    /// What [`gain`](GainLaw::gain) returns when it cannot form the gain; converted into a
+    /// [`ControlError`] by the controller.
+    type Error: Into<ControlError>;
     /// The state at the start of a run.
     fn initial_state(&self) -> Self::State;
     /// Discrete transitions taken at an evaluation before the gain is formed (a one-shot phase
@@ -63,12 +89,10 @@ pub trait GainLaw<T: Real, const N: usize> {
         *state
     }
     /// The gain. A barrier gain evaluated beyond its barrier returns
-    /// [`ControlError::BarrierExceeded`].
-    fn gain(
-        &self,
-        ctx: &GainContext<T, N>,
-        state: &Self::State,
-    ) -> Result<Gain<T, N>, ControlError>;
+    /// [`ControlError::BarrierExceeded`]; a law may fail on a condition of its own with its
+    /// [`Error`](GainLaw::Error).
+    fn gain(&self, ctx: &GainContext<T, N>, state: &Self::State)
+        -> Result<Gain<T, N>, Self::Error>;
     /// The state's time derivative.
     fn state_derivative(&self, ctx: &GainContext<T, N>, state: &Self::State) -> Self::State;
     /// Checks that one forward-Euler step of length `dt` keeps the state admissible (a sampled

@@ -160,6 +160,18 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         x: &SVector<T, N>,
         state: &Self::State,
     ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
+        self.evaluate_sampled(t, x, state, T::zero())
+    }
+
+    /// The law with the step `dt` in its gain's context (zero from
+    /// [`evaluate`](FeedbackController::evaluate): continuous time).
+    fn evaluate_sampled(
+        &self,
+        t: T,
+        x: &SVector<T, N>,
+        state: &Self::State,
+        dt: T,
+    ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
         check_finite(t, x, "measurement x")?;
         let zeta = self.map.to_unconstrained(x, t)?;
         let chi = zeta - self.map.origin(t);
@@ -168,6 +180,9 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         let h = max_one(self.model.alpha0(x));
         let ctx = GainContext {
             t,
+            dt,
+            x: *x,
+            chi,
             sigma: chi,
             e: chi,
             h,
@@ -175,7 +190,7 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         };
         let mut st = *state;
         st.gain = self.gain.update(&ctx, &st.gain);
-        let gain = self.gain.gain(&ctx, &st.gain)?;
+        let gain = self.gain.gain(&ctx, &st.gain).map_err(Into::into)?;
         let p = Linear.apply(&gain, &chi);
         let p_x = match self.form {
             ProportionalForm::Gradient => p.component_div(&self.map.jacobian(&zeta, t)),

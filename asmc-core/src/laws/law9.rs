@@ -61,7 +61,8 @@ impl<T: Real, const N: usize> LeakageLawParams<T, N> {
     }
 }
 
-/// Law (9) (with a logistic box) or (19) (with the identity map).
+/// Law (9) (with a logistic box) or (19) (with the identity map): one type, the map a
+/// parameter. The only name of this composition's type.
 pub type LeakageLaw<T, const N: usize, Mo, Ma> = Controller<
     Mo,
     Ma,
@@ -77,6 +78,10 @@ pub type LeakageLaw<T, const N: usize, Mo, Ma> = Controller<
 ///
 /// `v = -Gamma sigma - Kbar h ||f|| sat(sigma/eps) - Omega [chi]^mu`,
 /// `u = beta_lo^{-1} Phi^{-1} Lambda Psi_zeta v` (law (9)).
+///
+/// Law (19) is this law over the identity map (`Lambda Psi_zeta = I`, `chi = x`, `||f|| =
+/// sqrt(n + ||Omega [x]^mu||^2)`): `leakage_law(model, IdentityMap, &params)`, or
+/// `law9.with_map(IdentityMap)`; there is no separate function for it.
 pub fn leakage_law<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>>(
     model: Mo,
     map: Ma,
@@ -84,13 +89,10 @@ pub fn leakage_law<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T
 ) -> Result<LeakageLaw<T, N, Mo, Ma>, ParamError> {
     validate::spd("Gamma", &p.gamma)?;
     validate::positive("beta_lo", model.beta_lo())?;
-    Controller::new(
-        model,
-        map,
-        PiSurface::new(p.omega, p.mu)?,
-        ZeroReference,
-        LeakageGain::new(p.eta, p.rho, p.kbar0)?,
-        Saturation::new(p.eps)?,
-        ControllerParams::new().with_gamma(p.gamma),
-    )
+    Controller::builder(model, map)
+        .surface(PiSurface::new(p.omega, p.mu)?)
+        .gain(LeakageGain::new(p.eta, p.rho, p.kbar0)?)
+        .switching(Saturation::new(p.eps)?)
+        .params(ControllerParams::new().with_gamma(p.gamma))
+        .build()
 }

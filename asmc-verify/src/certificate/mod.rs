@@ -12,9 +12,10 @@
 //! [`ClaimOutcome`] in every [`ClaimReport`], [`ClaimSink`]; and the shared helpers [`sigma_rate`], [`lambda_min`] and
 //! [`PerturbationScale`]); the paper's two certificates live in their own files and are
 //! re-exported here: Theorem 1 for the leakage laws (9)/(19) (`theorem1.rs`: [`Theorem1`],
-//! [`Theorem1Constants`], [`THEOREM1_CLAIMS`], [`Theorem1Memory`], the law alias [`Leakage`])
+//! [`Theorem1Constants`], [`THEOREM1_CLAIMS`], [`Theorem1Memory`]; the law's type is
+//! `asmc_core::LeakageLaw<f64, ..>`)
 //! and Theorem 2 for the barrier law (21) (`theorem2.rs`: [`Theorem2`], [`Theorem2Constants`],
-//! [`THEOREM2_CLAIMS`], [`Theorem2Memory`], the law alias [`Barrier`]).
+//! [`THEOREM2_CLAIMS`], [`Theorem2Memory`]; the law's type is `asmc_core::BarrierLaw<f64, ..>`).
 
 use asmc_core::{ConstraintMap, Controller, Evaluation, SlidingSurface};
 use nalgebra::{DMatrix, SMatrix, SVector};
@@ -26,8 +27,8 @@ mod theorem2;
 
 pub use claim::{ClaimOutcome, ClaimReport, ClaimSpec, Coverage};
 pub use sink::{ClaimIndexError, ClaimSink};
-pub use theorem1::{Leakage, Theorem1, Theorem1Constants, Theorem1Memory, THEOREM1_CLAIMS};
-pub use theorem2::{Barrier, Theorem2, Theorem2Constants, Theorem2Memory, THEOREM2_CLAIMS};
+pub use theorem1::{Theorem1, Theorem1Constants, Theorem1Memory, THEOREM1_CLAIMS};
+pub use theorem2::{Theorem2, Theorem2Constants, Theorem2Memory, THEOREM2_CLAIMS};
 
 /// The closed loop at one instant.
 #[derive(Debug)]

@@ -7,10 +7,7 @@ use super::{
     controller_sigma_rate, lambda_min, Certificate, ClaimSink, ClaimSpec, FlowPoint,
     PerturbationScale,
 };
-use asmc_core::{
-    gain::LeakageGain, ConstraintMap, Controller, ControllerParams, ControllerState, Model,
-    PiSurface, Saturation, ZeroReference,
-};
+use asmc_core::{ConstraintMap, ControllerState, LeakageLaw, Model};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -82,17 +79,6 @@ impl Theorem1Constants {
     }
 }
 
-/// The leakage law (9)/(19) as composed by `asmc_core::leakage_law`.
-pub type Leakage<const N: usize, Mo, Ma> = Controller<
-    Mo,
-    Ma,
-    PiSurface<f64, N>,
-    ZeroReference,
-    LeakageGain<f64>,
-    Saturation<f64>,
-    ControllerParams<f64, N>,
->;
-
 /// Theorem 1's certificate for the leakage law (9) (logistic box) or (19) (identity):
 /// `V = 0.5 sigma^T sigma + (Kbar - q*)^2/(2 eta)`,
 /// `Vdot = sigma^T sigma_dot + (Kbar - q*) Kbar_dot / eta` evaluated exactly.
@@ -134,7 +120,7 @@ pub type Leakage<const N: usize, Mo, Ma> = Controller<
 /// [`ClaimReport::a_posteriori`]: super::ClaimReport::a_posteriori
 #[derive(Debug, Clone, Copy)]
 pub struct Theorem1<'a, const N: usize, Mo, Ma> {
-    law: &'a Leakage<N, Mo, Ma>,
+    law: &'a LeakageLaw<f64, N, Mo, Ma>,
     /// The constants.
     pub k: Theorem1Constants,
 }
@@ -193,12 +179,12 @@ where
     Ma: ConstraintMap<f64, N> + PerturbationScale,
 {
     /// The certificate for `law` under the stated assumptions, with `omega2 = omega1/2`.
-    pub fn new(law: &'a Leakage<N, Mo, Ma>, a: &crate::plant::Assumptions) -> Self {
+    pub fn new(law: &'a LeakageLaw<f64, N, Mo, Ma>, a: &crate::plant::Assumptions) -> Self {
         Self::with_omega2(law, a, 0.5)
     }
     /// The same with `omega2 = fraction * omega1`, `0 < fraction < 1`.
     pub fn with_omega2(
-        law: &'a Leakage<N, Mo, Ma>,
+        law: &'a LeakageLaw<f64, N, Mo, Ma>,
         a: &crate::plant::Assumptions,
         fraction: f64,
     ) -> Self {

@@ -7,24 +7,10 @@ use super::{
     controller_sigma_rate, Certificate, ClaimSink, ClaimSpec, FlowPoint, PerturbationScale,
 };
 use asmc_core::{
-    generator::{GeneratorState, TimeBaseGenerator},
-    BarrierGain, ConstraintMap, Controller, ControllerParams, ControllerState, Model, PiSurface,
-    Reference, UnitVector,
+    generator::GeneratorState, BarrierLaw, ConstraintMap, ControllerState, Model, Reference,
 };
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
-
-/// The barrier law (21) as composed in asmc-core: PI surface, time-base generator, barrier
-/// gain, unit vector.
-pub type Barrier<const N: usize, Mo, Ma> = Controller<
-    Mo,
-    Ma,
-    PiSurface<f64, N>,
-    TimeBaseGenerator<f64>,
-    BarrierGain<f64>,
-    UnitVector,
-    ControllerParams<f64, N>,
->;
 
 /// The constants of Theorem 2 for law (21): the barrier gain's `eps_t` and `varrho`, the
 /// time-base generator's `iota` and `Tc`, and reading 3's `q*`.
@@ -59,7 +45,7 @@ pub struct Theorem2Constants {
 /// is then vacuous, and reported as [`ClaimOutcome::NotEvaluated`](super::ClaimOutcome).
 #[derive(Debug, Clone, Copy)]
 pub struct Theorem2<'a, const N: usize, Mo, Ma> {
-    law: &'a Barrier<N, Mo, Ma>,
+    law: &'a BarrierLaw<f64, N, Mo, Ma>,
     /// The constants.
     pub k: Theorem2Constants,
 }
@@ -99,7 +85,7 @@ where
     Ma: ConstraintMap<f64, N> + PerturbationScale,
 {
     /// The certificate for `law` under the stated assumptions.
-    pub fn new(law: &'a Barrier<N, Mo, Ma>, a: &crate::plant::Assumptions) -> Self {
+    pub fn new(law: &'a BarrierLaw<f64, N, Mo, Ma>, a: &crate::plant::Assumptions) -> Self {
         let k = Theorem2Constants {
             eps_t: law.gain().eps_t(),
             varrho: law.gain().varrho(),
