@@ -35,6 +35,7 @@ pub mod gain;
 pub mod generator;
 pub mod laws;
 pub mod map;
+pub mod metrics;
 pub mod model;
 pub mod plant;
 pub mod real;
@@ -46,6 +47,11 @@ pub mod state;
 pub mod surface;
 pub mod switching;
 pub mod validate;
+
+/// The nalgebra this crate is built with: use `asmc_core::nalgebra::{SVector, ..}` in your
+/// crate so that its vectors and matrices are the types asmc's traits take (a different
+/// nalgebra version in a dependent crate gives E0308, "multiple versions of crate").
+pub use nalgebra;
 
 pub use controller::{
     BarrierPolicy, Controller, ControllerBuilder, ControllerParams, ControllerState, Evaluation,

@@ -1,5 +1,6 @@
 //! One formation run of any controller, with its trace and the Table 1 metrics.
 
+use asmc_core::metrics::{self, Window};
 use asmc_core::real::{c, to_f64};
 use asmc_core::sim::{run_sampled, BoxMonitor, Integrator, Sample, SampledConfig, Stop};
 use asmc_core::{ControlError, FeedbackController, ParamError, PerfectSensor, Real, Sensor};
@@ -131,9 +132,10 @@ pub struct Metrics {
     pub rmse_mm: f64,
     /// Mean of `||r_ij - r_d|| / ||r_d||` (%).
     pub mape_pct: f64,
-    /// Euclidean norm of the sequence of `b_cmd` samples.
+    /// Euclidean norm of the sequence of `b_cmd` samples held in the window (the command
+    /// computed at the run's end is never applied and not counted).
     pub effort_b: f64,
-    /// Euclidean norm of the sequence of `w_cmd` samples.
+    /// Euclidean norm of the sequence of `w_cmd` samples held in the window (likewise).
     pub effort_w: f64,
     /// Samples in the window.
     pub samples: usize,
@@ -251,7 +253,7 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     let r_d = plant.desired_position();
     let r_d_norm = to_f64(r_d.norm());
     let metrics = completed
-        .then(|| metrics(&trace, spec.t_end - spec.window, r_d_norm))
+        .then(|| metrics(&trace, spec.t_end - spec.window, spec.t_end, r_d_norm))
         .filter(|m| m.samples > 0);
     Ok(RunResult {
         design: design.to_string(),
@@ -266,25 +268,27 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     })
 }
 
-/// RMSE, MAPE and efforts over the samples with `t >= t_from` (NaN means if there are none;
-/// [`simulate`] reports `None` then).
-pub fn metrics(trace: &[TraceRow], t_from: f64, r_d_norm: f64) -> Metrics {
-    let w: Vec<&TraceRow> = trace.iter().filter(|r| r.t >= t_from - 1e-9).collect();
-    // With no sample in the window every mean is NaN (0/0), never a fabricated 0.
-    let n = w.len() as f64;
-    let sq: f64 = w
-        .iter()
-        .map(|r| r.r_err[0].powi(2) + r.r_err[1].powi(2))
-        .sum();
-    let ape: f64 = w
-        .iter()
-        .map(|r| (r.r_err[0].powi(2) + r.r_err[1].powi(2)).sqrt() / r_d_norm)
-        .sum();
+/// RMSE, MAPE and efforts over the samples in `[t_from, t_end]` (NaN if there are none;
+/// [`simulate`] reports `None` then), by [`asmc_core::metrics`]. The efforts count the
+/// commands actually held: the one computed at `t_end` is never applied.
+pub fn metrics(trace: &[TraceRow], t_from: f64, t_end: f64, r_d_norm: f64) -> Metrics {
+    let Ok(window) = Window::new(t_from, t_end).and_then(|w| w.with_tolerance(1e-9)) else {
+        return Metrics {
+            rmse_mm: f64::NAN,
+            mape_pct: f64::NAN,
+            effort_b: f64::NAN,
+            effort_w: f64::NAN,
+            samples: 0,
+        };
+    };
+    let errors = || trace.iter().map(|r| (r.t, Vector2::from(r.r_err)));
+    let effort = metrics::effort(&window, trace.iter().map(|r| (r.t, Vector2::from(r.u))))
+        .unwrap_or(Vector2::repeat(f64::NAN));
     Metrics {
-        rmse_mm: 1000.0 * (sq / n).sqrt(),
-        mape_pct: 100.0 * ape / n,
-        effort_b: w.iter().map(|r| r.u[0].powi(2)).sum::<f64>().sqrt(),
-        effort_w: w.iter().map(|r| r.u[1].powi(2)).sum::<f64>().sqrt(),
-        samples: w.len(),
+        rmse_mm: 1000.0 * metrics::rmse(&window, errors()).unwrap_or(f64::NAN),
+        mape_pct: metrics::mape_pct(&window, errors(), r_d_norm).unwrap_or(f64::NAN),
+        effort_b: effort[0],
+        effort_w: effort[1],
+        samples: trace.iter().filter(|r| window.contains(r.t)).count(),
     }
 }

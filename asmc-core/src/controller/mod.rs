@@ -16,11 +16,13 @@ use nalgebra::SVector;
 mod builder;
 mod feedback;
 mod params;
+pub mod preflight;
 mod state;
 
 pub use builder::{ControllerBuilder, Missing};
 pub use feedback::{Evaluation, FeedbackController, Signals, Step};
 pub use params::{BarrierPolicy, ControllerParams, InputMap, InputScaling};
+pub use preflight::{Preflight, PreflightConfig, PreflightError, PreflightWarning};
 pub use state::{ControllerState, StateOf};
 
 /// The composed controller:

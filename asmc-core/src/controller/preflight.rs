@@ -1,0 +1,277 @@
+//! The sampling pre-flight: does a sampled loop at `fs`, its controller states advanced by
+//! forward Euler, keep the first steps admissible? A prediction from the gains, the model's
+//! bounds and the rate, before any run.
+//!
+//! # The rule
+//!
+//! With `dt = 1/fs`, the plant bounds of Assumption 1 (`||alpha|| <= max(alpha0(x), 1)
+//! alpha_bar`, `beta_lo <= beta <= beta_hi`) and the box `(lower, upper)` of the controller's
+//! map, the pre-flight follows `steps` samples `k = 0, 1, ..` from `(t0, x0)`:
+//!
+//! 1. the controller's own step rule ([`FeedbackController::check_step`], e.g. law (9)'s
+//!    `rho eta dt < 1`) must accept `dt`;
+//! 2. the controller is stepped at `x_k` exactly as the loop will do it
+//!    ([`FeedbackController::step`]): the command `u_k`, the gain `K_k` and the next state; an
+//!    error (a barrier reached, say) is a refusal;
+//! 3. **the state's one-step move**: over the hold the state moves at most
+//!    `m_i = dt (max(alpha0(x_k), 1) alpha_bar + beta_hi |(Phi(x_k) u_k)_i|)` on channel `i`,
+//!    held against the distance to the walls `d_i = min(x_i - lower_i, upper_i - x_i)` in the
+//!    map's coordinates: `m_i >= d_i` (the hold can leave the box) is a refusal
+//!    ([`PreflightError::LeavesBox`]), `m_i > warn_fraction d_i` a warning;
+//! 4. **the gain's one-step jump**: `|K_{k+1}| / |K_k|` above `max_gain_ratio` is a warning
+//!    ([`PreflightWarning::GainJump`]);
+//! 5. the next sample is predicted on the worst side: `x_{k+1} = x_k + dt beta_hi Phi u_k`,
+//!    then moved by the perturbation's bound toward the nearer wall on every channel.
+//!
+//! # Limits
+//!
+//! Step 0 is a bound, not a prediction: with `Phi` and `alpha0` constant over the hold (or
+//! bounded there by their values at `x_0`), a plant that meets the bounds cannot leave the box
+//! during the first hold when the pre-flight passes (a proptest checks it). Later steps follow
+//! one predicted worst-side point, not the set of reachable states: a plant that moves
+//! elsewhere meets a different command, so for `k >= 1` the pre-flight is a strong hint, not
+//! a guarantee. It knows nothing of the plant's actuator dynamics (a lag or a delay between
+//! `u` and the state), of measurement noise, or of steps after `steps`; the theorems speak of
+//! continuous time and are not checked here. Without a box (the identity map) only rules 1, 2
+//! and 4 apply.
+
+use super::{Controller, ControllerParams};
+use crate::controller::FeedbackController;
+use crate::error::{ControlError, ParamError};
+use crate::gain::GainLaw;
+use crate::map::ConstraintMap;
+use crate::model::Model;
+use crate::real::{c, to_f64, Real};
+use crate::reference::Reference;
+use crate::signals::max_one;
+use crate::surface::SlidingSurface;
+use crate::switching::Switching;
+use crate::validate;
+use nalgebra::SVector;
+
+/// What the pre-flight is given beside the controller: the rate and the plant's bounds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreflightConfig<T: Real> {
+    /// The sampling rate `fs` (Hz).
+    pub fs: T,
+    /// `alpha_bar` of Assumption 1: `||alpha|| <= max(alpha0(x), 1) alpha_bar`.
+    pub alpha_bar: T,
+    /// The input gain's upper bound `beta_hi` (`>= beta_lo`).
+    pub beta_hi: T,
+    /// How many samples to follow (default 3).
+    pub steps: usize,
+    /// A move above this fraction of the distance to a wall warns (default 0.5).
+    pub warn_fraction: T,
+    /// A one-step growth of the gain's magnitude above this factor warns (default 10).
+    pub max_gain_ratio: T,
+}
+
+impl<T: Real> PreflightConfig<T> {
+    /// The rate and the bounds, checked: `fs > 0`, `alpha_bar >= 0`, `beta_hi > 0` (finite);
+    /// 3 steps, warnings at half the distance to a wall and at a tenfold gain jump.
+    ///
+    /// ```
+    /// use asmc_core::controller::PreflightConfig;
+    /// assert!(PreflightConfig::new(30.0, 0.1, 1.2).is_ok());
+    /// assert_eq!(PreflightConfig::new(0.0, 0.1, 1.2).unwrap_err().name(), "fs");
+    /// ```
+    pub fn new(fs: T, alpha_bar: T, beta_hi: T) -> Result<Self, ParamError> {
+        Ok(Self {
+            fs: validate::positive("fs", fs)?,
+            alpha_bar: validate::non_negative("alpha_bar", alpha_bar)?,
+            beta_hi: validate::positive("beta_hi", beta_hi)?,
+            steps: 3,
+            warn_fraction: c(0.5),
+            max_gain_ratio: c(10.0),
+        })
+    }
+    /// The same, following `steps` samples (`1 ..= 10_000`).
+    pub fn with_steps(mut self, steps: usize) -> Result<Self, ParamError> {
+        if !(1..=10_000).contains(&steps) {
+            return Err(ParamError::new("steps", steps, "in 1 ..= 10000"));
+        }
+        self.steps = steps;
+        Ok(self)
+    }
+}
+
+/// Why the pre-flight refuses a rate, with the numbers.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PreflightError {
+    /// The configuration or the controller's own step rule refuses the rate (law (9):
+    /// `rho eta / fs < 1`), or `beta_hi < beta_lo`.
+    #[error("{0}")]
+    Parameter(ParamError),
+    /// The controller failed at a predicted sample.
+    #[error("pre-flight step {step}: {error}")]
+    Controller {
+        /// The sample (0 = the start).
+        step: usize,
+        /// What the controller returned.
+        error: ControlError,
+    },
+    /// One hold can carry the state to or past a wall.
+    #[error(
+        "pre-flight step {step} (t = {t}): channel {channel} can move {move_bound} in one \
+         sample at fs = {fs} but is {distance} from the wall (gain {gain})"
+    )]
+    LeavesBox {
+        /// The sample.
+        step: usize,
+        /// Its time.
+        t: f64,
+        /// The channel.
+        channel: usize,
+        /// The bound `m_i` on the move over the hold.
+        move_bound: f64,
+        /// The distance `d_i` to the nearer wall.
+        distance: f64,
+        /// The gain's magnitude at that sample.
+        gain: f64,
+        /// The rate.
+        fs: f64,
+    },
+}
+
+/// A pre-flight's warning: admissible, but close.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PreflightWarning {
+    /// A hold can carry the state more than `warn_fraction` of the way to a wall.
+    NearWall {
+        /// The sample.
+        step: usize,
+        /// Its time.
+        t: f64,
+        /// The channel.
+        channel: usize,
+        /// The bound on the move.
+        move_bound: f64,
+        /// The distance to the nearer wall.
+        distance: f64,
+    },
+    /// The gain's magnitude grew by more than `max_gain_ratio` in one sample.
+    GainJump {
+        /// The sample at which the larger gain was formed.
+        step: usize,
+        /// Its time.
+        t: f64,
+        /// The gain at the sample before.
+        from: f64,
+        /// The gain at this sample.
+        to: f64,
+    },
+}
+
+/// What a passed pre-flight found: the worst numbers and the first warning, if any.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Preflight {
+    /// Samples followed.
+    pub steps: usize,
+    /// The largest `m_i / d_i` met (0 without a box): below 1 passes.
+    pub worst_wall_ratio: f64,
+    /// The largest one-step growth factor of the gain's magnitude met (1 if it never grew).
+    pub worst_gain_ratio: f64,
+    /// The first warning, if any.
+    pub warning: Option<PreflightWarning>,
+}
+
+impl<T: Real, const N: usize, Mo, Ma, S, R, G, W>
+    Controller<Mo, Ma, S, R, G, W, ControllerParams<T, N>>
+where
+    Mo: Model<T, N>,
+    Ma: ConstraintMap<T, N>,
+    S: SlidingSurface<T, N>,
+    R: Reference<T, N>,
+    G: GainLaw<T, N>,
+    W: Switching<T, N>,
+{
+    /// The sampling pre-flight from `(t0, x0)` (the rule and its limits are in the module's
+    /// documentation, [`preflight`](crate::controller::preflight)). Allocation-free.
+    pub fn preflight(
+        &self,
+        t0: T,
+        x0: &SVector<T, N>,
+        cfg: &PreflightConfig<T>,
+    ) -> Result<Preflight, PreflightError> {
+        if cfg.beta_hi < self.model().beta_lo() {
+            return Err(PreflightError::Parameter(ParamError::new(
+                "beta_hi",
+                to_f64(cfg.beta_hi),
+                format_args!(">= beta_lo = {}", to_f64(self.model().beta_lo())),
+            )));
+        }
+        let dt = T::one() / cfg.fs;
+        self.check_step(dt).map_err(PreflightError::Parameter)?;
+        let fail = |step, error| PreflightError::Controller { step, error };
+        let (mut t, mut x) = (t0, *x0);
+        let mut state = self.initial_state(t0, x0).map_err(|e| fail(0, e))?;
+        let mut report = Preflight {
+            steps: cfg.steps,
+            worst_wall_ratio: 0.0,
+            worst_gain_ratio: 1.0,
+            warning: None,
+        };
+        let mut previous_gain: Option<T> = None;
+        for step in 0..cfg.steps {
+            let (ev, next) = self.step(t, &x, &state, dt).map_err(|e| fail(step, e))?;
+            let gain = ev.signals.gain.magnitude(&ev.signals.e);
+            if let Some(before) = previous_gain {
+                if before > T::zero() {
+                    let ratio = to_f64(gain / before);
+                    report.worst_gain_ratio = report.worst_gain_ratio.max(ratio);
+                    if gain > cfg.max_gain_ratio * before && report.warning.is_none() {
+                        report.warning = Some(PreflightWarning::GainJump {
+                            step,
+                            t: to_f64(t),
+                            from: to_f64(before),
+                            to: to_f64(gain),
+                        });
+                    }
+                }
+            }
+            previous_gain = Some(gain);
+            let drive = self.model().regressor(&x) * ev.u;
+            let perturbation = max_one(self.model().alpha0(&x)) * cfg.alpha_bar;
+            let move_bound = drive.map(|v| dt * (perturbation + cfg.beta_hi * v.abs()));
+            let mut predicted = x + drive * (dt * cfg.beta_hi);
+            if let Some((lower, upper)) = self.map().bounds(t) {
+                for i in 0..N {
+                    let distance = (x[i] - lower[i]).min(upper[i] - x[i]);
+                    let ratio = to_f64(move_bound[i] / distance);
+                    report.worst_wall_ratio = report.worst_wall_ratio.max(ratio);
+                    if !(move_bound[i] < distance) {
+                        return Err(PreflightError::LeavesBox {
+                            step,
+                            t: to_f64(t),
+                            channel: i,
+                            move_bound: to_f64(move_bound[i]),
+                            distance: to_f64(distance),
+                            gain: to_f64(gain),
+                            fs: to_f64(cfg.fs),
+                        });
+                    }
+                    if move_bound[i] > cfg.warn_fraction * distance && report.warning.is_none() {
+                        report.warning = Some(PreflightWarning::NearWall {
+                            step,
+                            t: to_f64(t),
+                            channel: i,
+                            move_bound: to_f64(move_bound[i]),
+                            distance: to_f64(distance),
+                        });
+                    }
+                    // The perturbation pushes toward the nearer wall of the predicted point.
+                    let push = dt * perturbation;
+                    if upper[i] - predicted[i] < predicted[i] - lower[i] {
+                        predicted[i] += push;
+                    } else {
+                        predicted[i] -= push;
+                    }
+                }
+            }
+            t += dt;
+            x = predicted;
+            state = next;
+        }
+        Ok(report)
+    }
+}
