@@ -78,6 +78,11 @@ pub use state::StateSpace;
 pub use surface::{PiSurface, PiSurfaceSpec, PlainSurface, SlidingSurface};
 pub use switching::{Gain, Linear, Saturation, SaturationSpec, Sign, Switching, UnitVector};
 
+/// Guide: write your own gain law and constraint map, compose them, check the sampling rate
+/// (`docs/guide.md`; its code blocks run as doctests).
+#[doc = include_str!("../../docs/guide.md")]
+pub mod guide {}
+
 /// The README's Rust examples, compiled and run as doctests so they cannot go stale.
 #[cfg(doctest)]
 #[doc = include_str!("../../README.md")]

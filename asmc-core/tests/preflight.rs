@@ -133,13 +133,19 @@ fn cases() -> u32 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(cases()))]
+    #![proptest_config(ProptestConfig {
+        cases: cases(),
+        // About half the drawn loops are refused or rejected: allow for it.
+        max_global_rejects: 8 * cases(),
+        ..ProptestConfig::default()
+    })]
 
     /// Whenever the pre-flight passes, a sampled run on a plant that meets the bounds stays
-    /// inside the box over the holds the pre-flight followed. The plant has a constant `Phi`,
-    /// a constant `alpha` with `||alpha|| <= alpha_bar` and a constant `beta` in
-    /// `[beta_lo, beta_hi]`: its state moves on a straight line over each hold, so the ends of
-    /// the holds are where it could leave the (convex) box.
+    /// inside the box over the holds the pre-flight followed (3). The plant has a constant
+    /// `Phi` (`alpha0 = 0`, so `h = 1`), and over each hold a constant `alpha` on the bound
+    /// `||alpha|| = alpha_bar` and a constant `beta` in `[beta_lo, beta_hi]`, both drawn anew
+    /// for every hold: its state moves on a straight line over each hold, so the ends of the
+    /// holds are where it could leave the (convex) box.
     #[test]
     fn a_passed_preflight_keeps_the_first_holds_inside(
         fs in 10.0f64..400.0,
@@ -149,9 +155,9 @@ proptest! {
         kbar0 in 0.001f64..2.0,
         omega in 0.05f64..2.0,
         phi in prop::array::uniform4(-1.0f64..1.0),
-        alpha_dir in prop::array::uniform2(-1.0f64..1.0),
+        alpha_dirs in prop::array::uniform3(prop::array::uniform2(-1.0f64..1.0)),
         alpha_bar in 0.0f64..2.0,
-        beta_frac in 0.0f64..1.0,
+        beta_fracs in prop::array::uniform3(0.0f64..1.0),
         half in prop::array::uniform2(0.1f64..2.0),
         x_frac in prop::array::uniform2(-0.95f64..0.95),
     ) {
@@ -174,12 +180,13 @@ proptest! {
         let x0 = Vector2::new(x_frac[0] * half[0], x_frac[1] * half[1]);
         let cfg = PreflightConfig::new(fs, alpha_bar, beta_hi).unwrap();
         prop_assume!(law.preflight(0.0, &x0, &cfg).is_ok());
-        let dir = Vector2::new(alpha_dir[0], alpha_dir[1]);
-        let alpha = if dir.norm() > 0.0 { dir * (alpha_bar / dir.norm()) } else { dir };
-        let beta = beta_lo + beta_frac * (beta_hi - beta_lo);
         let dt = 1.0 / fs;
         let (mut x, mut s) = (x0, law.initial_state(0.0, &x0).unwrap());
         for k in 0..cfg.steps {
+            // The adversary picks alpha (at the bound) and beta anew for every hold.
+            let dir = Vector2::from(alpha_dirs[k]);
+            let alpha = if dir.norm() > 0.0 { dir * (alpha_bar / dir.norm()) } else { dir };
+            let beta = beta_lo + beta_fracs[k] * (beta_hi - beta_lo);
             let (ev, next) = law.step(k as f64 * dt, &x, &s, dt).unwrap();
             x += (alpha + phi * ev.u * beta) * dt;
             prop_assert!(x.iter().zip(upper.iter()).all(|(v, u)| v.abs() < *u),

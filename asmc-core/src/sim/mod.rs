@@ -46,7 +46,7 @@ pub use config::{ContinuousConfig, ControllerUpdate, SampledConfig};
 pub use continuous::{run_continuous, ContinuousSimulator};
 pub use integrate::{integrate, Integrator, StepStats};
 pub use monitor::BoxMonitor;
-pub use observe::{IntoControlFlow, Observer, Record, Recorder, Sample};
+pub use observe::{observer, IntoControlFlow, Observer, Record, Recorder, Sample};
 pub use progress::Status;
 pub use sampled::{run_sampled, SampledSimulator};
 pub use stop::{Outcome, Stop};

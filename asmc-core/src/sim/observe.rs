@@ -175,3 +175,29 @@ impl<T: Real, const N: usize, PS, CS, O: Observer<T, N, PS, CS>> Observer<T, N, 
         self.0.finish(outcome);
     }
 }
+
+/// A closure observer for `plant` and `ctrl`, its sample type inferred: `observer(&plant,
+/// &ctrl, |s| ..)` needs no `Sample<'_, T, N, PS, CS>` annotation (a bare closure handed to
+/// [`run_sampled`](super::run_sampled) does, E0282, because `Observer` is implemented for every
+/// `FnMut(&Sample<..>)` and nothing else fixes the closure's argument). Returns the closure.
+///
+/// ```
+/// use asmc_core::sim::{observer, Sample};
+/// # use asmc_core::{FeedbackController, Plant};
+/// # fn demo<P: Plant<f64, 2>, C: FeedbackController<f64, 2>>(plant: &P, ctrl: &C) {
+/// let mut peak = 0.0f64;
+/// let mut watch = observer(plant, ctrl, |s| peak = peak.max(s.eval.u.norm()));
+/// # let _ = &mut watch;
+/// # }
+/// ```
+pub fn observer<T, const N: usize, P, C, F, R>(plant: &P, ctrl: &C, f: F) -> F
+where
+    T: Real,
+    P: crate::plant::Plant<T, N>,
+    C: crate::controller::FeedbackController<T, N>,
+    F: FnMut(&Sample<'_, T, N, P::State, C::State>) -> R,
+    R: IntoControlFlow,
+{
+    let _ = (plant, ctrl);
+    f
+}
