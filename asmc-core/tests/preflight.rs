@@ -93,7 +93,7 @@ fn the_issues_gains_at_100_hz_are_refused_with_the_numbers() {
         eps: 0.1,
         ..p
     };
-    let law = leakage_law(law.model().clone(), *law.map(), &slow).unwrap();
+    let law = leakage_law(*law.model(), *law.map(), &slow).unwrap();
     let ok = law
         .preflight(0.0, &x0, &PreflightConfig::new(1000.0, 0.3, 1.0).unwrap())
         .unwrap();
