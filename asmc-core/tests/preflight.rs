@@ -3,7 +3,7 @@
 //! refused with its numbers; the paper's gains at 30 Hz pass on the formation's box; and
 //! whenever the pre-flight passes, the first hold of a sampled run stays inside the box.
 use asmc_constraints::LogisticBox;
-use asmc_core::controller::{PreflightConfig, PreflightError};
+use asmc_core::controller::{PreflightConfig, PreflightError, PreflightWarning};
 use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageLawParams};
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 use proptest::prelude::*;
@@ -123,6 +123,65 @@ fn the_step_rule_and_the_bounds_are_checked_first() {
         "{e:?}"
     );
     assert!(e.unwrap_err().to_string().contains("beta_lo"));
+    let cfg = PreflightConfig::new(30.0, 0.1, 1.0).unwrap();
+    assert_eq!(cfg.with_steps(0).unwrap_err().name(), "steps");
+    assert_eq!(
+        cfg.with_warn_fraction(0.0).unwrap_err().name(),
+        "warn_fraction"
+    );
+    assert_eq!(
+        cfg.with_warn_fraction(f64::NAN).unwrap_err().name(),
+        "warn_fraction"
+    );
+    assert_eq!(
+        cfg.with_max_gain_ratio(0.5).unwrap_err().name(),
+        "max_gain_ratio"
+    );
+    assert_eq!(
+        cfg.with_max_gain_ratio(f64::INFINITY).unwrap_err().name(),
+        "max_gain_ratio"
+    );
+    assert_eq!(
+        PreflightConfig::new(30.0, -1.0, 1.0).unwrap_err().name(),
+        "alpha_bar"
+    );
+    assert_eq!(
+        PreflightConfig::new(30.0, 0.1, 0.0).unwrap_err().name(),
+        "beta_hi"
+    );
+}
+
+/// A tighter warning threshold turns the paper-like pass into a warning with its numbers.
+#[test]
+fn a_close_wall_warns() {
+    let model = FnModel::new(
+        |_x: &Vector2<f64>| Matrix2::identity(),
+        |_x: &Vector2<f64>| 0.0,
+        0.5,
+    )
+    .unwrap();
+    let boxed = LogisticBox::new(Vector2::repeat(-1.0), Vector2::repeat(1.0)).unwrap();
+    let law = leakage_law(model, boxed, &LeakageLawParams::paper()).unwrap();
+    let x0 = Vector2::new(0.9, 0.0);
+    let cfg = PreflightConfig::new(30.0, 0.5, 1.0).unwrap();
+    let report = law.preflight(0.0, &x0, &cfg).unwrap();
+    assert!(
+        report.worst_wall_ratio > 0.1 && report.worst_wall_ratio < 1.0,
+        "{report:?}"
+    );
+    let tight = cfg.with_warn_fraction(0.1).unwrap();
+    match law.preflight(0.0, &x0, &tight).unwrap().warning {
+        Some(PreflightWarning::NearWall {
+            step: 0,
+            channel: 0,
+            move_bound,
+            distance,
+            ..
+        }) => {
+            assert!(move_bound > 0.1 * distance && move_bound < distance);
+        }
+        other => panic!("expected a near-wall warning, got {other:?}"),
+    }
 }
 
 fn cases() -> u32 {
@@ -182,7 +241,7 @@ proptest! {
         prop_assume!(law.preflight(0.0, &x0, &cfg).is_ok());
         let dt = 1.0 / fs;
         let (mut x, mut s) = (x0, law.initial_state(0.0, &x0).unwrap());
-        for k in 0..cfg.steps {
+        for k in 0..cfg.steps() {
             // The adversary picks alpha (at the bound) and beta anew for every hold.
             let dir = Vector2::from(alpha_dirs[k]);
             let alpha = if dir.norm() > 0.0 { dir * (alpha_bar / dir.norm()) } else { dir };

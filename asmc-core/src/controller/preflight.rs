@@ -50,20 +50,15 @@ use crate::validate;
 use nalgebra::SVector;
 
 /// What the pre-flight is given beside the controller: the rate and the plant's bounds.
+/// Validated: built by [`PreflightConfig::new`] and the `with_*` setters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PreflightConfig<T: Real> {
-    /// The sampling rate `fs` (Hz).
-    pub fs: T,
-    /// `alpha_bar` of Assumption 1: `||alpha|| <= max(alpha0(x), 1) alpha_bar`.
-    pub alpha_bar: T,
-    /// The input gain's upper bound `beta_hi` (`>= beta_lo`).
-    pub beta_hi: T,
-    /// How many samples to follow (default 3).
-    pub steps: usize,
-    /// A move above this fraction of the distance to a wall warns (default 0.5).
-    pub warn_fraction: T,
-    /// A one-step growth of the gain's magnitude above this factor warns (default 10).
-    pub max_gain_ratio: T,
+    fs: T,
+    alpha_bar: T,
+    beta_hi: T,
+    steps: usize,
+    warn_fraction: T,
+    max_gain_ratio: T,
 }
 
 impl<T: Real> PreflightConfig<T> {
@@ -72,8 +67,10 @@ impl<T: Real> PreflightConfig<T> {
     ///
     /// ```
     /// use asmc_core::controller::PreflightConfig;
-    /// assert!(PreflightConfig::new(30.0, 0.1, 1.2).is_ok());
+    /// let cfg = PreflightConfig::new(30.0, 0.1, 1.2)?.with_steps(10)?;
+    /// assert_eq!(cfg.steps(), 10);
     /// assert_eq!(PreflightConfig::new(0.0, 0.1, 1.2).unwrap_err().name(), "fs");
+    /// # Ok::<(), asmc_core::ParamError>(())
     /// ```
     pub fn new(fs: T, alpha_bar: T, beta_hi: T) -> Result<Self, ParamError> {
         Ok(Self {
@@ -92,6 +89,53 @@ impl<T: Real> PreflightConfig<T> {
         }
         self.steps = steps;
         Ok(self)
+    }
+    /// The same, warning when a hold can carry the state more than `fraction` (in `(0, 1]`)
+    /// of the way to a wall.
+    pub fn with_warn_fraction(mut self, fraction: T) -> Result<Self, ParamError> {
+        if !(fraction > T::zero() && fraction <= T::one()) {
+            return Err(ParamError::new(
+                "warn_fraction",
+                to_f64(fraction),
+                "in (0, 1]",
+            ));
+        }
+        self.warn_fraction = fraction;
+        Ok(self)
+    }
+    /// The same, warning when the gain's magnitude grows by more than `ratio` (`>= 1`, finite)
+    /// in one sample.
+    pub fn with_max_gain_ratio(mut self, ratio: T) -> Result<Self, ParamError> {
+        let ratio = validate::finite("max_gain_ratio", ratio)?;
+        if !(ratio >= T::one()) {
+            return Err(ParamError::new("max_gain_ratio", to_f64(ratio), ">= 1"));
+        }
+        self.max_gain_ratio = ratio;
+        Ok(self)
+    }
+    /// The sampling rate `fs` (Hz).
+    pub fn fs(&self) -> T {
+        self.fs
+    }
+    /// `alpha_bar` of Assumption 1: `||alpha|| <= max(alpha0(x), 1) alpha_bar`.
+    pub fn alpha_bar(&self) -> T {
+        self.alpha_bar
+    }
+    /// The input gain's upper bound `beta_hi`.
+    pub fn beta_hi(&self) -> T {
+        self.beta_hi
+    }
+    /// How many samples are followed.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+    /// The fraction of the distance to a wall above which a move warns.
+    pub fn warn_fraction(&self) -> T {
+        self.warn_fraction
+    }
+    /// The one-step growth factor of the gain above which the pre-flight warns.
+    pub fn max_gain_ratio(&self) -> T {
+        self.max_gain_ratio
     }
 }
 
