@@ -35,6 +35,7 @@ pub mod gain;
 pub mod generator;
 pub mod laws;
 pub mod map;
+pub mod metrics;
 pub mod model;
 pub mod plant;
 pub mod real;
@@ -47,9 +48,14 @@ pub mod surface;
 pub mod switching;
 pub mod validate;
 
+/// The nalgebra this crate is built with: use `asmc_core::nalgebra::{SVector, ..}` in your
+/// crate so that its vectors and matrices are the types asmc's traits take (a different
+/// nalgebra version in a dependent crate gives E0308, "multiple versions of crate").
+pub use nalgebra;
+
 pub use controller::{
-    BarrierPolicy, Controller, ControllerParams, ControllerState, Evaluation, FeedbackController,
-    InputMap, InputScaling, Signals, Step,
+    BarrierPolicy, Controller, ControllerBuilder, ControllerParams, ControllerState, Evaluation,
+    FeedbackController, InputMap, InputScaling, Missing, Signals, Step,
 };
 pub use error::{ControlError, ParamError};
 pub use gain::{
@@ -71,6 +77,11 @@ pub use reference::{Reference, ZeroReference};
 pub use state::StateSpace;
 pub use surface::{PiSurface, PiSurfaceSpec, PlainSurface, SlidingSurface};
 pub use switching::{Gain, Linear, Saturation, SaturationSpec, Sign, Switching, UnitVector};
+
+/// Guide: write your own gain law and constraint map, compose them, check the sampling rate
+/// (`docs/guide.md`; its code blocks run as doctests).
+#[doc = include_str!("../../docs/guide.md")]
+pub mod guide {}
 
 /// The README's Rust examples, compiled and run as doctests so they cannot go stale.
 #[cfg(doctest)]
