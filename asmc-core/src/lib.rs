@@ -65,7 +65,7 @@ pub use laws::{
 };
 pub use map::ConstraintMap;
 pub use model::{FnModel, Model};
-pub use plant::{OutputLost, PerfectSensor, Plant, Sensor};
+pub use plant::{OutputLost, OutputRateError, PerfectSensor, Plant, Sensor};
 pub use real::Real;
 pub use reference::{Reference, ZeroReference};
 pub use state::StateSpace;

@@ -12,6 +12,56 @@ use nalgebra::SVector;
 /// as a vector. Every map of the paper and its comparison designs has this form (the logistic
 /// box, the identity, prescribed-performance funnels); it keeps the control step free of matrix
 /// inversions beyond `Phi`.
+///
+/// # The contract
+///
+/// The controller and the verification library (`asmc-verify`) rely on the following; a map
+/// that breaks a rule is not refused by the controller, it makes its certificates' claims
+/// false. `asmc_verify::conformance::check_map` checks every rule on a grid of points and times
+/// (and `check_point` at one point, for a proptest of one's own); run it on a new map.
+///
+/// 1. **Inverse pair.** For every `zeta` and `t`, `x = to_constrained(zeta, t)` is finite,
+///    strictly inside the set ([`contains`](Self::contains), and strictly inside
+///    [`bounds`](Self::bounds) when the map has them), and `to_unconstrained(x, t) = zeta`
+///    (up to rounding). A state on or outside the set is refused by `to_unconstrained` with
+///    [`ControlError::OutsideConstraint`], never clamped.
+/// 2. **Jacobian = derivative.** `jacobian(zeta, t)_k = d x_k / d zeta_k` at fixed `t`, and
+///    `d x_j / d zeta_k = 0` for `j != k` (componentwise).
+/// 3. **Monotone.** `jacobian_k > 0` and finite everywhere: each `x_k` increases with `zeta_k`
+///    (so the controller's `Phi^{-1} J` has the sign the laws assume).
+/// 4. **Time derivative.** `time_derivative(zeta, t) = d x / d t` at fixed `zeta` (zero for a
+///    static map).
+/// 5. **Origin.** `to_constrained(origin(t), t) = 0`: `zeta0(t)` is the image of `x = 0` and
+///    `chi = zeta - zeta0`. The certificates of `asmc-verify` (their `sigma_rate`) assume a
+///    constant `zeta0`; the conformance report says whether it is.
+/// 6. **Uncertainty gain and the perturbation scale.** `uncertainty_gain_k > 0` and finite,
+///    and it splits the perturbation's passage into the `zeta` dynamics
+///    `zeta_dot = J^{-1}(xdot - partial_t x)` as `J^{-1} alpha = g (D alpha)` with `D`
+///    diagonal, `|D_k| <= s`: that is, `1/(J_k g_k) <= s` for every channel, `zeta` and `t`.
+///    `g` enters the control through `||f||` (the gain's `h ||f||`); `s` is what
+///    `asmc-verify` calls the map's `PerturbationScale` (`perturbation_scale()`), and enters
+///    the certificates' `q* = s alpha_bar + beta_hi/beta_lo - 1` (reading 3 of
+///    `docs/readings.md`). For the logistic box `g = Psi_zeta^{-1}`, `J g = Lambda`, so
+///    `s = 1/min lambda`; for the identity `g = 1`, `s = 1`; for a funnel `J g = a(t) + b(t)`,
+///    `s = 1/min_k ((c_lo_k + c_up_k) rho_inf)`. The split is the map's choice (a larger `g`
+///    with a smaller `s` makes the gain larger and `q*` smaller); a wrong split (an `s` below
+///    `max 1/(J g)`) is what the conformance test refuses.
+///
+/// # Maps that are not componentwise
+///
+/// A set such as the norm ball `||w|| < r` has no componentwise diffeomorphism onto `R^N`
+/// (its natural maps, e.g. the radial `x = r tanh(||zeta||) zeta/||zeta||`, have full
+/// Jacobians), and this trait cannot express one: the control step forms `J v` and the
+/// certificates divide by `J` channel by channel, so a full Jacobian would need a matrix
+/// product and a solve in every step and a different uncertainty-gain contract (`||J^{-1} G||`
+/// instead of `max 1/(J_k g_k)`). It is not supported; the conformance test refuses such a map
+/// with its `Componentwise` rule. What to use instead:
+///
+/// - the largest box inside the set (for the ball, half-width `r/sqrt(N)` per channel, with the
+///   logistic box or a user map over it): conservative, and the theorems apply as they are;
+/// - or coordinates in which the set is a box, moved into the model: for the ball, polar
+///   coordinates `(rho, phi)` with `0 < rho < r` a box channel, the plant written in them
+///   (`Phi` and `alpha` transformed) and the controller composed over those coordinates.
 pub trait ConstraintMap<T: Real, const N: usize> {
     /// `zeta = Psi^{-1}(x, t)`, eq. (5). A state on or outside the set is an error
     /// ([`ControlError::OutsideConstraint`]), never a clamp.

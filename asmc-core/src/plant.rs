@@ -12,6 +12,21 @@ pub struct OutputLost {
     pub reason: &'static str,
 }
 
+/// Why a plant cannot give the time derivative of its controlled output
+/// ([`Plant::output_rate`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum OutputRateError {
+    /// The plant does not implement [`Plant::output_rate`] (the default): a verifier that
+    /// needs `xdot` must refuse it rather than guess one.
+    #[error(
+        "the plant does not give the rate of its output (Plant::output_rate is not implemented)"
+    )]
+    NotProvided,
+    /// The output itself is lost at this state.
+    #[error(transparent)]
+    Lost(#[from] OutputLost),
+}
+
 /// A continuous plant driven by a held command.
 ///
 /// The state holds everything the truth needs, including the command currently applied (the
@@ -42,6 +57,19 @@ pub trait Plant<T: Real, const N: usize> {
     fn check_sampling(&self, fs: T) -> Result<(), crate::ParamError> {
         let _ = fs;
         Ok(())
+    }
+    /// `d/dt output(t, state)` along [`Plant::derivative`] at a state whose latched command is
+    /// the one in effect: the exact rate of the controlled state, which a verifier needs to
+    /// evaluate a Lyapunov candidate's derivative from the vector field rather than by
+    /// differencing samples (`asmc_verify::check_trajectory`).
+    ///
+    /// Implement it when the output is a known function of the state (for a state that *is*
+    /// `x`, it is `derivative(t, state)`'s `x` part). The default gives
+    /// [`OutputRateError::NotProvided`]: a plant that does not implement it is refused by the
+    /// verifier with that error, never given a silent default.
+    fn output_rate(&self, t: T, state: &Self::State) -> Result<SVector<T, N>, OutputRateError> {
+        let _ = (t, state);
+        Err(OutputRateError::NotProvided)
     }
     /// Whether the command acts without memory, so that a continuous-time controller may call
     /// [`Plant::apply_command`] inside every integrator stage. False for an input delay.

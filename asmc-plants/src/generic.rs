@@ -1,7 +1,7 @@
 //! A generic perturbed first-order plant, eq. (1): `x' = alpha(x, t) + beta(x, t) Phi(x) u`.
 
 use asmc_core::real::{is_finite, to_f64};
-use asmc_core::{OutputLost, ParamError, Plant, Real, StateSpace};
+use asmc_core::{OutputLost, OutputRateError, ParamError, Plant, Real, StateSpace};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -238,5 +238,11 @@ where
             }),
             _ => Ok(s.x),
         }
+    }
+
+    /// `xdot` of (1) under the latched `u`: the `x` part of [`Plant::derivative`].
+    fn output_rate(&self, t: T, s: &Self::State) -> Result<SVector<T, N>, OutputRateError> {
+        self.output(t, s)?;
+        Ok(self.derivative(t, s).x)
     }
 }

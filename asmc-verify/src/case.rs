@@ -2,7 +2,7 @@
 //! paper's laws verified on them through the public API.
 
 use crate::certificate::{Certificate, Leakage, Theorem1, Theorem2};
-use crate::check::{check_trajectory, CheckConfig, TrajectoryReport};
+use crate::check::{check_trajectory, CheckConfig, CheckError, TrajectoryReport};
 use crate::plant::{BoxParams, KnownModel, PlantParams};
 use asmc_constraints::{IdentityMap, LogisticBox};
 use asmc_core::{barrier_law, leakage_law, BarrierLaw, BarrierLawParams, LeakageLawParams};
@@ -117,8 +117,8 @@ pub struct Report<const N: usize, G> {
 }
 
 impl<const N: usize, G> Report<N, G> {
-    /// Whether every claim is established ([`TrajectoryReport::holds`]: none violated, none
-    /// evaluated fewer times than its coverage demands).
+    /// Whether the verdict is held ([`TrajectoryReport::holds`]: no claim violated, none
+    /// evaluated fewer times than its coverage demands, no forced integrator step).
     pub fn holds(&self) -> bool {
         self.trajectory.holds()
     }
@@ -162,7 +162,7 @@ fn report<const N: usize, G, C, K>(
     name: &str,
     law: &C,
     cert: &K,
-) -> Result<Report<N, G>, ParamError>
+) -> Result<Report<N, G>, CheckError>
 where
     G: Clone,
     C: FeedbackController<f64, N>,
@@ -181,7 +181,7 @@ where
 pub fn verify_law9<const N: usize>(
     c: &Case<N, LeakageLawParams<f64, N>>,
     base: &CheckConfig<N>,
-) -> Result<Report<N, LeakageLawParams<f64, N>>, ParamError> {
+) -> Result<Report<N, LeakageLawParams<f64, N>>, CheckError> {
     let law = law9(c)?;
     let cert = Theorem1::new(&law, &c.plant.assumptions());
     report(c, base, "(9)", &law, &cert)
@@ -192,7 +192,7 @@ pub fn verify_law9<const N: usize>(
 pub fn verify_law19<const N: usize>(
     c: &Case<N, LeakageLawParams<f64, N>>,
     base: &CheckConfig<N>,
-) -> Result<Report<N, LeakageLawParams<f64, N>>, ParamError> {
+) -> Result<Report<N, LeakageLawParams<f64, N>>, CheckError> {
     let law = law19(c)?;
     let cert = Theorem1::new(&law, &c.plant.assumptions());
     report(c, base, "(19)", &law, &cert)
@@ -202,7 +202,7 @@ pub fn verify_law19<const N: usize>(
 pub fn verify_law21<const N: usize>(
     c: &Case<N, BarrierLawParams<f64, N>>,
     base: &CheckConfig<N>,
-) -> Result<Report<N, BarrierLawParams<f64, N>>, ParamError> {
+) -> Result<Report<N, BarrierLawParams<f64, N>>, CheckError> {
     let law = law21(c)?;
     let cert = Theorem2::new(&law, &c.plant.assumptions());
     report(c, base, "(21)", &law, &cert)

@@ -2,7 +2,9 @@
 //!
 //! [`check_trajectory`] runs `asmc_core::sim::run_continuous` with an observer that, at every
 //! record instant, forms the [`FlowPoint`] (with `xdot` from the plant's vector field under the
-//! evaluated command, via [`OutputRate`]) and hands it to the certificate. Besides the
+//! evaluated command, via [`Plant::output_rate`]: any plant that implements it, with no
+//! newtype; one that does not is refused with [`CheckError::OutputRate`]) and hands it to
+//! the certificate. Besides the
 //! certificate's claims it checks, generically:
 //!
 //! - `invariance`: `delta1 < x(t) < delta2`, strictly and with zero tolerance: a point on a wall
@@ -20,12 +22,86 @@
 //! evaluated as often as its [`Coverage`](crate::certificate::Coverage) demands. A claim the
 //! trajectory never evaluated fails it unless its spec is conditional with
 //! `min_evaluations = 0` ([`ClaimSpec::conditional`]).
+//!
+//! A trajectory on which the integrator **forced** a step (Dopri5 at its smallest step took a
+//! step that failed its error test, `StepStats::forced`) is not known to its tolerance: its
+//! [`Verdict`] is [`Verdict::Inconclusive`], never held, whatever its claims showed, and the
+//! strict check [`TrajectoryReport::strict`] fails on it.
 
-use crate::certificate::{Certificate, ClaimReport, ClaimSink, ClaimSpec, FlowPoint};
-use crate::plant::{BoxParams, OutputRate};
-use asmc_core::sim::{run_continuous, BoxMonitor, ContinuousConfig, Integrator, Sample, Stop};
-use asmc_core::{ControlError, FeedbackController, ParamError};
+use crate::certificate::{
+    Certificate, ClaimIndexError, ClaimReport, ClaimSink, ClaimSpec, FlowPoint,
+};
+use crate::plant::BoxParams;
+use asmc_core::real::to_f64;
+use asmc_core::sim::{
+    run_continuous, BoxMonitor, ContinuousConfig, Integrator, Outcome, Sample, Stop,
+};
+use asmc_core::{ControlError, FeedbackController, OutputRateError, ParamError, Plant, Real};
+use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
+
+/// Why a check could not be run (not a claim's failure: that is in the report).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CheckError {
+    /// Invalid settings (the horizon, the box, the integrator, ...).
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// A certificate checked a claim index outside its own claims.
+    #[error(transparent)]
+    ClaimIndex(#[from] ClaimIndexError),
+    /// The plant cannot give the rate of its output, which the certificate's `Vdot` needs
+    /// ([`Plant::output_rate`]; its default is [`OutputRateError::NotProvided`]).
+    #[error("plant output rate at t = {t}: {source}")]
+    OutputRate {
+        /// The first time it was asked for.
+        t: f64,
+        /// Why it is not available.
+        source: OutputRateError,
+    },
+}
+
+/// The verdict on one trajectory.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Verdict {
+    /// Every claim established, on a trajectory integrated within its tolerance.
+    Held,
+    /// Some claims not established (violated, or evaluated fewer times than their coverage
+    /// demands), on a trajectory integrated within its tolerance.
+    Failed {
+        /// Their names.
+        claims: Vec<String>,
+    },
+    /// The integrator forced `forced_steps` steps that failed its tolerance: the trajectory is
+    /// not known to the stated accuracy, so neither a pass nor a failure is established (the
+    /// report's claims still say what was observed on it). Tighter settings of the integrator
+    /// (a smaller `max_step`, looser tolerances it can meet) give a conclusive run.
+    Inconclusive {
+        /// Steps taken although they failed the error test.
+        forced_steps: usize,
+        /// The claims not established on the inexact trajectory.
+        failed: Vec<String>,
+    },
+}
+
+impl core::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Verdict::Held => write!(f, "held"),
+            Verdict::Failed { claims } => write!(f, "failed: {}", claims.join(", ")),
+            Verdict::Inconclusive {
+                forced_steps,
+                failed,
+            } => write!(
+                f,
+                "inconclusive: {forced_steps} integrator steps failed their tolerance (claims not established on it: {})",
+                if failed.is_empty() { "none".to_string() } else { failed.join(", ") }
+            ),
+        }
+    }
+}
+
+impl std::error::Error for Verdict {}
 
 /// Settings of a trajectory check.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -122,14 +198,42 @@ pub struct TrajectoryReport {
     pub u_sup: f64,
     /// Whether this is the re-run with a tightened integrator that confirmed (or refuted) an exit.
     pub refined: bool,
+    /// Integrator steps taken although they failed the error test (`StepStats::forced`):
+    /// non-zero makes the verdict [`Verdict::Inconclusive`].
+    #[serde(default)]
+    pub forced_steps: usize,
 }
 
 impl TrajectoryReport {
-    /// Whether every claim is established: none violated, none evaluated fewer times than its
-    /// coverage demands ([`ClaimReport::holds`]); a claim that was never evaluated fails this
-    /// unless its spec allows it.
+    /// Whether the verdict is [`Verdict::Held`]: every claim established (none violated, none
+    /// evaluated fewer times than its coverage demands, [`ClaimReport::holds`]) on a trajectory
+    /// without forced integrator steps. A claim that was never evaluated fails this unless its
+    /// spec allows it; an inconclusive trajectory is never held.
     pub fn holds(&self) -> bool {
-        self.claims.iter().all(|c| c.holds())
+        self.verdict() == Verdict::Held
+    }
+    /// Held, failed (with the claims), or inconclusive (forced integrator steps; takes
+    /// precedence: claims observed on an inexact trajectory establish nothing).
+    pub fn verdict(&self) -> Verdict {
+        let failed: Vec<String> = self.failed().into_iter().map(String::from).collect();
+        if self.forced_steps > 0 {
+            Verdict::Inconclusive {
+                forced_steps: self.forced_steps,
+                failed,
+            }
+        } else if failed.is_empty() {
+            Verdict::Held
+        } else {
+            Verdict::Failed { claims: failed }
+        }
+    }
+    /// The strict check: `Ok` only when the verdict is [`Verdict::Held`]; otherwise the
+    /// verdict (failed or inconclusive) as the error.
+    pub fn strict(&self) -> Result<(), Verdict> {
+        match self.verdict() {
+            Verdict::Held => Ok(()),
+            v => Err(v),
+        }
     }
     /// The report of claim `name`.
     pub fn claim(&self, name: &str) -> Option<&ClaimReport> {
@@ -148,17 +252,19 @@ impl TrajectoryReport {
 }
 
 /// Runs the closed loop `plant` + `ctrl` from plant state `x0` in continuous time and checks
-/// the certificate's claims and the generic ones. `Err` only for invalid settings, including a
-/// certificate that checks a claim index outside its own claims ([`ClaimSink::check`]).
+/// the certificate's claims and the generic ones. Any [`Plant`] that implements
+/// [`Plant::output_rate`] is accepted as it is. `Err` only for invalid settings, a certificate
+/// that checks a claim index outside its own claims ([`ClaimSink::check`]), or a plant without
+/// an output rate ([`CheckError::OutputRate`]).
 pub fn check_trajectory<const N: usize, P, C, K>(
     plant: &P,
     ctrl: &C,
     cert: &K,
     x0: P::State,
     cfg: &CheckConfig<N>,
-) -> Result<TrajectoryReport, ParamError>
+) -> Result<TrajectoryReport, CheckError>
 where
-    P: OutputRate<N>,
+    P: Plant<f64, N>,
     C: FeedbackController<f64, N>,
     K: Certificate<N, State = C::State>,
 {
@@ -187,23 +293,13 @@ fn check_once<const N: usize, P, C, K>(
     cert: &K,
     x0: P::State,
     cfg: &CheckConfig<N>,
-) -> Result<TrajectoryReport, ParamError>
+) -> Result<TrajectoryReport, CheckError>
 where
-    P: OutputRate<N>,
+    P: Plant<f64, N>,
     C: FeedbackController<f64, N>,
     K: Certificate<N, State = C::State>,
 {
-    let n_cert = cert.claims().len();
-    let mut specs: Vec<ClaimSpec> = cert.claims().to_vec();
-    // The index of each generic claim that is asserted; one that is not is not reported.
-    let mut push = |spec: ClaimSpec| {
-        specs.push(spec);
-        specs.len() - 1
-    };
-    let i_invariance = cfg.constraint.is_some().then(|| push(GENERIC_CLAIMS[0]));
-    let i_horizon = push(GENERIC_CLAIMS[1]);
-    let i_control = cfg.u_max.is_some().then(|| push(GENERIC_CLAIMS[2]));
-    let mut sink = ClaimSink::new(&specs, cfg.atol, cfg.rtol);
+    let mut run = ClaimRun::new(cert, cfg.constraint.as_ref(), cfg.u_max, cfg.atol, cfg.rtol);
     let monitor = match &cfg.constraint {
         Some(b) => Some(BoxMonitor::new(b.delta1, b.delta2)?),
         None => None,
@@ -215,78 +311,165 @@ where
         integrator: cfg.integrator,
         monitor,
     };
-    let mut memory: Option<K::Memory> = None;
-    let mut u_sup: f64 = 0.0;
-    let mut last_x = nalgebra::SVector::<f64, N>::zeros();
-    let mut obs = |s: &Sample<'_, f64, N, P::State, C::State>| {
+    let mut obs = |s: &Sample<'_, f64, N, P::State, C::State>| run.observe(plant, cert, s);
+    let out = run_continuous(plant, ctrl, &mut obs, x0, &ccfg)?;
+    run.finish(&out, cfg.t_end)
+}
+
+/// What a check accumulates along one run (continuous or sampled): the sink over the
+/// certificate's and the generic claims, the certificate's memory, `sup ||u||`.
+pub(crate) struct ClaimRun<'b, const N: usize, M> {
+    sink: ClaimSink,
+    constraint: Option<&'b BoxParams<N>>,
+    u_max: Option<f64>,
+    n_cert: usize,
+    i_invariance: Option<usize>,
+    i_horizon: usize,
+    i_control: Option<usize>,
+    memory: Option<M>,
+    u_sup: f64,
+    last_x: SVector<f64, N>,
+    rate_error: Option<CheckError>,
+}
+
+impl<'b, const N: usize, M> ClaimRun<'b, N, M> {
+    pub(crate) fn new<T: Real, K: Certificate<N, T, Memory = M>>(
+        cert: &K,
+        constraint: Option<&'b BoxParams<N>>,
+        u_max: Option<f64>,
+        atol: f64,
+        rtol: f64,
+    ) -> Self {
+        let n_cert = cert.claims().len();
+        let mut specs: Vec<ClaimSpec> = cert.claims().to_vec();
+        // The index of each generic claim that is asserted; one that is not is not reported.
+        let mut push = |spec: ClaimSpec| {
+            specs.push(spec);
+            specs.len() - 1
+        };
+        let i_invariance = constraint.is_some().then(|| push(GENERIC_CLAIMS[0]));
+        let i_horizon = push(GENERIC_CLAIMS[1]);
+        let i_control = u_max.is_some().then(|| push(GENERIC_CLAIMS[2]));
+        Self {
+            sink: ClaimSink::new(&specs, atol, rtol),
+            constraint,
+            u_max,
+            n_cert,
+            i_invariance,
+            i_horizon,
+            i_control,
+            memory: None,
+            u_sup: 0.0,
+            last_x: SVector::zeros(),
+            rate_error: None,
+        }
+    }
+
+    /// One observed point: the certificate's claims at the exact `xdot`, then the generic ones.
+    /// A plant without an output rate stops the run (the error is returned by `finish`).
+    pub(crate) fn observe<T, P, CS, K>(
+        &mut self,
+        plant: &P,
+        cert: &K,
+        s: &Sample<'_, T, N, P::State, CS>,
+    ) -> core::ops::ControlFlow<()>
+    where
+        T: Real,
+        P: Plant<T, N>,
+        K: Certificate<N, T, State = CS, Memory = M>,
+    {
         let latched = plant.apply_command(s.t, s.plant, &s.eval.u);
-        let xdot = plant.output_rate(s.t, &latched);
+        let xdot = match plant.output_rate(s.t, &latched) {
+            Ok(v) => v,
+            Err(source) => {
+                self.rate_error.get_or_insert(CheckError::OutputRate {
+                    t: to_f64(s.t),
+                    source,
+                });
+                return core::ops::ControlFlow::Break(());
+            }
+        };
         let p = FlowPoint {
             t: s.t,
             x: s.x,
             xdot,
             eval: s.eval,
         };
-        sink.at(s.t, &s.x);
-        let mem = memory.get_or_insert_with(|| cert.start(&p));
+        let x = s.x.map(to_f64);
+        let sink = &mut self.sink;
+        sink.at(to_f64(s.t), &x);
+        let mem = self.memory.get_or_insert_with(|| cert.start(&p));
         // The generic claims are closed to the certificate.
-        sink.open_claims(n_cert);
-        cert.check(&p, mem, &mut sink);
+        sink.open_claims(self.n_cert);
+        cert.check(&p, mem, sink);
         sink.open_claims(usize::MAX);
-        if let (Some(b), Some(i)) = (&cfg.constraint, i_invariance) {
-            sink.check(i, 0.0, b.margin(&s.x));
+        if let (Some(b), Some(i)) = (self.constraint, self.i_invariance) {
+            sink.check(i, 0.0, b.margin(&x));
         }
-        let un = s.eval.u.norm();
-        u_sup = u_sup.max(un);
-        if let (Some(um), Some(i)) = (cfg.u_max, i_control) {
+        let un = s.eval.u.map(to_f64).norm();
+        self.u_sup = self.u_sup.max(un);
+        if let (Some(um), Some(i)) = (self.u_max, self.i_control) {
             sink.check(i, un, um);
         }
-        last_x = s.x;
-    };
-    let out = run_continuous(plant, ctrl, &mut obs, x0, &ccfg)?;
-    // An exit from the box stops the run: record the exit point's (negative) margin.
-    if let (Some(b), Some(i)) = (&cfg.constraint, i_invariance) {
-        let exit = match out.stop {
-            Stop::ConstraintViolated {
-                t,
-                component,
-                value,
-                ..
-            }
-            | Stop::Controller(ControlError::OutsideConstraint {
-                t,
-                component,
-                value,
-                ..
-            }) => Some((t, component, value)),
-            _ => None,
-        };
-        if let Some((t, k, value)) = exit {
-            let lam = b.delta2[k] - b.delta1[k];
-            let m = (value - b.delta1[k]).min(b.delta2[k] - value) / lam;
-            let mut x = last_x;
-            x[k] = value;
-            sink.at(t, &x);
-            sink.check(i, 0.0, m.min(0.0));
-        }
+        self.last_x = x;
+        core::ops::ControlFlow::Continue(())
     }
-    // Existence on the horizon is what the stop says, not a comparison of times.
-    let completed = matches!(out.stop, Stop::Completed);
-    let t_stop = if completed {
-        cfg.t_end
-    } else {
-        out.stop.time().unwrap_or(out.t_end)
-    };
-    sink.at(t_stop, &last_x);
-    sink.check_verdict(i_horizon, completed, cfg.t_end, t_stop)?;
-    Ok(TrajectoryReport {
-        claims: sink.finish()?,
-        stop: out.stop.name().to_string(),
-        stop_detail: out.stop.to_string(),
-        t_reached: out.t_end,
-        points: out.samples,
-        steps: out.steps.accepted,
-        u_sup,
-        refined: false,
-    })
+
+    /// The exit point (if the run left the box), the horizon, and the report.
+    pub(crate) fn finish(
+        mut self,
+        out: &Outcome,
+        t_end: f64,
+    ) -> Result<TrajectoryReport, CheckError> {
+        if let Some(e) = self.rate_error.take() {
+            return Err(e);
+        }
+        let sink = &mut self.sink;
+        // An exit from the box stops the run: record the exit point's (negative) margin.
+        if let (Some(b), Some(i)) = (self.constraint, self.i_invariance) {
+            let exit = match out.stop {
+                Stop::ConstraintViolated {
+                    t,
+                    component,
+                    value,
+                    ..
+                }
+                | Stop::Controller(ControlError::OutsideConstraint {
+                    t,
+                    component,
+                    value,
+                    ..
+                }) => Some((t, component, value)),
+                _ => None,
+            };
+            if let Some((t, k, value)) = exit {
+                let lam = b.delta2[k] - b.delta1[k];
+                let m = (value - b.delta1[k]).min(b.delta2[k] - value) / lam;
+                let mut x = self.last_x;
+                x[k] = value;
+                sink.at(t, &x);
+                sink.check(i, 0.0, m.min(0.0));
+            }
+        }
+        // Existence on the horizon is what the stop says, not a comparison of times.
+        let completed = matches!(out.stop, Stop::Completed);
+        let t_stop = if completed {
+            t_end
+        } else {
+            out.stop.time().unwrap_or(out.t_end)
+        };
+        sink.at(t_stop, &self.last_x);
+        sink.check_verdict(self.i_horizon, completed, t_end, t_stop)?;
+        Ok(TrajectoryReport {
+            claims: self.sink.finish()?,
+            stop: out.stop.name().to_string(),
+            stop_detail: out.stop.to_string(),
+            t_reached: out.t_end,
+            points: out.samples,
+            steps: out.steps.accepted,
+            u_sup: self.u_sup,
+            refined: false,
+            forced_steps: out.steps.forced,
+        })
+    }
 }

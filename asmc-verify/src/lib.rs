@@ -111,6 +111,7 @@
 pub mod case;
 pub mod certificate;
 pub mod check;
+pub mod conformance;
 pub mod falsify;
 mod memo;
 pub mod plant;
@@ -119,9 +120,10 @@ pub mod strategy;
 
 pub use case::{verify_law19, verify_law21, verify_law9, Case, CaseSpace, Report};
 pub use certificate::{
-    Certificate, ClaimIndexError, ClaimOutcome, ClaimReport, ClaimSink, ClaimSpec, Coverage,
-    FlowPoint, Theorem1, Theorem2,
+    Certificate, ClaimForm, ClaimIndexError, ClaimOutcome, ClaimReport, ClaimSink, ClaimSpec,
+    Coverage, FlowPoint, PaperClaim, PerturbationScale, Theorem1, Theorem2,
 };
-pub use check::{check_trajectory, CheckConfig, TrajectoryReport};
+pub use check::{check_trajectory, CheckConfig, CheckError, TrajectoryReport, Verdict};
 pub use falsify::{minimize, perturbation_search, SearchConfig, SearchResult};
-pub use plant::{Assumptions, OutputRate, PlantParams, RandomPlant};
+pub use plant::{Assumptions, PlantParams, RandomPlant};
+pub use sampled::{check_sampled, sampled_band, SampledCheckConfig};

@@ -1,11 +1,124 @@
-//! Sampled-data properties: what survives a zero-order-hold controller at rate `fs`
-//! (`asmc_core::sim::run_sampled`): invariance of the box, and a quasi-sliding band
-//! `sup_{t >= t_settle} ||sigma(t_k)||` that shrinks with the sampling period.
+//! Sampled-data verification: the loop as deployed, a zero-order-hold controller at rate `fs`
+//! whose states advance by one forward-Euler step per sample (`asmc_core::sim::run_sampled`
+//! with `ControllerUpdate::ForwardEuler`), in the controller's own scalar (`f32` or `f64`), on
+//! any plant.
+//!
+//! - [`check_sampled`]: a certificate's claims at every sample (with `xdot` from the plant's
+//!   vector field under the command just latched, [`Plant::output_rate`]), and the generic
+//!   claims of [`crate::check`]: invariance of the box at every sample *and on the continuous
+//!   plant between samples* (the box is monitored after every integrator step of each hold: an
+//!   exit between two samples stops the run there and fails `invariance`), the horizon, and a
+//!   control bound. The certificate is not evaluated between samples: the deployed controller
+//!   computes nothing there (its command and state are held), so a claim about its signals
+//!   has no value between samples to check.
+//! - [`sampled_band`]: the quasi-sliding band `sup_{t >= t_settle} ||sigma(t_k)||` of a run,
+//!   which shrinks with the sampling period, and [`fit_power`] for its log-log slope.
 
-use crate::plant::{BoxParams, RandomPlant};
-use asmc_core::sim::{run_sampled, BoxMonitor, Integrator, Sample, SampledConfig};
-use asmc_core::{FeedbackController, ParamError, PerfectSensor};
+use crate::certificate::Certificate;
+use crate::check::{CheckError, ClaimRun, TrajectoryReport};
+use crate::plant::BoxParams;
+use asmc_core::real::{c, to_f64};
+use asmc_core::sim::{
+    run_sampled, BoxMonitor, ControllerUpdate, Integrator, Sample, SampledConfig,
+};
+use asmc_core::{FeedbackController, ParamError, PerfectSensor, Plant, Real};
 use serde::{Deserialize, Serialize};
+
+/// Settings of a sampled-data check ([`check_sampled`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampledCheckConfig<T: Real, const N: usize> {
+    /// Horizon (s).
+    pub t_end: f64,
+    /// Sampling rate `fs` (Hz).
+    pub fs: f64,
+    /// The plant's integrator over each hold (RK4 with 8 steps per hold by default); the box
+    /// is monitored after each of its steps.
+    pub integrator: Integrator<T>,
+    /// How the controller's states advance: forward Euler per sample (the deployed update,
+    /// the default) or integrated with the plant over each hold.
+    pub update: ControllerUpdate,
+    /// The box whose invariance is checked at samples and between them.
+    pub constraint: Option<BoxParams<N>>,
+    /// A claimed bound on `||u||`.
+    pub u_max: Option<f64>,
+    /// Absolute tolerance of every inequality.
+    pub atol: f64,
+    /// Relative tolerance of every inequality.
+    pub rtol: f64,
+}
+
+impl<T: Real, const N: usize> SampledCheckConfig<T, N> {
+    /// `t_end` at `fs` Hz, forward-Euler controller states, RK4 with 8 steps per hold, no box,
+    /// inequality tolerances `atol = 1e-9`, `rtol = 1e-6` (an `f32` controller needs looser
+    /// ones: its signals carry about `1e-7` relative rounding).
+    ///
+    /// ```
+    /// use asmc_verify::sampled::SampledCheckConfig;
+    /// let cfg = SampledCheckConfig::<f32, 3>::new(20.0, 100.0);
+    /// assert_eq!(cfg.fs, 100.0);
+    /// ```
+    pub fn new(t_end: f64, fs: f64) -> Self {
+        Self {
+            t_end,
+            fs,
+            integrator: Integrator::Rk4 {
+                max_step: c::<T>(1.0 / (8.0 * fs)),
+            },
+            update: ControllerUpdate::ForwardEuler,
+            constraint: None,
+            u_max: None,
+            atol: 1e-9,
+            rtol: 1e-6,
+        }
+    }
+    /// Checks invariance of `b` at every sample and between samples.
+    pub fn with_constraint(mut self, b: BoxParams<N>) -> Self {
+        self.constraint = Some(b);
+        self
+    }
+    /// Claims `||u|| <= u_max`.
+    pub fn with_u_max(mut self, u_max: f64) -> Self {
+        self.u_max = Some(u_max);
+        self
+    }
+    /// Sets the inequality tolerances.
+    pub fn with_tolerances(mut self, atol: f64, rtol: f64) -> Self {
+        self.atol = atol;
+        self.rtol = rtol;
+        self
+    }
+}
+
+fn monitor<T: Real, const N: usize>(b: &BoxParams<N>) -> Result<BoxMonitor<T, N>, ParamError> {
+    BoxMonitor::new(b.delta1.map(c::<T>), b.delta2.map(c::<T>))
+}
+
+/// Runs the deployed sampled loop (`plant` from state `x0`, `ctrl` at `cfg.fs` with a perfect
+/// sensor) and checks `cert`'s claims at every sample, and the generic claims at every sample
+/// and (invariance) between samples; see the [module docs](self). Any scalar, any plant that
+/// implements [`Plant::output_rate`]. The report's `points` are the samples taken.
+pub fn check_sampled<T, const N: usize, P, C, K>(
+    plant: &P,
+    ctrl: &C,
+    cert: &K,
+    x0: P::State,
+    cfg: &SampledCheckConfig<T, N>,
+) -> Result<TrajectoryReport, CheckError>
+where
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+    K: Certificate<N, T, State = C::State>,
+{
+    let mut run = ClaimRun::new(cert, cfg.constraint.as_ref(), cfg.u_max, cfg.atol, cfg.rtol);
+    let mut scfg = SampledConfig::new(c::<T>(cfg.t_end), c::<T>(cfg.fs));
+    scfg.integrator = cfg.integrator;
+    scfg.update = cfg.update;
+    scfg.monitor = cfg.constraint.as_ref().map(monitor).transpose()?;
+    let mut obs = |s: &Sample<'_, T, N, P::State, C::State>| run.observe(plant, cert, s);
+    let out = run_sampled(plant, ctrl, &mut PerfectSensor, &mut obs, x0, &scfg)?;
+    run.finish(&out, cfg.t_end)
+}
 
 /// The band of one sampled run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -23,38 +136,37 @@ pub struct BandPoint {
 }
 
 /// Runs `ctrl` at `fs` Hz (forward-Euler controller states, RK4 with 4 steps per hold) over
-/// `plant` from `x0` until `t_end`, monitoring the box, and measures the band after `t_settle`.
+/// any `plant` from its state `x0` until `t_end`, monitoring the box, and measures the band
+/// after `t_settle`; in the controller's scalar `T`.
 #[allow(clippy::too_many_arguments)]
-pub fn sampled_band<const N: usize, C: FeedbackController<f64, N>>(
-    plant: &RandomPlant<N>,
+pub fn sampled_band<T, const N: usize, P, C>(
+    plant: &P,
     ctrl: &C,
     bx: &BoxParams<N>,
-    x0: nalgebra::SVector<f64, N>,
+    x0: P::State,
     fs: f64,
     t_end: f64,
     t_settle: f64,
-) -> Result<BandPoint, ParamError> {
-    let mut cfg = SampledConfig::new(t_end, fs);
+) -> Result<BandPoint, ParamError>
+where
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+{
+    let mut cfg = SampledConfig::new(c::<T>(t_end), c::<T>(fs));
     cfg.integrator = Integrator::Rk4 {
-        max_step: 1.0 / (4.0 * fs),
+        max_step: c::<T>(1.0 / (4.0 * fs)),
     };
-    cfg.monitor = Some(BoxMonitor::new(bx.delta1, bx.delta2)?);
+    cfg.monitor = Some(monitor(bx)?);
     let mut band: f64 = 0.0;
     let mut margin = f64::INFINITY;
-    let mut obs = |s: &Sample<'_, f64, N, _, C::State>| {
-        margin = margin.min(bx.margin(&s.x));
-        if s.t >= t_settle {
-            band = band.max(s.eval.signals.sigma.norm());
+    let mut obs = |s: &Sample<'_, T, N, P::State, C::State>| {
+        margin = margin.min(bx.margin(&s.x.map(to_f64)));
+        if to_f64(s.t) >= t_settle {
+            band = band.max(to_f64(s.eval.signals.sigma.norm()));
         }
     };
-    let out = run_sampled(
-        plant,
-        ctrl,
-        &mut PerfectSensor,
-        &mut obs,
-        plant.state(x0),
-        &cfg,
-    )?;
+    let out = run_sampled(plant, ctrl, &mut PerfectSensor, &mut obs, x0, &cfg)?;
     Ok(BandPoint {
         fs,
         band,

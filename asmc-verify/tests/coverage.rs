@@ -281,7 +281,7 @@ fn the_papers_conditional_claims_are_declared() {
     );
     assert_eq!(
         cond(&THEOREM2_CLAIMS),
-        [("T2.27.note2", 1), ("T2.27.printed", 1), ("T2.26", 0)]
+        [("T2.27.reading2", 1), ("T2.27.printed", 1), ("T2.26", 0)]
     );
     assert!(asmc_verify::check::GENERIC_CLAIMS
         .iter()

@@ -7,88 +7,44 @@
 //! Theorems 1-2 assume). The lag/delay actuators are outside the theorems and not tested here.
 //!
 //! `xdot` for the certificates is the exact image-plane rate (30) (`kinematics::image_rate`)
-//! of the relative pose under the latched command, through [`OutputRate`] on a newtype
-//! (the trait and the plant are both foreign to this test crate). It is checked against a
+//! of the relative pose under the latched command: `FormationPlant`'s own
+//! `Plant::output_rate`, used as it is (no newtype). It is checked against a
 //! central difference of the plant's output along the plant's own vector field.
 //!
 //! Asserted, with margins printed:
 //! - law (9): invariance of the image box and the horizon (Theorem 1 proper is vacuous at the
 //!   paper's gains, reading 5; its claims are recorded, not asserted);
 //! - law (21): invariance, the horizon, `||e(t)|| < eps_t` throughout (`T2.barrier`), and
-//!   `||sigma(t)|| <= eps_t + iota/(1+iota) ||sigma(0)||` for `t >= Tc` (`T2.27.note2`,
+//!   `||sigma(t)|| <= eps_t + iota/(1+iota) ||sigma(0)||` for `t >= Tc` (`T2.27.reading2`,
 //!   Theorem 2 with reading 2's correction); and the control bound of Theorem 2's proof
 //!   (`||e|| <= eps_t q~/(varrho + q~)` hence `K <= q~`, see [`u_bound_21`]).
 use asmc_constraints::LogisticBox;
 use asmc_core::{
-    barrier_law, leakage_law, BarrierLawParams, ConstraintMap, LeakageLawParams, Model, OutputLost,
-    Plant,
+    barrier_law, leakage_law, BarrierLawParams, ConstraintMap, LeakageLawParams, Model, Plant,
 };
-use asmc_plants::formation::kinematics::image_rate;
 use asmc_plants::{ActuatorMode, FormationPlant, FormationState, Scenario};
 use asmc_verify::certificate::{Theorem1, Theorem2};
 use asmc_verify::check::{check_trajectory, CheckConfig, TrajectoryReport};
-use asmc_verify::plant::{Assumptions, BoxParams, OutputRate};
+use asmc_verify::plant::{Assumptions, BoxParams};
 use nalgebra::Vector2;
 
 const T_END: f64 = 60.0;
 const RECORD_DT: f64 = 0.05;
 
-/// The formation plant with its exact output rate.
-#[derive(Debug, Clone, Copy)]
-struct Formation(FormationPlant<f64>);
-
-impl Plant<f64, 2> for Formation {
-    type State = FormationState<f64>;
-    fn derivative(&self, t: f64, s: &Self::State) -> Self::State {
-        self.0.derivative(t, s)
-    }
-    fn apply_command(&self, t: f64, s: &Self::State, u: &Vector2<f64>) -> Self::State {
-        self.0.apply_command(t, s, u)
-    }
-    fn output(&self, t: f64, s: &Self::State) -> Result<Vector2<f64>, OutputLost> {
-        self.0.output(t, s)
-    }
-    fn next_event(&self, t: f64, s: &Self::State) -> Option<f64> {
-        self.0.next_event(t, s)
-    }
-    fn on_event(&self, t: f64, s: &Self::State) -> Self::State {
-        self.0.on_event(t, s)
-    }
-    fn memoryless_input(&self) -> bool {
-        self.0.memoryless_input()
-    }
-}
-
-impl OutputRate<2> for Formation {
-    /// `d/dt (pi - pi_d) = pi'` of (30): drift from the leader's speed plus `Phi(pi) [b_j, w_j]`
-    /// with the follower's actual velocities `beta(t) u` (gain actuator).
-    fn output_rate(&self, t: f64, s: &Self::State) -> Vector2<f64> {
-        let p = &self.0;
-        let rel = p.relative_pose(s);
-        let pi = rel
-            .image_point(p.params().camera.z_i)
-            .unwrap_or(Vector2::repeat(f64::NAN));
-        let b_i = p.leader_velocity(t, s)[0];
-        image_rate(
-            p.params().camera.z_i,
-            &pi,
-            rel.theta,
-            b_i,
-            &p.actual_velocity(t, s),
-        )
-    }
-}
+/// The formation plant as the library ships it: its exact output rate is
+/// `Plant::output_rate`, so no wrapper is needed.
+type Formation = FormationPlant<f64>;
 
 fn plant(sc: Scenario) -> Formation {
     let p = FormationPlant::<f64>::paper(sc, ActuatorMode::Gain);
     assert!(p.memoryless_input(), "the gain actuator has no delay");
-    Formation(p)
+    p
 }
 
 fn bx(p: &Formation) -> BoxParams<2> {
     BoxParams {
-        delta1: p.0.box_lower(),
-        delta2: p.0.box_upper(),
+        delta1: p.box_lower(),
+        delta2: p.box_upper(),
     }
 }
 
@@ -101,10 +57,10 @@ fn assumptions(p: &Formation, sc: Scenario) -> Assumptions {
         .iter()
         .map(|ph| ph.1.abs())
         .fold(0.0, f64::max);
-    let beta = p.0.params().actuator.beta;
+    let beta = p.params().actuator.beta;
     Assumptions {
-        alpha_bar: b_max / p.0.params().camera.z_i,
-        beta_lo: p.0.model().beta_lo(),
+        alpha_bar: b_max / p.params().camera.z_i,
+        beta_lo: p.model().beta_lo(),
         beta_hi: beta.mean + beta.amplitude.abs(),
     }
 }
@@ -178,14 +134,14 @@ fn output_rate_matches_the_plant_vector_field() {
             (1.0, Vector2::new(0.2, -0.1)),
             (45.0, Vector2::new(-0.1, 0.3)),
         ] {
-            let s = p.apply_command(t, &p.0.initial_state(), &u);
+            let s = p.apply_command(t, &p.initial_state(), &u);
             let d = p.derivative(t, &s);
             let h = 1e-6;
             use asmc_core::StateSpace;
             let xp = p.output(t, &s.axpy(h, &d)).unwrap();
             let xm = p.output(t, &s.axpy(-h, &d)).unwrap();
             let fd = (xp - xm) / (2.0 * h);
-            let exact = p.output_rate(t, &s);
+            let exact = p.output_rate(t, &s).unwrap();
             let err = (fd - exact).norm();
             println!("{sc:?} t = {t}: xdot = {exact:?}, |xdot - central difference| = {err:.2e}");
             assert!(err < 1e-8 * (1.0 + exact.norm()), "{err}");
@@ -198,10 +154,10 @@ fn output_rate_matches_the_plant_vector_field() {
 fn law9_keeps_the_feature_in_the_image_box() {
     for sc in [Scenario::Constant, Scenario::Varying] {
         let p = plant(sc);
-        let map = LogisticBox::new(p.0.box_lower(), p.0.box_upper()).unwrap();
-        let law = leakage_law(p.0.model(), map, &LeakageLawParams::paper()).unwrap();
+        let map = LogisticBox::new(p.box_lower(), p.box_upper()).unwrap();
+        let law = leakage_law(p.model(), map, &LeakageLawParams::paper()).unwrap();
         let cert = Theorem1::new(&law, &assumptions(&p, sc));
-        let r = check_trajectory(&p, &law, &cert, p.0.initial_state(), &config(&p)).unwrap();
+        let r = check_trajectory(&p, &law, &cert, p.initial_state(), &config(&p)).unwrap();
         let tag = format!("law (9), {sc:?}");
         println!("{tag}: asserted: invariance, horizon; Theorem 1 claims recorded only (vacuous at the paper's gains)");
         show(&tag, &r);
@@ -238,7 +194,7 @@ fn u_bound_21(
     mu: f64,
 ) -> f64 {
     let g = &r.signals;
-    let phi = p.0.model().regressor(x);
+    let phi = p.model().regressor(x);
     let phi_inv_norm = phi
         .try_inverse()
         .map(|m| m.svd(false, false).singular_values.max())
@@ -256,22 +212,22 @@ fn u_bound_21(
 fn law21_theorem2_on_the_formation() {
     for sc in [Scenario::Constant, Scenario::Varying] {
         let p = plant(sc);
-        let map = LogisticBox::new(p.0.box_lower(), p.0.box_upper()).unwrap();
+        let map = LogisticBox::new(p.box_lower(), p.box_upper()).unwrap();
         let gains = BarrierLawParams::<f64, 2>::paper();
-        let law = barrier_law(p.0.model(), map, &gains).unwrap();
+        let law = barrier_law(p.model(), map, &gains).unwrap();
         let a = assumptions(&p, sc);
         let cert = Theorem2::new(&law, &a);
-        let r = check_trajectory(&p, &law, &cert, p.0.initial_state(), &config(&p)).unwrap();
+        let r = check_trajectory(&p, &law, &cert, p.initial_state(), &config(&p)).unwrap();
         let tag = format!("law (21), {sc:?}");
-        println!("{tag}: asserted: invariance, horizon, T2.barrier, T2.27.note2, the control bound; others recorded only");
+        println!("{tag}: asserted: invariance, horizon, T2.barrier, T2.27.reading2, the control bound; others recorded only");
         show(&tag, &r);
         let inv = assert_claim(&tag, &r, "invariance", true);
         assert_claim(&tag, &r, "horizon", false);
         assert_eq!(r.stop, "completed");
         let barrier = assert_claim(&tag, &r, "T2.barrier", true);
-        let ult = assert_claim(&tag, &r, "T2.27.note2", false);
+        let ult = assert_claim(&tag, &r, "T2.27.reading2", false);
         let b = r.claim("T2.barrier").unwrap();
-        let n2 = r.claim("T2.27.note2").unwrap();
+        let n2 = r.claim("T2.27.reading2").unwrap();
         println!(
             "{tag}: invariance margin {inv:.4}; eps_t - sup||e|| = {barrier:.4e} (sup||e|| = {:.4e}); \
              note-2 bound margin {ult:.4e} (sup_(t>=Tc)||sigma|| = {:.4e} <= {:.4e}, tightness {:.3})",
@@ -283,7 +239,7 @@ fn law21_theorem2_on_the_formation() {
 
         // The control bound, re-run with an observer of every record (the certificate's
         // q~ = max(p*, q*) with p* from the run's own sigma(0)).
-        let x0 = p.0.output(0.0, &p.0.initial_state()).unwrap();
+        let x0 = p.output(0.0, &p.initial_state()).unwrap();
         let cs0 = asmc_core::FeedbackController::initial_state(&law, 0.0, &x0).unwrap();
         let ev0 = asmc_core::FeedbackController::evaluate(&law, 0.0, &x0, &cs0).unwrap();
         let s0 = ev0.signals.sigma.norm();
@@ -301,7 +257,7 @@ fn law21_theorem2_on_the_formation() {
         let mut ccfg = asmc_core::sim::ContinuousConfig::new(T_END, RECORD_DT);
         ccfg.integrator = config(&p).integrator;
         let out =
-            asmc_core::sim::run_continuous(&p, &law, &mut obs, p.0.initial_state(), &ccfg).unwrap();
+            asmc_core::sim::run_continuous(&p, &law, &mut obs, p.initial_state(), &ccfg).unwrap();
         assert_eq!(out.stop.name(), "completed");
         println!(
             "{tag}: ||u|| <= Theorem 2 bound: worst margin {worst:.4e} at t = {:.2} (||u|| = {:.4e}, bound {:.4e}); q~ = {q_tilde:.4}",

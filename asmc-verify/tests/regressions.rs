@@ -98,14 +98,14 @@ fn shrunk_case_breaks_printed_17_and_corrected_holds() {
 }
 
 #[test]
-fn shrunk_case_breaks_printed_27_and_note2_holds() {
+fn shrunk_case_breaks_printed_27_and_reading2_holds() {
     let case: Case21 = serde_json::from_str(SHRUNK_27).unwrap();
     let r = verify_law21(&case, &common::check_config()).unwrap();
     let t = &r.trajectory;
     let tag = "proptest-shrunk (27)";
     fails(tag, t.claim("T2.27.printed").unwrap());
     for name in [
-        "T2.27.note2",
+        "T2.27.reading2",
         "T2.barrier",
         "T2.proof_bound",
         "invariance",

@@ -21,12 +21,21 @@ fn band_excess_scales_with_sampling_period() {
         c.gains.eps = 0.01;
         let law = law9(&c).unwrap();
         let plant = c.plant.plant();
-        let reference = sampled_band(&plant, &law, &c.bx, c.x0(), 12800.0, 20.0, 10.0).unwrap();
+        let reference = sampled_band(
+            &plant,
+            &law,
+            &c.bx,
+            plant.state(c.x0()),
+            12800.0,
+            20.0,
+            10.0,
+        )
+        .unwrap();
         let rates = [100.0, 200.0, 400.0, 800.0, 1600.0];
         let mut periods = vec![];
         let mut excess = vec![];
         for fs in rates {
-            let b = sampled_band(&plant, &law, &c.bx, c.x0(), fs, 20.0, 10.0).unwrap();
+            let b = sampled_band(&plant, &law, &c.bx, plant.state(c.x0()), fs, 20.0, 10.0).unwrap();
             assert!(
                 b.completed && b.min_box_margin > 0.0,
                 "fs = {fs}: {}",
@@ -62,7 +71,7 @@ fn high_gain_invariance_needs_a_fast_loop() {
     c.gains.eta = 4.0;
     let law = law9(&c).unwrap();
     let plant = c.plant.plant();
-    let slow = sampled_band(&plant, &law, &c.bx, c.x0(), 100.0, 20.0, 10.0).unwrap();
+    let slow = sampled_band(&plant, &law, &c.bx, plant.state(c.x0()), 100.0, 20.0, 10.0).unwrap();
     // "the state leaves the box at 100 Hz": stopped by the box monitor, not by another stop.
     assert!(!slow.completed, "100 Hz stayed inside: {slow:?}");
     assert!(
@@ -70,8 +79,17 @@ fn high_gain_invariance_needs_a_fast_loop() {
         "100 Hz ended otherwise: {}",
         slow.stop
     );
-    let fast = sampled_band(&plant, &law, &c.bx, c.x0(), 8000.0, 20.0, 10.0).unwrap();
-    let reference = sampled_band(&plant, &law, &c.bx, c.x0(), 64000.0, 20.0, 10.0).unwrap();
+    let fast = sampled_band(&plant, &law, &c.bx, plant.state(c.x0()), 8000.0, 20.0, 10.0).unwrap();
+    let reference = sampled_band(
+        &plant,
+        &law,
+        &c.bx,
+        plant.state(c.x0()),
+        64000.0,
+        20.0,
+        10.0,
+    )
+    .unwrap();
     println!(
         "100 Hz: {}; 8 kHz band {:.3e}, 64 kHz band {:.3e}",
         slow.stop, fast.band, reference.band

@@ -6,12 +6,12 @@ use asmc_verify::{case::*, strategy::*};
 use proptest::prelude::*;
 use proptest::test_runner::{TestError, TestRunner};
 
-/// The claims that hold on every case, each evaluated (`T2.27.note2` is conditional on
+/// The claims that hold on every case, each evaluated (`T2.27.reading2` is conditional on
 /// `t >= Tc` with at least one evaluation: a run that never reaches `Tc` does not establish it).
 const TRUE_CLAIMS: [&str; 5] = [
     "T2.barrier",
     "T2.proof_bound",
-    "T2.27.note2",
+    "T2.27.reading2",
     "invariance",
     "horizon",
 ];
@@ -83,7 +83,7 @@ fn printed_27_is_falsified() {
             let r = verify_law21(&case, &cfg).unwrap();
             let printed = r.trajectory.claim("T2.27.printed").unwrap();
             assert!(printed.outcome.is_violated(), "{printed:?}");
-            assert!(r.trajectory.claim("T2.27.note2").unwrap().holds());
+            assert!(r.trajectory.claim("T2.27.reading2").unwrap().holds());
             assert!(r.trajectory.claim("T2.barrier").unwrap().holds());
         }
         other => panic!("expected a counterexample to the printed (27), got {other:?}"),

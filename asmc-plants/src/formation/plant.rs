@@ -6,7 +6,7 @@ use super::kinematics::{Pose, RelativePose};
 use super::model::FormationModel;
 use super::params::{ActuatorMode, FormationParams, Scenario};
 use super::state::{CommandQueue, FormationState};
-use asmc_core::{OutputLost, ParamError, Plant, Real};
+use asmc_core::{OutputLost, OutputRateError, ParamError, Plant, Real};
 use nalgebra::Vector2;
 
 /// The visual leader-follower formation of Sec. V.
@@ -212,6 +212,26 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
             });
         }
         Ok(x)
+    }
+
+    /// `d/dt (pi - pi_d) = pi'` of (30) (`kinematics::image_rate`): the drift from the
+    /// leader's speed plus `Phi(pi) v_j` with the follower's actual velocities (for every
+    /// actuator mode: `v_j` is what the actuator delivers at this state).
+    fn output_rate(&self, t: T, s: &FormationState<T>) -> Result<Vector2<T>, OutputRateError> {
+        self.output(t, s)?;
+        let rel = self.relative_pose(s);
+        let z_i = self.params.camera.z_i;
+        let pi = rel.image_point(z_i).ok_or(OutputLost {
+            reason: "feature behind the camera (x_ij <= 0)",
+        })?;
+        let b_i = self.leader_velocity(t, s)[0];
+        Ok(super::kinematics::image_rate(
+            z_i,
+            &pi,
+            rel.theta,
+            b_i,
+            &self.actual_velocity(t, s),
+        ))
     }
 
     fn next_event(&self, t: T, s: &FormationState<T>) -> Option<T> {

@@ -1,4 +1,6 @@
-//! Theorem 1's certificate for the leakage laws (9) (logistic box) and (19) (identity map):
+//! Theorem 1's certificate for any leakage composition (laws (9) over the logistic box and
+//! (19) over the identity are two; any model, any map meeting the map contract with a
+//! [`PerturbationScale`], any sliding surface, `f32` or `f64`):
 //! the Lyapunov candidate `V = sigma^T sigma/2 + (Kbar - q*)^2/(2 eta)`, its constants
 //! (`omega1`, `Theta`, `varpi`, with reading 3's `q*`), and the claims (17), its envelope and
 //! ultimate bound, as printed and with the boundary-layer term of reading 4.
@@ -7,11 +9,11 @@ use super::{
     controller_sigma_rate, lambda_min, Certificate, ClaimSink, ClaimSpec, FlowPoint,
     PerturbationScale,
 };
+use asmc_core::real::to_f64;
 use asmc_core::{
     gain::LeakageGain, ConstraintMap, Controller, ControllerParams, ControllerState, Model,
-    PiSurface, Saturation, ZeroReference,
+    PiSurface, Real, Saturation, SlidingSurface, ZeroReference,
 };
-use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 /// The constants of Theorem 1's inequality (17) and its ultimate bound (with reading 3's `q*`).
@@ -82,18 +84,24 @@ impl Theorem1Constants {
     }
 }
 
-/// The leakage law (9)/(19) as composed by `asmc_core::leakage_law`.
-pub type Leakage<const N: usize, Mo, Ma> = Controller<
-    Mo,
-    Ma,
-    PiSurface<f64, N>,
-    ZeroReference,
-    LeakageGain<f64>,
-    Saturation<f64>,
-    ControllerParams<f64, N>,
->;
+/// Any leakage composition Theorem 1 speaks of: a model `Mo`, a map `Ma`, a sliding surface
+/// `S`, no reference (`kappa = 0`), the leakage gain (9), the saturation `sat(sigma/eps)`, in
+/// the scalar `T`.
+///
+/// Theorem 1's assumptions on the parts, which the certificate relies on and does not check:
+/// the model satisfies Assumption 1 for the plant (`||alpha|| <= h alpha_bar`,
+/// `beta_lo <= beta <= beta_hi`); the map meets the [`ConstraintMap`] contract with a constant
+/// origin and its [`PerturbationScale`] (`crate::conformance::check_map` checks both); the
+/// surface's `sigma_dot = chi_dot + drift(chi)` (its `drift` is what the controller cancels,
+/// as for the PI surface (7)).
+pub type LeakageComposition<T, const N: usize, Mo, Ma, S> =
+    Controller<Mo, Ma, S, ZeroReference, LeakageGain<T>, Saturation<T>, ControllerParams<T, N>>;
 
-/// Theorem 1's certificate for the leakage law (9) (logistic box) or (19) (identity):
+/// The leakage law (9)/(19) as composed by `asmc_core::leakage_law` (`f64`, PI surface).
+pub type Leakage<const N: usize, Mo, Ma> = LeakageComposition<f64, N, Mo, Ma, PiSurface<f64, N>>;
+
+/// Theorem 1's certificate for a leakage composition ([`LeakageComposition`]: law (9) over the
+/// logistic box, (19) over the identity, or any model, map and surface meeting its assumptions):
 /// `V = 0.5 sigma^T sigma + (Kbar - q*)^2/(2 eta)`,
 /// `Vdot = sigma^T sigma_dot + (Kbar - q*) Kbar_dot / eta` evaluated exactly.
 ///
@@ -133,8 +141,8 @@ pub type Leakage<const N: usize, Mo, Ma> = Controller<
 ///
 /// [`ClaimReport::a_posteriori`]: super::ClaimReport::a_posteriori
 #[derive(Debug, Clone, Copy)]
-pub struct Theorem1<'a, const N: usize, Mo, Ma> {
-    law: &'a Leakage<N, Mo, Ma>,
+pub struct Theorem1<'a, const N: usize, Mo, Ma, S = PiSurface<f64, N>, T: Real = f64> {
+    law: &'a LeakageComposition<T, N, Mo, Ma, S>,
     /// The constants.
     pub k: Theorem1Constants,
 }
@@ -187,27 +195,32 @@ pub const THEOREM1_CLAIMS: [ClaimSpec; 8] = [
     .conditional(0),
 ];
 
-impl<'a, const N: usize, Mo, Ma> Theorem1<'a, N, Mo, Ma>
+impl<'a, const N: usize, Mo, Ma, S, T> Theorem1<'a, N, Mo, Ma, S, T>
 where
-    Mo: Model<f64, N>,
-    Ma: ConstraintMap<f64, N> + PerturbationScale,
+    T: Real,
+    Mo: Model<T, N>,
+    Ma: ConstraintMap<T, N> + PerturbationScale,
+    S: SlidingSurface<T, N>,
 {
     /// The certificate for `law` under the stated assumptions, with `omega2 = omega1/2`.
-    pub fn new(law: &'a Leakage<N, Mo, Ma>, a: &crate::plant::Assumptions) -> Self {
+    pub fn new(
+        law: &'a LeakageComposition<T, N, Mo, Ma, S>,
+        a: &crate::plant::Assumptions,
+    ) -> Self {
         Self::with_omega2(law, a, 0.5)
     }
     /// The same with `omega2 = fraction * omega1`, `0 < fraction < 1`.
     pub fn with_omega2(
-        law: &'a Leakage<N, Mo, Ma>,
+        law: &'a LeakageComposition<T, N, Mo, Ma, S>,
         a: &crate::plant::Assumptions,
         fraction: f64,
     ) -> Self {
-        let q = a.q_star(law.map().lambda_inv_norm());
+        let q = a.q_star(law.map().perturbation_scale());
         let k = Theorem1Constants::new(
             lambda_min(&law.params().gamma),
-            law.gain().eta(),
-            law.gain().rho(),
-            law.switching().eps(),
+            to_f64(law.gain().eta()),
+            to_f64(law.gain().rho()),
+            to_f64(law.switching().eps()),
             q,
             fraction,
         );
@@ -228,43 +241,44 @@ pub struct Theorem1Memory {
     pub layer_gain_sup: f64,
 }
 
-type LeakState<const N: usize> = ControllerState<SVector<f64, N>, (), f64>;
-
-impl<const N: usize, Mo, Ma> Certificate<N> for Theorem1<'_, N, Mo, Ma>
+impl<const N: usize, Mo, Ma, S, T> Certificate<N, T> for Theorem1<'_, N, Mo, Ma, S, T>
 where
-    Mo: Model<f64, N>,
-    Ma: ConstraintMap<f64, N> + PerturbationScale,
+    T: Real,
+    Mo: Model<T, N>,
+    Ma: ConstraintMap<T, N> + PerturbationScale,
+    S: SlidingSurface<T, N>,
 {
-    type State = LeakState<N>;
+    type State = ControllerState<S::State, (), T>;
     type Memory = Theorem1Memory;
 
     fn claims(&self) -> &[ClaimSpec] {
         &THEOREM1_CLAIMS
     }
 
-    fn lyapunov(&self, p: &FlowPoint<'_, N, Self::State>) -> f64 {
-        let s = &p.eval.signals.sigma;
-        let dk = p.eval.state.gain - self.k.q_star;
+    fn lyapunov(&self, p: &FlowPoint<'_, N, Self::State, T>) -> f64 {
+        let s = p.eval.signals.sigma.map(to_f64);
+        let dk = to_f64(p.eval.state.gain) - self.k.q_star;
         0.5 * s.norm_squared() + dk * dk / (2.0 * self.k.eta)
     }
 
-    fn lyapunov_rate(&self, p: &FlowPoint<'_, N, Self::State>) -> f64 {
+    fn lyapunov_rate(&self, p: &FlowPoint<'_, N, Self::State, T>) -> f64 {
         let sdot = controller_sigma_rate(self.law, p);
-        p.eval.signals.sigma.dot(&sdot)
-            + (p.eval.state.gain - self.k.q_star) * p.eval.derivative.gain / self.k.eta
+        p.eval.signals.sigma.map(to_f64).dot(&sdot)
+            + (to_f64(p.eval.state.gain) - self.k.q_star) * to_f64(p.eval.derivative.gain)
+                / self.k.eta
     }
 
-    fn start(&self, p: &FlowPoint<'_, N, Self::State>) -> Theorem1Memory {
+    fn start(&self, p: &FlowPoint<'_, N, Self::State, T>) -> Theorem1Memory {
         Theorem1Memory {
             v0: self.lyapunov(p),
-            t0: p.t,
+            t0: to_f64(p.t),
             layer_gain_sup: 0.0,
         }
     }
 
     fn check(
         &self,
-        p: &FlowPoint<'_, N, Self::State>,
+        p: &FlowPoint<'_, N, Self::State, T>,
         m: &mut Theorem1Memory,
         sink: &mut ClaimSink,
     ) {
@@ -272,11 +286,11 @@ where
         let g = &p.eval.signals;
         let v = self.lyapunov(p);
         let vdot = self.lyapunov_rate(p);
-        let sn = g.sigma.norm();
-        let kbar = p.eval.state.gain;
+        let sn = g.sigma.map(to_f64).norm();
+        let kbar = to_f64(p.eval.state.gain);
         let c0 = 0.5 * k.rho * k.q_star * k.q_star;
         let rhs = -k.omega1 * v + c0;
-        let kh = kbar * g.h * g.f_norm;
+        let kh = kbar * to_f64(g.h) * to_f64(g.f_norm);
         let inside = sn < k.eps;
         sink.check(0, vdot, rhs);
         if !inside {
@@ -291,7 +305,7 @@ where
         let quarter = if inside { kh * k.eps / 4.0 } else { 0.0 };
         sink.check(3, vdot, rhs + quarter.max(0.0));
 
-        let tau = p.t - m.t0;
+        let tau = to_f64(p.t) - m.t0;
         let decay = (-k.omega1 * tau).exp();
         // At tau = 0 the envelopes are equalities: not checked there.
         if tau > 0.0 {

@@ -1,30 +1,31 @@
-//! Theorem 2's certificate for the barrier law (21): the Lyapunov candidate `W = e^T e/2`
+//! Theorem 2's certificate for any barrier composition (law (21) and the same parts over any
+//! model, map meeting the map contract, and surface; `f32` or `f64`): the Lyapunov candidate `W = e^T e/2`
 //! with `e = sigma - kappa`, its constants (`eps_t`, `varrho`, `iota`, `Tc`, reading 3's `q*`), the
 //! generator's `p* = sup p ||kappa||`, and the claims (barrier, the proof's bound, (26), (27)
-//! as printed and with reading 2's correction).
+//! as printed and with reading 2's correction, `T2.27.reading2`).
 
 use super::{
     controller_sigma_rate, Certificate, ClaimSink, ClaimSpec, FlowPoint, PerturbationScale,
 };
+use asmc_core::real::{c, to_f64};
 use asmc_core::{
     generator::{GeneratorState, TimeBaseGenerator},
     BarrierGain, ConstraintMap, Controller, ControllerParams, ControllerState, Model, PiSurface,
-    Reference, UnitVector,
+    Real, Reference, SlidingSurface, UnitVector,
 };
-use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
+/// Any barrier composition Theorem 2 speaks of: a model `Mo`, a map `Ma`, a sliding surface
+/// `S`, the time-base generator (20)/(22), the barrier gain and the unit vector of (21), in the
+/// scalar `T`. Theorem 2's assumptions on the parts are those of
+/// [`LeakageComposition`](super::LeakageComposition) (Assumption 1, the map contract with a
+/// [`PerturbationScale`], `sigma_dot = chi_dot + drift(chi)`).
+pub type BarrierComposition<T, const N: usize, Mo, Ma, S> =
+    Controller<Mo, Ma, S, TimeBaseGenerator<T>, BarrierGain<T>, UnitVector, ControllerParams<T, N>>;
+
 /// The barrier law (21) as composed in asmc-core: PI surface, time-base generator, barrier
-/// gain, unit vector.
-pub type Barrier<const N: usize, Mo, Ma> = Controller<
-    Mo,
-    Ma,
-    PiSurface<f64, N>,
-    TimeBaseGenerator<f64>,
-    BarrierGain<f64>,
-    UnitVector,
-    ControllerParams<f64, N>,
->;
+/// gain, unit vector (`f64`).
+pub type Barrier<const N: usize, Mo, Ma> = BarrierComposition<f64, N, Mo, Ma, PiSurface<f64, N>>;
 
 /// The constants of Theorem 2 for law (21): the barrier gain's `eps_t` and `varrho`, the
 /// time-base generator's `iota` and `Tc`, and reading 3's `q*`.
@@ -47,7 +48,7 @@ pub struct Theorem2Constants {
 /// Claims: 0 `T2.barrier`: `||e|| < eps_t` always (strict: a point with `||e|| = eps_t`
 /// fails, no tolerance); 1 `T2.proof_bound`:
 /// `||e|| <= eps_t q~/(varrho + q~)`, `q~ = max(p*, q*)`, `p* = sup p ||kappa||` (computed from
-/// the generator along the run's own `kappa(0) = sigma(0)`); 2 `T2.27.note2`:
+/// the generator along the run's own `kappa(0) = sigma(0)`); 2 `T2.27.reading2`:
 /// `||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)||` for `t >= Tc` (reading 2); 3 `T2.27.printed`:
 /// the same with `varrho/(1+varrho)` as printed; 4 `T2.26`: `Wdot <= 0` where
 /// `||e|| >= eps_t q~/(varrho + q~)`.
@@ -58,8 +59,8 @@ pub struct Theorem2Constants {
 /// holds strictly, `||e||` stays below (26)'s threshold and (26) is never evaluated; its pass
 /// is then vacuous, and reported as [`ClaimOutcome::NotEvaluated`](super::ClaimOutcome).
 #[derive(Debug, Clone, Copy)]
-pub struct Theorem2<'a, const N: usize, Mo, Ma> {
-    law: &'a Barrier<N, Mo, Ma>,
+pub struct Theorem2<'a, const N: usize, Mo, Ma, S = PiSurface<f64, N>, T: Real = f64> {
+    law: &'a BarrierComposition<T, N, Mo, Ma, S>,
     /// The constants.
     pub k: Theorem2Constants,
 }
@@ -79,7 +80,7 @@ pub const THEOREM2_CLAIMS: [ClaimSpec; 5] = [
     )
     .bound(),
     ClaimSpec::new(
-        "T2.27.note2",
+        "T2.27.reading2",
         "||sigma|| <= eps_t + iota/(1+iota) ||sigma(0)|| for t >= Tc",
     )
     .bound()
@@ -93,19 +94,24 @@ pub const THEOREM2_CLAIMS: [ClaimSpec; 5] = [
     ClaimSpec::new("T2.26", "Wdot <= 0 where ||e|| >= eps_t q~/(varrho + q~)").conditional(0),
 ];
 
-impl<'a, const N: usize, Mo, Ma> Theorem2<'a, N, Mo, Ma>
+impl<'a, const N: usize, Mo, Ma, S, T> Theorem2<'a, N, Mo, Ma, S, T>
 where
-    Mo: Model<f64, N>,
-    Ma: ConstraintMap<f64, N> + PerturbationScale,
+    T: Real,
+    Mo: Model<T, N>,
+    Ma: ConstraintMap<T, N> + PerturbationScale,
+    S: SlidingSurface<T, N>,
 {
     /// The certificate for `law` under the stated assumptions.
-    pub fn new(law: &'a Barrier<N, Mo, Ma>, a: &crate::plant::Assumptions) -> Self {
+    pub fn new(
+        law: &'a BarrierComposition<T, N, Mo, Ma, S>,
+        a: &crate::plant::Assumptions,
+    ) -> Self {
         let k = Theorem2Constants {
-            eps_t: law.gain().eps_t(),
-            varrho: law.gain().varrho(),
-            iota: law.reference().iota(),
-            tc: law.reference().tc(),
-            q_star: a.q_star(law.map().lambda_inv_norm()),
+            eps_t: to_f64(law.gain().eps_t()),
+            varrho: to_f64(law.gain().varrho()),
+            iota: to_f64(law.reference().iota()),
+            tc: to_f64(law.reference().tc()),
+            q_star: a.q_star(law.map().perturbation_scale()),
         };
         Self { law, k }
     }
@@ -113,21 +119,22 @@ where
     /// `p* = sup_t p(t) ||kappa(t)||` for `kappa(0) = kappa0`, by integrating the scalar
     /// generator `phi' = -p phi` (RK4, 4000 steps over `[0, horizon]`): valid for either form of `p`.
     pub fn p_star(&self, kappa0: f64, horizon: f64) -> f64 {
-        let g = self.law.reference();
+        let gen = self.law.reference();
+        let p = |t: f64| to_f64(gen.p(c::<T>(t)));
         let n = 4000;
         let h = horizon / n as f64;
         let mut phi = kappa0;
         let mut sup: f64 = 0.0;
         for i in 0..n {
             let t = i as f64 * h;
-            sup = sup.max(g.p(t) * phi);
-            let k1 = -g.p(t) * phi;
-            let k2 = -g.p(t + h / 2.0) * (phi + h / 2.0 * k1);
-            let k3 = -g.p(t + h / 2.0) * (phi + h / 2.0 * k2);
-            let k4 = -g.p(t + h) * (phi + h * k3);
+            sup = sup.max(p(t) * phi);
+            let k1 = -p(t) * phi;
+            let k2 = -p(t + h / 2.0) * (phi + h / 2.0 * k1);
+            let k3 = -p(t + h / 2.0) * (phi + h / 2.0 * k2);
+            let k4 = -p(t + h) * (phi + h * k3);
             phi += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
         }
-        sup.max(g.p(horizon) * phi)
+        sup.max(p(horizon) * phi)
     }
 }
 
@@ -143,51 +150,55 @@ pub struct Theorem2Memory {
     pub q_tilde: f64,
 }
 
-type BarState<const N: usize> = ControllerState<SVector<f64, N>, GeneratorState<f64, N>, ()>;
-
-impl<const N: usize, Mo, Ma> Certificate<N> for Theorem2<'_, N, Mo, Ma>
+impl<const N: usize, Mo, Ma, S, T> Certificate<N, T> for Theorem2<'_, N, Mo, Ma, S, T>
 where
-    Mo: Model<f64, N>,
-    Ma: ConstraintMap<f64, N> + PerturbationScale,
+    T: Real,
+    Mo: Model<T, N>,
+    Ma: ConstraintMap<T, N> + PerturbationScale,
+    S: SlidingSurface<T, N>,
 {
-    type State = BarState<N>;
+    type State = ControllerState<S::State, GeneratorState<T, N>, ()>;
     type Memory = Theorem2Memory;
 
     fn claims(&self) -> &[ClaimSpec] {
         &THEOREM2_CLAIMS
     }
-    fn lyapunov(&self, p: &FlowPoint<'_, N, Self::State>) -> f64 {
-        0.5 * p.eval.signals.e.norm_squared()
+    fn lyapunov(&self, p: &FlowPoint<'_, N, Self::State, T>) -> f64 {
+        0.5 * p.eval.signals.e.map(to_f64).norm_squared()
     }
-    fn lyapunov_rate(&self, p: &FlowPoint<'_, N, Self::State>) -> f64 {
+    fn lyapunov_rate(&self, p: &FlowPoint<'_, N, Self::State, T>) -> f64 {
         let sdot = controller_sigma_rate(self.law, p);
-        let kdot = self.law.reference().rate(p.t, &p.eval.state.reference);
-        p.eval.signals.e.dot(&(sdot - kdot))
+        let kdot = self
+            .law
+            .reference()
+            .rate(p.t, &p.eval.state.reference)
+            .map(to_f64);
+        p.eval.signals.e.map(to_f64).dot(&(sdot - kdot))
     }
-    fn start(&self, p: &FlowPoint<'_, N, Self::State>) -> Theorem2Memory {
-        let s0 = p.eval.signals.sigma.norm();
+    fn start(&self, p: &FlowPoint<'_, N, Self::State, T>) -> Theorem2Memory {
+        let s0 = p.eval.signals.sigma.map(to_f64).norm();
         let horizon = 2.0 * self.k.tc;
         let p_star = self.p_star(s0, horizon);
         Theorem2Memory {
-            t0: p.t,
+            t0: to_f64(p.t),
             sigma0: s0,
             q_tilde: p_star.max(self.k.q_star),
         }
     }
     fn check(
         &self,
-        p: &FlowPoint<'_, N, Self::State>,
+        p: &FlowPoint<'_, N, Self::State, T>,
         m: &mut Theorem2Memory,
         sink: &mut ClaimSink,
     ) {
         let k = &self.k;
         let g = &p.eval.signals;
-        let en = g.e.norm();
+        let en = g.e.map(to_f64).norm();
         sink.check(0, en, k.eps_t);
         let thr = k.eps_t * m.q_tilde / (k.varrho + m.q_tilde);
         sink.check(1, en, thr);
-        if p.t - m.t0 >= k.tc {
-            let sn = g.sigma.norm();
+        if to_f64(p.t) - m.t0 >= k.tc {
+            let sn = g.sigma.map(to_f64).norm();
             sink.check(2, sn, k.eps_t + k.iota / (1.0 + k.iota) * m.sigma0);
             sink.check(3, sn, k.eps_t + k.varrho / (1.0 + k.varrho) * m.sigma0);
         }

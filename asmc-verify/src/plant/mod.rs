@@ -7,13 +7,14 @@
 //! construction, not of the numbers).
 //!
 //! This module holds what ties the pieces together: [`PlantParams`] (everything that defines a
-//! plant), the [`Assumptions`] a certificate reads off them, the controller's [`KnownModel`],
-//! and the [`OutputRate`] trait the checker needs of any plant. The pieces live in their own
+//! plant), the [`Assumptions`] a certificate reads off them and the controller's
+//! [`KnownModel`]. (What the checker needs of any plant, the rate of its output, is
+//! `asmc_core::Plant::output_rate`.) The pieces live in their own
 //! files and are re-exported here: the constraint box ([`BoxParams`]), the perturbation and
 //! input gain of Assumption 1 ([`PerturbationParams`], [`Sinusoid`], [`InputGainParams`]), the
 //! regressor ([`RegressorParams`]) and the plant's vector field ([`RandomPlant`]).
 
-use asmc_core::{Model, Plant};
+use asmc_core::Model;
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -80,9 +81,12 @@ pub struct Assumptions {
 }
 
 impl Assumptions {
-    /// `q* = alpha* + beta_hi/beta_lo - 1` (reading 3 of `docs/readings.md`) with `alpha* = ||Lambda^{-1}|| alpha_bar`.
-    pub fn q_star(&self, lambda_inv_norm: f64) -> f64 {
-        lambda_inv_norm * self.alpha_bar + self.beta_hi / self.beta_lo - 1.0
+    /// `q* = alpha* + beta_hi/beta_lo - 1` (reading 3 of `docs/readings.md`) with
+    /// `alpha* = s alpha_bar`, `s` the map's
+    /// [`PerturbationScale`](crate::certificate::PerturbationScale) (`||Lambda^{-1}||` for the
+    /// logistic box, 1 for the identity).
+    pub fn q_star(&self, perturbation_scale: f64) -> f64 {
+        perturbation_scale * self.alpha_bar + self.beta_hi / self.beta_lo - 1.0
     }
 }
 
@@ -110,13 +114,6 @@ impl<const N: usize> Model<f64, N> for KnownModel<N> {
     fn beta_lo(&self) -> f64 {
         self.beta_lo
     }
-}
-
-/// A plant whose controlled output's time derivative is available exactly: what a certificate
-/// needs to evaluate `Vdot` from the closed-loop vector field rather than by differencing.
-pub trait OutputRate<const N: usize>: Plant<f64, N> {
-    /// `d/dt output(t, state)` at a state whose latched command is the one in effect.
-    fn output_rate(&self, t: f64, state: &Self::State) -> SVector<f64, N>;
 }
 
 #[cfg(test)]

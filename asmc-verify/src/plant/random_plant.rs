@@ -1,10 +1,10 @@
 //! The random plant's vector field `xdot = alpha(x,t) + beta(x,t) Phi(x) u` (1) as an
 //! `asmc_core::Plant` with a latched command, its memoised forcing, and its exact output rate
-//! ([`OutputRate`]).
+//! (`Plant::output_rate`).
 
-use super::{OutputRate, PlantParams};
+use super::PlantParams;
 use crate::memo::{memoised, Key, Memo};
-use asmc_core::{OutputLost, Plant};
+use asmc_core::{OutputLost, OutputRateError, Plant};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
@@ -109,11 +109,8 @@ impl<const N: usize> Plant<f64, N> for RandomPlant<N> {
     fn output(&self, _t: f64, s: &Self::State) -> Result<SVector<f64, N>, OutputLost> {
         Ok(s.0)
     }
-}
-
-impl<const N: usize> OutputRate<N> for RandomPlant<N> {
     #[inline]
-    fn output_rate(&self, t: f64, s: &Self::State) -> SVector<f64, N> {
-        self.velocity(t, &s.0, &s.1)
+    fn output_rate(&self, t: f64, s: &Self::State) -> Result<SVector<f64, N>, OutputRateError> {
+        Ok(self.velocity(t, &s.0, &s.1))
     }
 }
