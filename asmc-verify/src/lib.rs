@@ -11,18 +11,32 @@
 //!   with bounded condition number, and gains in the laws' admissible ranges. They generate
 //!   parameters; objects are built from them ([`plant`]), so shrinking keeps every assumption.
 //! - [`certificate`]: the [`Certificate`] trait (Lyapunov candidate, its exact derivative along
-//!   the closed-loop vector field, and claims), and the paper's: [`Theorem1`] for laws (9)/(19)
-//!   (`V = sigma^T sigma/2 + (Kbar - q*)^2/(2 eta)`), [`Theorem2`] for law (21) (`W = e^T e/2`).
-//! - [`check`]: [`check_trajectory`] runs `asmc_core::sim::run_continuous` and evaluates every
-//!   claim at every record instant, with `xdot` from the plant's vector field under the
-//!   evaluated command (never by differencing samples), plus box invariance, existence on the
-//!   horizon and (optionally) a control bound. Each claim's report has its worst margin, where
-//!   and when, and, for bounds, the tightness (observed worst over guaranteed).
+//!   the closed-loop vector field, and claims), and the paper's: [`Theorem1`] for any leakage
+//!   composition (laws (9)/(19), or any model, map meeting the map contract and surface;
+//!   `V = sigma^T sigma/2 + (Kbar - q*)^2/(2 eta)`), [`Theorem2`] for any barrier composition
+//!   (21) (`W = e^T e/2`); their claim identifiers as [`PaperClaim`], each with its
+//!   [`ClaimForm`] (as printed, corrected by a reading, from the proof, a posteriori).
+//! - [`check`]: [`check_trajectory`] runs `asmc_core::sim::run_continuous` on **any plant**
+//!   (what it needs is `asmc_core::Plant::output_rate`; a plant without it is refused with
+//!   [`CheckError::OutputRate`]) and evaluates every claim at every record instant, with
+//!   `xdot` from the plant's vector field under the evaluated command (never by differencing
+//!   samples), plus box invariance, existence on the horizon and (optionally) a control bound.
+//!   Each claim's report has its worst margin, where and when, and, for bounds, the tightness
+//!   (observed worst over guaranteed). The [`Verdict`] is held, failed, or **inconclusive** when
+//!   the integrator forced a step that failed its tolerance ([`TrajectoryReport::strict`]
+//!   fails on it).
+//! - [`sampled`]: the loop as deployed: [`check_sampled`] runs the sampled-data loop
+//!   (zero-order hold at `fs`, forward-Euler controller states) in the controller's scalar
+//!   (`f32` or `f64`) on any plant, with the claims at every sample and the box also between
+//!   samples; [`sampled_band`] measures the quasi-sliding band, and `fit_power` its log-log
+//!   slope.
+//! - [`conformance`]: the `ConstraintMap` contract as a test a user runs on their own map
+//!   ([`conformance::check_map`]).
 //! - [`case`]: serializable cases and the paper's laws verified on them ([`verify_law9`],
 //!   [`verify_law19`], [`verify_law21`]); a [`Report`] carries its case, which replays it.
 //! - [`falsify`]: a deterministic budgeted Nelder-Mead search with restarts that minimises a
 //!   claim's margin over the perturbation and the initial state.
-//! - [`sampled`]: the quasi-sliding band of a ZOH controller at rate `fs` and a log-log fit.
+//! - [`guide`]: "verify your own controller", step by step (doctested).
 //!
 //! "Reading N" in these docs is section N of the repository's `docs/readings.md` (what the
 //! paper prints, what is checked instead, and the test that checks it).
@@ -113,6 +127,8 @@ pub mod certificate;
 pub mod check;
 pub mod conformance;
 pub mod falsify;
+#[doc = include_str!("../../docs/guide-verify.md")]
+pub mod guide {}
 mod memo;
 pub mod plant;
 pub mod sampled;
