@@ -1,4 +1,5 @@
-//! Checks over continuous-time trajectories.
+//! Checks over continuous-time trajectories, in the controller's scalar (`f64`, or `f32`:
+//! `CheckConfig<N, f32>`; claims are evaluated in `f64` from the `f32` signals).
 //!
 //! [`check_trajectory`] runs `asmc_core::sim::run_continuous` with an observer that, at every
 //! record instant, forms the [`FlowPoint`] (with `xdot` from the plant's vector field under the
@@ -32,7 +33,7 @@ use crate::certificate::{
     Certificate, ClaimIndexError, ClaimReport, ClaimSink, ClaimSpec, FlowPoint,
 };
 use crate::plant::BoxParams;
-use asmc_core::real::to_f64;
+use asmc_core::real::{c, to_f64};
 use asmc_core::sim::{
     run_continuous, BoxMonitor, ContinuousConfig, Integrator, Outcome, Sample, Stop,
 };
@@ -103,15 +104,20 @@ impl core::fmt::Display for Verdict {
 
 impl std::error::Error for Verdict {}
 
-/// Settings of a trajectory check.
+/// Settings of a trajectory check, for a controller and plant in the scalar `T` (`f64` unless
+/// stated).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct CheckConfig<const N: usize> {
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct CheckConfig<const N: usize, T: Real = f64> {
     /// Horizon.
     pub t_end: f64,
     /// Spacing of the points at which claims are checked.
     pub record_dt: f64,
     /// Integrator.
-    pub integrator: Integrator<f64>,
+    pub integrator: Integrator<T>,
     /// The constraint box whose invariance is checked (and monitored: the run stops on exit).
     pub constraint: Option<BoxParams<N>>,
     /// A claimed bound on `||u||`.
@@ -121,23 +127,35 @@ pub struct CheckConfig<const N: usize> {
     /// Relative tolerance of every inequality.
     pub rtol: f64,
     /// Whether an exit from the box is confirmed by re-running with a tightened integrator
-    /// (Dopri5, `rtol = 1e-10`, `atol = 1e-12`) before it is reported: a stiff approach to a
-    /// wall can fool the step-size control at loose tolerances into an exit the exact flow does
-    /// not make.
+    /// (Dopri5, `rtol = 1e-10`, `atol = 1e-12`; for `f32` `100 eps` and `10 eps`) before it is
+    /// reported: a stiff approach to a wall can fool the step-size control at loose tolerances
+    /// into an exit the exact flow does not make.
     pub confirm_exits: bool,
 }
 
-impl<const N: usize> CheckConfig<N> {
-    /// `t_end`, claims every `record_dt`, Dopri5 (`rtol = 1e-7`, `atol = 1e-9`), inequality
-    /// tolerances `atol = 1e-9`, `rtol = 1e-6`.
+/// `max(v, k eps_T)`: a tolerance the scalar `T` can meet.
+fn tolerance<T: Real>(v: f64, k: f64) -> T {
+    c::<T>(v.max(k * to_f64(T::default_epsilon())))
+}
+
+impl<const N: usize, T: Real> CheckConfig<N, T> {
+    /// `t_end`, claims every `record_dt`, Dopri5 (`rtol = 1e-7`, `atol = 1e-9`; for `f32`
+    /// `100 eps` and `10 eps`), inequality tolerances `atol = 1e-9`, `rtol = 1e-6`.
+    ///
+    /// ```
+    /// use asmc_verify::check::CheckConfig;
+    /// let cfg: CheckConfig<2> = CheckConfig::new(20.0, 0.02); // f64
+    /// let cfg32 = CheckConfig::<2, f32>::new(20.0, 0.02);
+    /// assert!(cfg.confirm_exits && cfg32.confirm_exits);
+    /// ```
     pub fn new(t_end: f64, record_dt: f64) -> Self {
         Self {
             t_end,
             record_dt,
             integrator: Integrator::Dopri5 {
-                rtol: 1e-7,
-                atol: 1e-9,
-                max_step: record_dt,
+                rtol: tolerance(1e-7, 100.0),
+                atol: tolerance(1e-9, 10.0),
+                max_step: c::<T>(record_dt),
             },
             constraint: None,
             u_max: None,
@@ -152,7 +170,7 @@ impl<const N: usize> CheckConfig<N> {
         self
     }
     /// Sets the integrator.
-    pub fn with_integrator(mut self, i: Integrator<f64>) -> Self {
+    pub fn with_integrator(mut self, i: Integrator<T>) -> Self {
         self.integrator = i;
         self
     }
@@ -256,17 +274,18 @@ impl TrajectoryReport {
 /// [`Plant::output_rate`] is accepted as it is. `Err` only for invalid settings, a certificate
 /// that checks a claim index outside its own claims ([`ClaimSink::check`]), or a plant without
 /// an output rate ([`CheckError::OutputRate`]).
-pub fn check_trajectory<const N: usize, P, C, K>(
+pub fn check_trajectory<const N: usize, T, P, C, K>(
     plant: &P,
     ctrl: &C,
     cert: &K,
     x0: P::State,
-    cfg: &CheckConfig<N>,
+    cfg: &CheckConfig<N, T>,
 ) -> Result<TrajectoryReport, CheckError>
 where
-    P: Plant<f64, N>,
-    C: FeedbackController<f64, N>,
-    K: Certificate<N, State = C::State>,
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+    K: Certificate<N, T, State = C::State>,
 {
     let r = check_once(plant, ctrl, cert, x0.clone(), cfg)?;
     let exited = matches!(
@@ -276,9 +295,9 @@ where
     if exited && cfg.confirm_exits {
         let mut tight = *cfg;
         tight.integrator = Integrator::Dopri5 {
-            rtol: 1e-10,
-            atol: 1e-12,
-            max_step: cfg.record_dt,
+            rtol: tolerance(1e-10, 100.0),
+            atol: tolerance(1e-12, 10.0),
+            max_step: c::<T>(cfg.record_dt),
         };
         let mut r2 = check_once(plant, ctrl, cert, x0, &tight)?;
         r2.refined = true;
@@ -287,31 +306,32 @@ where
     Ok(r)
 }
 
-fn check_once<const N: usize, P, C, K>(
+fn check_once<const N: usize, T, P, C, K>(
     plant: &P,
     ctrl: &C,
     cert: &K,
     x0: P::State,
-    cfg: &CheckConfig<N>,
+    cfg: &CheckConfig<N, T>,
 ) -> Result<TrajectoryReport, CheckError>
 where
-    P: Plant<f64, N>,
-    C: FeedbackController<f64, N>,
-    K: Certificate<N, State = C::State>,
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+    K: Certificate<N, T, State = C::State>,
 {
     let mut run = ClaimRun::new(cert, cfg.constraint.as_ref(), cfg.u_max, cfg.atol, cfg.rtol);
     let monitor = match &cfg.constraint {
-        Some(b) => Some(BoxMonitor::new(b.delta1, b.delta2)?),
+        Some(b) => Some(BoxMonitor::new(b.delta1.map(c::<T>), b.delta2.map(c::<T>))?),
         None => None,
     };
     let ccfg = ContinuousConfig {
-        t0: 0.0,
-        t_end: cfg.t_end,
-        record_dt: cfg.record_dt,
+        t0: T::zero(),
+        t_end: c::<T>(cfg.t_end),
+        record_dt: c::<T>(cfg.record_dt),
         integrator: cfg.integrator,
         monitor,
     };
-    let mut obs = |s: &Sample<'_, f64, N, P::State, C::State>| run.observe(plant, cert, s);
+    let mut obs = |s: &Sample<'_, T, N, P::State, C::State>| run.observe(plant, cert, s);
     let out = run_continuous(plant, ctrl, &mut obs, x0, &ccfg)?;
     run.finish(&out, cfg.t_end)
 }

@@ -16,7 +16,8 @@
 //!   `V = sigma^T sigma/2 + (Kbar - q*)^2/(2 eta)`), [`Theorem2`] for any barrier composition
 //!   (21) (`W = e^T e/2`); their claim identifiers as [`PaperClaim`], each with its
 //!   [`ClaimForm`] (as printed, corrected by a reading, from the proof, a posteriori).
-//! - [`check`]: [`check_trajectory`] runs `asmc_core::sim::run_continuous` on **any plant**
+//! - [`check`]: [`check_trajectory`] runs `asmc_core::sim::run_continuous` on **any plant**,
+//!   `f64` or `f32`
 //!   (what it needs is `asmc_core::Plant::output_rate`; a plant without it is refused with
 //!   [`CheckError::OutputRate`]) and evaluates every claim at every record instant, with
 //!   `xdot` from the plant's vector field under the evaluated command (never by differencing

@@ -208,6 +208,27 @@ fn an_f32_law9_at_100_hz_on_a_user_plant_is_certified() {
     }
 }
 
+/// The same f32 law and plant in continuous time (the controller evaluated inside the
+/// integrator, Dopri5 at f32-attainable tolerances): every claim held too.
+#[test]
+fn an_f32_law9_in_continuous_time_is_certified() {
+    let law = law9_for!(f32);
+    let plant = body::<f32>();
+    let cert = Theorem1::new(&law, &assumptions());
+    let mut cfg = CheckConfig::<3, f32>::new(20.0, 0.02).with_constraint(bx());
+    (cfg.atol, cfg.rtol) = (1e-5, 1e-4);
+    let x0 = Vector3::from(STARTS[1]).map(|v| v as f32);
+    let r = check_trajectory(&plant, &law, &cert, (x0, Vector3::zeros()), &cfg).unwrap();
+    println!(
+        "f32 continuous: {}, {} points, forced {}",
+        r.verdict(),
+        r.points,
+        r.forced_steps
+    );
+    assert_eq!(r.strict(), Ok(()));
+    assert_eq!(r.points, 1001);
+}
+
 /// The same gains at 10 Hz: too slow a rate for them (the "first plausible gains"
 /// case), and the loop leaves the box *between* two samples; the run stops at the integrator
 /// step of the exit, not at the next sample, and invariance fails there.
