@@ -152,3 +152,29 @@ impl PaperClaim {
         !matches!(self, PaperClaim::T1_17Printed | PaperClaim::T2_27Printed)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every claim of both certificates has its identifier, in index order, and names map back.
+    #[test]
+    fn paper_claims_are_the_certificates_claims() {
+        let names: Vec<&str> = THEOREM1_CLAIMS
+            .iter()
+            .chain(THEOREM2_CLAIMS.iter())
+            .map(|c| c.name)
+            .collect();
+        let ids: Vec<&str> = PaperClaim::ALL.iter().map(|c| c.name()).collect();
+        assert_eq!(names, ids);
+        for c in PaperClaim::ALL {
+            assert_eq!(PaperClaim::from_name(c.name()), Some(c));
+            // A posteriori in the spec exactly when the form says so.
+            assert_eq!(
+                c.spec().is_a_posteriori,
+                matches!(c.form(), ClaimForm::APosteriori { .. })
+            );
+        }
+        assert_eq!(PaperClaim::from_name("T2.27.note2"), None);
+    }
+}
