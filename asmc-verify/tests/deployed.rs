@@ -285,11 +285,8 @@ fn a_plant_without_output_rate_is_refused() {
         &CheckConfig::new(5.0, 0.05).with_constraint(bx()),
     )
     .unwrap();
-    assert!(
-        r.holds() || r.failed().iter().all(|n| n.contains("printed")),
-        "{:?}",
-        r.failed()
-    );
+    println!("with the rate: {}", r.verdict());
+    assert_eq!(r.strict(), Ok(()));
 }
 
 /// A user's box map by `x = r tanh(zeta)` (the map contract with `J g = r`, scale `1/min r`).
