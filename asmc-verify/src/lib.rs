@@ -17,8 +17,7 @@
 //!   (21) (`W = e^T e/2`); their claim identifiers as [`PaperClaim`], each with its
 //!   [`ClaimForm`] (as printed, corrected by a reading, from the proof, a posteriori).
 //! - [`check`]: [`check_trajectory`] runs `asmc_core::sim::run_continuous` on **any plant**,
-//!   `f64` or `f32`
-//!   (what it needs is `asmc_core::Plant::output_rate`; a plant without it is refused with
+//!   `f64` or `f32` (what it needs is `asmc_core::Plant::output_rate`; a plant without it is refused with
 //!   [`CheckError::OutputRate`]) and evaluates every claim at every record instant, with
 //!   `xdot` from the plant's vector field under the evaluated command (never by differencing
 //!   samples), plus box invariance, existence on the horizon and (optionally) a control bound.
@@ -67,6 +66,8 @@
 //! Theorem 1's (17) outside the layer and its ultimate bounds (`conditional(0)`), Theorem 2's
 //! (27) after `Tc` (`conditional(1)`) and (26) above the proof's threshold (`conditional(0)`:
 //! the proof's bound keeps `||e||` below it, and the tests assert that it is not evaluated).
+//! And no verdict rests on an inexact trajectory: a run on which the integrator forced a step
+//! that failed its tolerance is [`Verdict::Inconclusive`], whatever its claims showed.
 //!
 //! ## Verifying your own controller
 //!
