@@ -127,6 +127,7 @@
 pub mod case;
 pub mod certificate;
 pub mod check;
+mod claim_run;
 pub mod conformance;
 pub mod falsify;
 #[doc = include_str!("../../docs/guide-verify.md")]

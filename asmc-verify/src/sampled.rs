@@ -15,7 +15,8 @@
 //!   which shrinks with the sampling period, and [`fit_power`] for its log-log slope.
 
 use crate::certificate::Certificate;
-use crate::check::{CheckError, ClaimRun, TrajectoryReport};
+use crate::check::{CheckError, TrajectoryReport};
+use crate::claim_run::ClaimRun;
 use crate::plant::BoxParams;
 use asmc_core::real::{c, to_f64};
 use asmc_core::sim::{
