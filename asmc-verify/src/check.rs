@@ -2,7 +2,7 @@
 //! `CheckConfig<N, f32>`; claims are evaluated in `f64` from the `f32` signals).
 //!
 //! [`check_trajectory`] runs `asmc_core::sim::run_continuous` with an observer that, at every
-//! record instant, forms the [`FlowPoint`] (with `xdot` from the plant's vector field under the
+//! record instant, forms the [`FlowPoint`](crate::certificate::FlowPoint) (with `xdot` from the plant's vector field under the
 //! evaluated command, via [`Plant::output_rate`]: any plant that implements it, with no
 //! newtype; one that does not is refused with [`CheckError::OutputRate`]) and hands it to
 //! the certificate. Besides the
@@ -268,7 +268,7 @@ impl TrajectoryReport {
 /// Runs the closed loop `plant` + `ctrl` from plant state `x0` in continuous time and checks
 /// the certificate's claims and the generic ones. Any [`Plant`] that implements
 /// [`Plant::output_rate`] is accepted as it is. `Err` only for invalid settings, a certificate
-/// that checks a claim index outside its own claims ([`ClaimSink::check`]), or a plant without
+/// that checks a claim index outside its own claims ([`ClaimSink::check`](crate::certificate::ClaimSink::check)), or a plant without
 /// an output rate ([`CheckError::OutputRate`]).
 pub fn check_trajectory<const N: usize, T, P, C, K>(
     plant: &P,
