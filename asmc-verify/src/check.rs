@@ -1,8 +1,11 @@
-//! Checks over continuous-time trajectories.
+//! Checks over continuous-time trajectories, in the controller's scalar (`f64`, or `f32`:
+//! `CheckConfig<N, f32>`; claims are evaluated in `f64` from the `f32` signals).
 //!
 //! [`check_trajectory`] runs `asmc_core::sim::run_continuous` with an observer that, at every
-//! record instant, forms the [`FlowPoint`] (with `xdot` from the plant's vector field under the
-//! evaluated command, via [`OutputRate`]) and hands it to the certificate. Besides the
+//! record instant, forms the [`FlowPoint`](crate::certificate::FlowPoint) (with `xdot` from the plant's vector field under the
+//! evaluated command, via [`Plant::output_rate`]: any plant that implements it, with no
+//! newtype; one that does not is refused with [`CheckError::OutputRate`]) and hands it to
+//! the certificate. Besides the
 //! certificate's claims it checks, generically:
 //!
 //! - `invariance`: `delta1 < x(t) < delta2`, strictly and with zero tolerance: a point on a wall
@@ -20,22 +23,97 @@
 //! evaluated as often as its [`Coverage`](crate::certificate::Coverage) demands. A claim the
 //! trajectory never evaluated fails it unless its spec is conditional with
 //! `min_evaluations = 0` ([`ClaimSpec::conditional`]).
+//!
+//! A trajectory on which the integrator **forced** a step (Dopri5 at its smallest step took a
+//! step that failed its error test, `StepStats::forced`) is not known to its tolerance: its
+//! [`Verdict`] is [`Verdict::Inconclusive`], never held, whatever its claims showed, and the
+//! strict check [`TrajectoryReport::strict`] fails on it.
 
-use crate::certificate::{Certificate, ClaimReport, ClaimSink, ClaimSpec, FlowPoint};
-use crate::plant::{BoxParams, OutputRate};
-use asmc_core::sim::{run_continuous, BoxMonitor, ContinuousConfig, Integrator, Sample, Stop};
-use asmc_core::{ControlError, FeedbackController, ParamError};
+use crate::certificate::{Certificate, ClaimIndexError, ClaimReport, ClaimSpec};
+use crate::claim_run::ClaimRun;
+use crate::plant::BoxParams;
+use asmc_core::real::{c, to_f64};
+use asmc_core::sim::{run_continuous, BoxMonitor, ContinuousConfig, Integrator, Sample};
+use asmc_core::{FeedbackController, OutputRateError, ParamError, Plant, Real};
 use serde::{Deserialize, Serialize};
 
-/// Settings of a trajectory check.
+/// Why a check could not be run (not a claim's failure: that is in the report).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CheckError {
+    /// Invalid settings (the horizon, the box, the integrator, ...).
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// A certificate checked a claim index outside its own claims.
+    #[error(transparent)]
+    ClaimIndex(#[from] ClaimIndexError),
+    /// The plant cannot give the rate of its output, which the certificate's `Vdot` needs
+    /// ([`Plant::output_rate`]; its default is [`OutputRateError::NotProvided`]).
+    #[error("plant output rate at t = {t}: {source}")]
+    OutputRate {
+        /// The first time it was asked for.
+        t: f64,
+        /// Why it is not available.
+        source: OutputRateError,
+    },
+}
+
+/// The verdict on one trajectory.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Verdict {
+    /// Every claim established, on a trajectory integrated within its tolerance.
+    Held,
+    /// Some claims not established (violated, or evaluated fewer times than their coverage
+    /// demands), on a trajectory integrated within its tolerance.
+    Failed {
+        /// Their names.
+        claims: Vec<String>,
+    },
+    /// The integrator forced `forced_steps` steps that failed its tolerance: the trajectory is
+    /// not known to the stated accuracy, so neither a pass nor a failure is established (the
+    /// report's claims still say what was observed on it). Tighter settings of the integrator
+    /// (a smaller `max_step`, looser tolerances it can meet) give a conclusive run.
+    Inconclusive {
+        /// Steps taken although they failed the error test.
+        forced_steps: usize,
+        /// The claims not established on the inexact trajectory.
+        failed: Vec<String>,
+    },
+}
+
+impl core::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Verdict::Held => write!(f, "held"),
+            Verdict::Failed { claims } => write!(f, "failed: {}", claims.join(", ")),
+            Verdict::Inconclusive {
+                forced_steps,
+                failed,
+            } => write!(
+                f,
+                "inconclusive: {forced_steps} integrator steps failed their tolerance (claims not established on it: {})",
+                if failed.is_empty() { "none".to_string() } else { failed.join(", ") }
+            ),
+        }
+    }
+}
+
+impl std::error::Error for Verdict {}
+
+/// Settings of a trajectory check, for a controller and plant in the scalar `T` (`f64` unless
+/// stated).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct CheckConfig<const N: usize> {
+#[serde(bound(
+    serialize = "T: Real + Serialize",
+    deserialize = "T: Real + Deserialize<'de>"
+))]
+pub struct CheckConfig<const N: usize, T: Real = f64> {
     /// Horizon.
     pub t_end: f64,
     /// Spacing of the points at which claims are checked.
     pub record_dt: f64,
     /// Integrator.
-    pub integrator: Integrator<f64>,
+    pub integrator: Integrator<T>,
     /// The constraint box whose invariance is checked (and monitored: the run stops on exit).
     pub constraint: Option<BoxParams<N>>,
     /// A claimed bound on `||u||`.
@@ -45,23 +123,35 @@ pub struct CheckConfig<const N: usize> {
     /// Relative tolerance of every inequality.
     pub rtol: f64,
     /// Whether an exit from the box is confirmed by re-running with a tightened integrator
-    /// (Dopri5, `rtol = 1e-10`, `atol = 1e-12`) before it is reported: a stiff approach to a
-    /// wall can fool the step-size control at loose tolerances into an exit the exact flow does
-    /// not make.
+    /// (Dopri5, `rtol = 1e-10`, `atol = 1e-12`; for `f32` `100 eps` and `10 eps`) before it is
+    /// reported: a stiff approach to a wall can fool the step-size control at loose tolerances
+    /// into an exit the exact flow does not make.
     pub confirm_exits: bool,
 }
 
-impl<const N: usize> CheckConfig<N> {
-    /// `t_end`, claims every `record_dt`, Dopri5 (`rtol = 1e-7`, `atol = 1e-9`), inequality
-    /// tolerances `atol = 1e-9`, `rtol = 1e-6`.
+/// `max(v, k eps_T)`: a tolerance the scalar `T` can meet.
+fn tolerance<T: Real>(v: f64, k: f64) -> T {
+    c::<T>(v.max(k * to_f64(T::default_epsilon())))
+}
+
+impl<const N: usize, T: Real> CheckConfig<N, T> {
+    /// `t_end`, claims every `record_dt`, Dopri5 (`rtol = 1e-7`, `atol = 1e-9`; for `f32`
+    /// `100 eps` and `10 eps`), inequality tolerances `atol = 1e-9`, `rtol = 1e-6`.
+    ///
+    /// ```
+    /// use asmc_verify::check::CheckConfig;
+    /// let cfg: CheckConfig<2> = CheckConfig::new(20.0, 0.02); // f64
+    /// let cfg32 = CheckConfig::<2, f32>::new(20.0, 0.02);
+    /// assert!(cfg.confirm_exits && cfg32.confirm_exits);
+    /// ```
     pub fn new(t_end: f64, record_dt: f64) -> Self {
         Self {
             t_end,
             record_dt,
             integrator: Integrator::Dopri5 {
-                rtol: 1e-7,
-                atol: 1e-9,
-                max_step: record_dt,
+                rtol: tolerance(1e-7, 100.0),
+                atol: tolerance(1e-9, 10.0),
+                max_step: c::<T>(record_dt),
             },
             constraint: None,
             u_max: None,
@@ -76,7 +166,7 @@ impl<const N: usize> CheckConfig<N> {
         self
     }
     /// Sets the integrator.
-    pub fn with_integrator(mut self, i: Integrator<f64>) -> Self {
+    pub fn with_integrator(mut self, i: Integrator<T>) -> Self {
         self.integrator = i;
         self
     }
@@ -122,14 +212,42 @@ pub struct TrajectoryReport {
     pub u_sup: f64,
     /// Whether this is the re-run with a tightened integrator that confirmed (or refuted) an exit.
     pub refined: bool,
+    /// Integrator steps taken although they failed the error test (`StepStats::forced`):
+    /// non-zero makes the verdict [`Verdict::Inconclusive`].
+    #[serde(default)]
+    pub forced_steps: usize,
 }
 
 impl TrajectoryReport {
-    /// Whether every claim is established: none violated, none evaluated fewer times than its
-    /// coverage demands ([`ClaimReport::holds`]); a claim that was never evaluated fails this
-    /// unless its spec allows it.
+    /// Whether the verdict is [`Verdict::Held`]: every claim established (none violated, none
+    /// evaluated fewer times than its coverage demands, [`ClaimReport::holds`]) on a trajectory
+    /// without forced integrator steps. A claim that was never evaluated fails this unless its
+    /// spec allows it; an inconclusive trajectory is never held.
     pub fn holds(&self) -> bool {
-        self.claims.iter().all(|c| c.holds())
+        self.verdict() == Verdict::Held
+    }
+    /// Held, failed (with the claims), or inconclusive (forced integrator steps; takes
+    /// precedence: claims observed on an inexact trajectory establish nothing).
+    pub fn verdict(&self) -> Verdict {
+        let failed: Vec<String> = self.failed().into_iter().map(String::from).collect();
+        if self.forced_steps > 0 {
+            Verdict::Inconclusive {
+                forced_steps: self.forced_steps,
+                failed,
+            }
+        } else if failed.is_empty() {
+            Verdict::Held
+        } else {
+            Verdict::Failed { claims: failed }
+        }
+    }
+    /// The strict check: `Ok` only when the verdict is [`Verdict::Held`]; otherwise the
+    /// verdict (failed or inconclusive) as the error.
+    pub fn strict(&self) -> Result<(), Verdict> {
+        match self.verdict() {
+            Verdict::Held => Ok(()),
+            v => Err(v),
+        }
     }
     /// The report of claim `name`.
     pub fn claim(&self, name: &str) -> Option<&ClaimReport> {
@@ -148,19 +266,22 @@ impl TrajectoryReport {
 }
 
 /// Runs the closed loop `plant` + `ctrl` from plant state `x0` in continuous time and checks
-/// the certificate's claims and the generic ones. `Err` only for invalid settings, including a
-/// certificate that checks a claim index outside its own claims ([`ClaimSink::check`]).
-pub fn check_trajectory<const N: usize, P, C, K>(
+/// the certificate's claims and the generic ones. Any [`Plant`] that implements
+/// [`Plant::output_rate`] is accepted as it is. `Err` only for invalid settings, a certificate
+/// that checks a claim index outside its own claims ([`ClaimSink::check`](crate::certificate::ClaimSink::check)), or a plant without
+/// an output rate ([`CheckError::OutputRate`]).
+pub fn check_trajectory<const N: usize, T, P, C, K>(
     plant: &P,
     ctrl: &C,
     cert: &K,
     x0: P::State,
-    cfg: &CheckConfig<N>,
-) -> Result<TrajectoryReport, ParamError>
+    cfg: &CheckConfig<N, T>,
+) -> Result<TrajectoryReport, CheckError>
 where
-    P: OutputRate<N>,
-    C: FeedbackController<f64, N>,
-    K: Certificate<N, State = C::State>,
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+    K: Certificate<N, T, State = C::State>,
 {
     let r = check_once(plant, ctrl, cert, x0.clone(), cfg)?;
     let exited = matches!(
@@ -170,9 +291,9 @@ where
     if exited && cfg.confirm_exits {
         let mut tight = *cfg;
         tight.integrator = Integrator::Dopri5 {
-            rtol: 1e-10,
-            atol: 1e-12,
-            max_step: cfg.record_dt,
+            rtol: tolerance(1e-10, 100.0),
+            atol: tolerance(1e-12, 10.0),
+            max_step: c::<T>(cfg.record_dt),
         };
         let mut r2 = check_once(plant, ctrl, cert, x0, &tight)?;
         r2.refined = true;
@@ -181,112 +302,32 @@ where
     Ok(r)
 }
 
-fn check_once<const N: usize, P, C, K>(
+fn check_once<const N: usize, T, P, C, K>(
     plant: &P,
     ctrl: &C,
     cert: &K,
     x0: P::State,
-    cfg: &CheckConfig<N>,
-) -> Result<TrajectoryReport, ParamError>
+    cfg: &CheckConfig<N, T>,
+) -> Result<TrajectoryReport, CheckError>
 where
-    P: OutputRate<N>,
-    C: FeedbackController<f64, N>,
-    K: Certificate<N, State = C::State>,
+    T: Real,
+    P: Plant<T, N>,
+    C: FeedbackController<T, N>,
+    K: Certificate<N, T, State = C::State>,
 {
-    let n_cert = cert.claims().len();
-    let mut specs: Vec<ClaimSpec> = cert.claims().to_vec();
-    // The index of each generic claim that is asserted; one that is not is not reported.
-    let mut push = |spec: ClaimSpec| {
-        specs.push(spec);
-        specs.len() - 1
-    };
-    let i_invariance = cfg.constraint.is_some().then(|| push(GENERIC_CLAIMS[0]));
-    let i_horizon = push(GENERIC_CLAIMS[1]);
-    let i_control = cfg.u_max.is_some().then(|| push(GENERIC_CLAIMS[2]));
-    let mut sink = ClaimSink::new(&specs, cfg.atol, cfg.rtol);
+    let mut run = ClaimRun::new(cert, cfg.constraint.as_ref(), cfg.u_max, cfg.atol, cfg.rtol);
     let monitor = match &cfg.constraint {
-        Some(b) => Some(BoxMonitor::new(b.delta1, b.delta2)?),
+        Some(b) => Some(BoxMonitor::new(b.delta1.map(c::<T>), b.delta2.map(c::<T>))?),
         None => None,
     };
     let ccfg = ContinuousConfig {
-        t0: 0.0,
-        t_end: cfg.t_end,
-        record_dt: cfg.record_dt,
+        t0: T::zero(),
+        t_end: c::<T>(cfg.t_end),
+        record_dt: c::<T>(cfg.record_dt),
         integrator: cfg.integrator,
         monitor,
     };
-    let mut memory: Option<K::Memory> = None;
-    let mut u_sup: f64 = 0.0;
-    let mut last_x = nalgebra::SVector::<f64, N>::zeros();
-    let mut obs = |s: &Sample<'_, f64, N, P::State, C::State>| {
-        let latched = plant.apply_command(s.t, s.plant, &s.eval.u);
-        let xdot = plant.output_rate(s.t, &latched);
-        let p = FlowPoint {
-            t: s.t,
-            x: s.x,
-            xdot,
-            eval: s.eval,
-        };
-        sink.at(s.t, &s.x);
-        let mem = memory.get_or_insert_with(|| cert.start(&p));
-        // The generic claims are closed to the certificate.
-        sink.open_claims(n_cert);
-        cert.check(&p, mem, &mut sink);
-        sink.open_claims(usize::MAX);
-        if let (Some(b), Some(i)) = (&cfg.constraint, i_invariance) {
-            sink.check(i, 0.0, b.margin(&s.x));
-        }
-        let un = s.eval.u.norm();
-        u_sup = u_sup.max(un);
-        if let (Some(um), Some(i)) = (cfg.u_max, i_control) {
-            sink.check(i, un, um);
-        }
-        last_x = s.x;
-    };
+    let mut obs = |s: &Sample<'_, T, N, P::State, C::State>| run.observe(plant, cert, s);
     let out = run_continuous(plant, ctrl, &mut obs, x0, &ccfg)?;
-    // An exit from the box stops the run: record the exit point's (negative) margin.
-    if let (Some(b), Some(i)) = (&cfg.constraint, i_invariance) {
-        let exit = match out.stop {
-            Stop::ConstraintViolated {
-                t,
-                component,
-                value,
-                ..
-            }
-            | Stop::Controller(ControlError::OutsideConstraint {
-                t,
-                component,
-                value,
-                ..
-            }) => Some((t, component, value)),
-            _ => None,
-        };
-        if let Some((t, k, value)) = exit {
-            let lam = b.delta2[k] - b.delta1[k];
-            let m = (value - b.delta1[k]).min(b.delta2[k] - value) / lam;
-            let mut x = last_x;
-            x[k] = value;
-            sink.at(t, &x);
-            sink.check(i, 0.0, m.min(0.0));
-        }
-    }
-    // Existence on the horizon is what the stop says, not a comparison of times.
-    let completed = matches!(out.stop, Stop::Completed);
-    let t_stop = if completed {
-        cfg.t_end
-    } else {
-        out.stop.time().unwrap_or(out.t_end)
-    };
-    sink.at(t_stop, &last_x);
-    sink.check_verdict(i_horizon, completed, cfg.t_end, t_stop)?;
-    Ok(TrajectoryReport {
-        claims: sink.finish()?,
-        stop: out.stop.name().to_string(),
-        stop_detail: out.stop.to_string(),
-        t_reached: out.t_end,
-        points: out.samples,
-        steps: out.steps.accepted,
-        u_sup,
-        refined: false,
-    })
+    run.finish(&out, cfg.t_end)
 }
