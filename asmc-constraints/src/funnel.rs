@@ -178,7 +178,8 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
     /// The funnel `-c_lo rho(t) < x < c_up rho(t)`, `rho(t) = (rho0 - rho_inf) e^{-l t} +
     /// rho_inf`. Requires `c_lo, c_up > 0` componentwise (the funnel must contain the origin,
     /// the control objective), `rho_inf > 0`, `l >= 0` (`l = 0`: a constant funnel) and
-    /// `rho0 >= rho_inf`, all finite.
+    /// `rho0 >= rho_inf`, all finite, and walls whose `2 a b (a + b)` at `t = 0` is finite
+    /// (refused as `c_lo + c_up[k]`).
     ///
     /// ```
     /// use asmc_constraints::FunnelMap;
@@ -189,6 +190,8 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
     /// assert_eq!(FunnelMap::new(s, s, 1.0, 0.1, -0.2).unwrap_err().name, "l");
     /// assert_eq!(FunnelMap::new(s, s, 0.05, 0.1, 0.2).unwrap_err().name, "rho(0)");
     /// assert_eq!(FunnelMap::new(s, -s, 1.0, 0.1, 0.2).unwrap_err().name, "c_up[0]");
+    /// let huge = Vector2::repeat(1e200);
+    /// assert_eq!(FunnelMap::new(huge, huge, 1.0, 0.1, 0.2).unwrap_err().name, "c_lo + c_up[0]");
     /// ```
     pub fn new(
         lower_scale: SVector<T, N>,
@@ -217,6 +220,20 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
                 to_f64(rho0),
                 format_args!(">= rho_inf = {}", to_f64(rho_inf)),
             ));
+        }
+        for k in 0..N {
+            // The walls are widest at t = 0; the map's Jacobian forms 2 a b (a + b) there.
+            let (a, b) = (lower_scale[k] * rho0, upper_scale[k] * rho0);
+            if !is_finite((a + a) * b * (a + b)) {
+                return Err(ParamError::new(
+                    &*validate::component_name("c_lo + c_up", k),
+                    to_f64(lower_scale[k] + upper_scale[k]),
+                    format_args!(
+                        "small enough that the walls a = c_lo rho(0), b = c_up rho(0) give a finite 2 a b (a + b) (rho(0) = {})",
+                        to_f64(rho0)
+                    ),
+                ));
+            }
         }
         Ok(Self {
             c_lo: lower_scale,

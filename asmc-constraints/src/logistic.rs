@@ -40,13 +40,16 @@ pub struct LogisticBox<T: Real, const N: usize> {
 
 impl<T: Real, const N: usize> LogisticBox<T, N> {
     /// The box `delta1 < x < delta2`; requires `delta1 < 0 < delta2` in every component (the
-    /// origin, the control objective, must be inside).
+    /// origin, the control objective, must be inside), all finite, and a finite width
+    /// `delta2 - delta1` (refused as `delta2 - delta1[k]`).
     ///
     /// ```
     /// use asmc_constraints::LogisticBox;
     /// use nalgebra::Vector2;
     /// let b = LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11)).unwrap();
     /// assert!(LogisticBox::new(Vector2::new(0.1, -0.47), Vector2::new(0.40, 0.11)).is_err());
+    /// let too_wide = LogisticBox::new(Vector2::repeat(-f64::MAX), Vector2::repeat(f64::MAX));
+    /// assert_eq!(too_wide.unwrap_err().name, "delta2 - delta1[0]");
     /// # let _ = b;
     /// ```
     pub fn new(delta1: SVector<T, N>, delta2: SVector<T, N>) -> Result<Self, ParamError> {
@@ -63,6 +66,14 @@ impl<T: Real, const N: usize> LogisticBox<T, N> {
             )?;
         }
         let lambda = delta2 - delta1;
+        for k in 0..N {
+            // Finite corners can still be a box too wide to represent (`[-MAX, MAX]`).
+            validate::positive_as(
+                &validate::component_name("delta2 - delta1", k),
+                lambda[k],
+                "finite (the box's width must not overflow)",
+            )?;
+        }
         let zeta0 = delta1.zip_map(&delta2, |a, b| (-a).ln() - b.ln());
         Ok(Self {
             delta1,

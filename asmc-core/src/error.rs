@@ -44,12 +44,16 @@ impl ParamError {
     pub const RULE_CAPACITY: usize = 112;
 
     /// Builds an error for parameter `name` with value `value` and rule `allowed`, each taken
-    /// as it displays (`format_args!` builds a composed one without allocating).
+    /// as it displays (`format_args!` builds a composed one without allocating), with any
+    /// number longer than 20 characters written in scientific notation (`1e308`).
     ///
     /// ```
     /// let e = asmc_core::ParamError::new("mu", 1.5, "in (0, 1]");
     /// assert_eq!(e.to_string(), "invalid parameter `mu` = 1.5: must be in (0, 1]");
     /// assert_eq!((e.name(), e.value(), e.allowed()), ("mu", "1.5", "in (0, 1]"));
+    /// // A long number is written short, in the value and in the rule:
+    /// let e = asmc_core::ParamError::new("mu", 1e308, format_args!("<= {}", f64::MAX));
+    /// assert_eq!(e.to_string(), "invalid parameter `mu` = 1e308: must be <= 1.7976931348623157e308");
     /// ```
     pub fn new(
         name: impl core::fmt::Display,
@@ -59,14 +63,18 @@ impl ParamError {
         #[cfg(feature = "std")]
         let e = Self {
             name: name.to_string(),
-            value: value.to_string(),
-            allowed: allowed.to_string(),
+            value: short_numbers(&value.to_string()),
+            allowed: short_numbers(&allowed.to_string()),
         };
         #[cfg(not(feature = "std"))]
         let e = Self {
             name: InlineText::from_display(name),
-            value: InlineText::from_display(value),
-            allowed: InlineText::from_display(allowed),
+            value: InlineText::from_display(ShortNumbers(
+                InlineText::<{ SHORTEN_CAPACITY }>::from_display(value).as_str(),
+            )),
+            allowed: InlineText::from_display(ShortNumbers(
+                InlineText::<{ SHORTEN_CAPACITY }>::from_display(allowed).as_str(),
+            )),
         };
         e
     }
@@ -84,6 +92,47 @@ impl ParamError {
     /// The admissible range or rule, in words.
     pub fn allowed(&self) -> &str {
         self.allowed.as_str()
+    }
+}
+
+/// A number in an error's text longer than this many characters is written in scientific
+/// notation (`1e308`, not the 309 digits `f64`'s `Display` prints).
+const LONG_NUMBER: usize = 20;
+
+/// Bytes a value's or a rule's text may take before its long numbers are shortened, without
+/// `std` (the longest `f64` `Display`, `-4.9e-324` written out, is 327 bytes).
+#[cfg(not(feature = "std"))]
+const SHORTEN_CAPACITY: usize = 400;
+
+/// `text` with every number longer than [`LONG_NUMBER`] characters in scientific notation.
+#[cfg(feature = "std")]
+fn short_numbers(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(64));
+    // Writing to a String never fails.
+    let _ = core::fmt::Write::write_fmt(&mut out, format_args!("{}", ShortNumbers(text)));
+    out
+}
+
+/// Displays a text with its long numbers (runs of digits, `.`, `-`, `+`, `e` that parse as
+/// an `f64` and are longer than [`LONG_NUMBER`] characters) in scientific notation.
+struct ShortNumbers<'a>(&'a str);
+
+impl core::fmt::Display for ShortNumbers<'_> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let numeric = |c: char| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E');
+        let mut rest = self.0;
+        while let Some(start) = rest.find(numeric) {
+            f.write_str(&rest[..start])?;
+            let run = &rest[start..];
+            let len = run.find(|c: char| !numeric(c)).unwrap_or(run.len());
+            let token = &run[..len];
+            match token.parse::<f64>() {
+                Ok(x) if token.len() > LONG_NUMBER => write!(f, "{x:e}")?,
+                _ => f.write_str(token)?,
+            }
+            rest = &run[len..];
+        }
+        f.write_str(rest)
     }
 }
 
@@ -202,6 +251,31 @@ pub enum ControlError {
         /// The barrier's width.
         limit: f64,
     },
+    /// A discrete controller's step refused before it is taken: `dt` not finite or not `> 0`,
+    /// or longer than the controller's [`check_step`](crate::FeedbackController::check_step)
+    /// allows (a forward-Euler step that long could turn an adaptive gain negative).
+    #[error("t = {t}: step dt = {dt} refused: dt must be {rule}")]
+    StepRefused {
+        /// Time of the step.
+        t: f64,
+        /// The refused step length.
+        dt: f64,
+        /// What is allowed.
+        rule: &'static str,
+    },
+    /// A controller state, or the gain formed from it, outside its admissible set (an adaptive
+    /// gain below zero), where the law's proofs and sign conventions no longer hold.
+    #[error("t = {t}: {what} = {value} is inadmissible: must be {rule}")]
+    InadmissibleState {
+        /// Time of the evaluation.
+        t: f64,
+        /// Which state or signal.
+        what: &'static str,
+        /// Its value (the first offending component).
+        value: f64,
+        /// What is allowed.
+        rule: &'static str,
+    },
 }
 
 impl ControlError {
@@ -211,7 +285,9 @@ impl ControlError {
             ControlError::OutsideConstraint { t, .. }
             | ControlError::SingularRegressor { t, .. }
             | ControlError::NonFinite { t, .. }
-            | ControlError::BarrierExceeded { t, .. } => t,
+            | ControlError::BarrierExceeded { t, .. }
+            | ControlError::StepRefused { t, .. }
+            | ControlError::InadmissibleState { t, .. } => t,
         }
     }
 }

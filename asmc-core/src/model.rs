@@ -119,3 +119,17 @@ pub fn check_finite<T: Real, const N: usize>(
         })
     }
 }
+
+/// `alpha0` if it is finite, else [`crate::ControlError::NonFinite`] (`max(NaN, 1)` would read
+/// a NaN `alpha0(x)` as `h = 1`).
+#[inline]
+pub(crate) fn finite_alpha0<T: Real>(t: T, alpha0: T) -> Result<T, crate::ControlError> {
+    if crate::real::is_finite(alpha0) {
+        Ok(alpha0)
+    } else {
+        Err(crate::ControlError::NonFinite {
+            t: crate::real::to_f64(t),
+            what: "model alpha0(x)",
+        })
+    }
+}

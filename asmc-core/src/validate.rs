@@ -149,19 +149,57 @@ pub fn positive_diag<T: Real, const N: usize>(
     })
 }
 
-/// Symmetric positive definite (checked by a Cholesky factorisation).
+/// The symmetric part `(m + m^T)/2` of a finite, symmetric `m`. Symmetric means, for every
+/// pair `i != j`, `|m_ij - m_ji| <= sqrt(eps) sqrt(|m_ii| |m_jj|)`: a tolerance relative to the
+/// scale of the two channels the entry couples, so a large entry elsewhere in `m` cannot hide
+/// an asymmetry that decides definiteness (`[[1, 2e-8], [0, 1e-20]]` is not symmetric).
+fn symmetric_part<T: Real, const N: usize>(
+    name: &str,
+    m: &SMatrix<T, N, N>,
+) -> Result<SMatrix<T, N, N>, ParamError> {
+    if !m.iter().all(|v| is_finite(*v)) {
+        return Err(ParamError::new(name, "a non-finite entry", "finite"));
+    }
+    let tol = T::default_epsilon().sqrt();
+    for i in 0..N {
+        for j in (i + 1)..N {
+            let (a, b) = (m[(i, j)], m[(j, i)]);
+            let scale = m[(i, i)].abs().sqrt() * m[(j, j)].abs().sqrt();
+            if (a - b).abs() > tol * scale {
+                return Err(ParamError::new(
+                    name,
+                    format_args!(
+                        "{m:?} (entries ({i}, {j}) = {:e} and ({j}, {i}) = {:e})",
+                        to_f64(a),
+                        to_f64(b)
+                    ),
+                    "symmetric (|m_ij - m_ji| <= sqrt(eps) sqrt(|m_ii m_jj|))",
+                ));
+            }
+        }
+    }
+    let half = crate::real::c::<T>(0.5);
+    // Halved before the sum, so that entries near the largest finite value do not overflow.
+    Ok(m * half + m.transpose() * half)
+}
+
+/// Symmetric positive definite: symmetric within a tolerance relative to the channels' scales
+/// (see the rule in the error), and a Cholesky factorisation of the symmetric part (both
+/// triangles, not one) succeeds.
+///
+/// ```
+/// use nalgebra::Matrix2;
+/// assert!(asmc_core::validate::spd("Gamma", &Matrix2::new(2.0, 0.5, 0.5, 1.0)).is_ok());
+/// // Near-symmetric only against the largest entry; its symmetric part is indefinite.
+/// let e = asmc_core::validate::spd("Gamma", &Matrix2::new(1.0, 2e-8, 0.0, 1e-20)).unwrap_err();
+/// assert_eq!(e.name, "Gamma");
+/// ```
 pub fn spd<T: Real, const N: usize>(
     name: &str,
     m: &SMatrix<T, N, N>,
 ) -> Result<SMatrix<T, N, N>, ParamError> {
-    let tol = T::default_epsilon().sqrt() * (T::one() + m.amax());
-    if !m.iter().all(|v| is_finite(*v)) {
-        return Err(ParamError::new(name, "a non-finite entry", "finite"));
-    }
-    if (m - m.transpose()).amax() > tol {
-        return Err(ParamError::new(name, format_args!("{m:?}"), "symmetric"));
-    }
-    match m.cholesky() {
+    let sym = symmetric_part(name, m)?;
+    match sym.cholesky() {
         Some(_) => Ok(*m),
         None => Err(ParamError::new(
             name,
@@ -171,7 +209,8 @@ pub fn spd<T: Real, const N: usize>(
     }
 }
 
-/// Symmetric positive semi-definite (zero allowed: no linear feedback).
+/// Symmetric positive semi-definite (zero allowed: no linear feedback); symmetric as
+/// [`spd`] requires.
 pub fn spsd<T: Real, const N: usize>(
     name: &str,
     m: &SMatrix<T, N, N>,
@@ -179,15 +218,10 @@ pub fn spsd<T: Real, const N: usize>(
     if m.iter().all(|v| *v == T::zero()) {
         return Ok(*m);
     }
-    if !m.iter().all(|v| is_finite(*v)) {
-        return Err(ParamError::new(name, "a non-finite entry", "finite"));
-    }
-    let tol = T::default_epsilon().sqrt() * (T::one() + m.amax());
-    if (m - m.transpose()).amax() > tol {
-        return Err(ParamError::new(name, format_args!("{m:?}"), "symmetric"));
-    }
+    let sym = symmetric_part(name, m)?;
+    let tol = T::default_epsilon().sqrt() * (T::one() + sym.amax());
     // Semi-definite iff m + tol I admits a Cholesky factorisation for every tol > 0.
-    let shifted = m + SMatrix::<T, N, N>::identity() * tol;
+    let shifted = sym + SMatrix::<T, N, N>::identity() * tol;
     if shifted.cholesky().is_none() {
         return Err(ParamError::new(
             name,

@@ -89,6 +89,21 @@ pub trait FeedbackController<T: Real, const N: usize> {
         Ok(())
     }
 
+    /// Checks that a state is admissible at time `t`: finite, and what the parts require of
+    /// it (an adaptive gain `>= 0`). [`evaluate`](FeedbackController::evaluate) refuses an
+    /// inadmissible state; call this to check one from elsewhere (a snapshot, a hand-built
+    /// value) early. The default checks finiteness only.
+    fn check_state(&self, t: T, state: &Self::State) -> Result<(), ControlError> {
+        if state.is_finite() {
+            Ok(())
+        } else {
+            Err(ControlError::NonFinite {
+                t: to_f64(t),
+                what: "controller state",
+            })
+        }
+    }
+
     /// The box the controller keeps `x` in at time `t`, if any (its constraint map's
     /// [`ConstraintMap::bounds`](crate::ConstraintMap::bounds)). For reports and figures; `None` by default.
     fn constraint(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
@@ -99,6 +114,11 @@ pub trait FeedbackController<T: Real, const N: usize> {
     /// One sample of a discrete controller: evaluates at `(t, x)` and advances the state by one
     /// forward-Euler step of length `dt`, as a deployed loop does. Returns the evaluation and
     /// the next state.
+    ///
+    /// Refused ([`ControlError::StepRefused`]): `dt` not finite or not `> 0`, or longer than
+    /// [`check_step`](FeedbackController::check_step) allows. The next state is checked as
+    /// [`check_state`](FeedbackController::check_state) checks one (finite, adaptive gains
+    /// `>= 0`).
     fn step(
         &self,
         t: T,
@@ -106,14 +126,25 @@ pub trait FeedbackController<T: Real, const N: usize> {
         state: &Self::State,
         dt: T,
     ) -> Result<Step<T, N, Self::State>, ControlError> {
-        let ev = self.evaluate(t, x, state)?;
-        let next = ev.state.axpy(dt, &ev.derivative);
-        if !next.is_finite() {
-            return Err(ControlError::NonFinite {
+        // `!(> 0)` also refuses NaN.
+        if !(crate::real::is_finite(dt) && dt > T::zero()) {
+            return Err(ControlError::StepRefused {
                 t: to_f64(t),
-                what: "controller state",
+                dt: to_f64(dt),
+                rule: "finite and > 0",
             });
         }
+        if self.check_step(dt).is_err() {
+            return Err(ControlError::StepRefused {
+                t: to_f64(t),
+                dt: to_f64(dt),
+                rule: "short enough that a forward-Euler step keeps the adaptive states \
+                       admissible (see the controller's check_step, which names the bound)",
+            });
+        }
+        let ev = self.evaluate(t, x, state)?;
+        let next = ev.state.axpy(dt, &ev.derivative);
+        self.check_state(t, &next)?;
         Ok((ev, next))
     }
 }

@@ -5,9 +5,10 @@ use crate::error::{ControlError, ParamError};
 use crate::gain::{GainContext, GainLaw};
 use crate::map::ConstraintMap;
 use crate::model::{check_finite, invert_regressor, Model};
-use crate::real::Real;
+use crate::real::{to_f64, Real};
 use crate::reference::Reference;
 use crate::signals::max_one;
+use crate::state::StateSpace;
 use crate::surface::SlidingSurface;
 use crate::switching::Switching;
 use crate::validate;
@@ -117,6 +118,7 @@ where
         transitions: bool,
     ) -> Result<Evaluation<T, N, StateOf<S, R, G, T, N>>, ControlError> {
         check_finite(t, x, "measurement x")?;
+        self.check_state(t, state)?;
         let zeta = self.map.to_unconstrained(x, t)?;
         let chi = zeta - self.map.origin(t);
         let sigma = self.surface.sigma(&chi, &state.surface);
@@ -125,7 +127,7 @@ where
         let g = self.map.uncertainty_gain(&zeta, t);
         // ||f|| for f = [g, -drift]: Frobenius norm (reading 6), no n x (n+1) matrix needed.
         let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
-        let h = max_one(self.model.alpha0(x));
+        let h = max_one(crate::model::finite_alpha0(t, self.model.alpha0(x))?);
 
         let mut st = *state;
         let mut restarted = false;
@@ -153,6 +155,7 @@ where
             }
             Err(err) => return Err(err),
         };
+        crate::gain::check_gain(t, &gain)?;
         let e = ctx.e;
         let robust = self.switching.apply(&gain, &e);
         let v = self.reference.rate(t, &st.reference) - self.params.gamma * e - robust - drift;
@@ -178,6 +181,12 @@ where
             reference: self.reference.state_derivative(t, &st.reference),
             gain: self.gain.state_derivative(&ctx, &st.gain),
         };
+        if !derivative.is_finite() {
+            return Err(ControlError::NonFinite {
+                t: to_f64(t),
+                what: "controller state derivative",
+            });
+        }
         Ok(Evaluation {
             u,
             state: st,
@@ -377,6 +386,16 @@ where
     fn check_step(&self, dt: T) -> Result<(), ParamError> {
         self.gain.check_step(dt)?;
         self.reference.check_step(dt)
+    }
+
+    fn check_state(&self, t: T, state: &Self::State) -> Result<(), ControlError> {
+        if !state.is_finite() {
+            return Err(ControlError::NonFinite {
+                t: to_f64(t),
+                what: "controller state",
+            });
+        }
+        self.gain.check_state(t, &state.gain)
     }
 
     fn constraint(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {

@@ -125,4 +125,24 @@ impl<T: Real, const N: usize> GainLaw<T, N> for AdaptivePiGain<T> {
         let n = norm(&ctx.sigma);
         self.gamma * n * n - self.leakage * *khat
     }
+    /// `Khat >= 0`, as the law keeps it from `Khat(0) >= 0`.
+    fn check_state(&self, t: T, khat: &T) -> Result<(), ControlError> {
+        super::non_negative_state(t, "adaptive gain Khat", *khat)
+    }
+    /// One Euler step gives `Khat+ = (1 - sigma_l dt) Khat + gamma dt ||sigma||^2`, which keeps
+    /// `Khat >= 0` only if `sigma_l dt < 1`.
+    fn check_step(&self, dt: T) -> Result<(), ParamError> {
+        if self.leakage * dt < T::one() {
+            Ok(())
+        } else {
+            Err(ParamError::new(
+                "fs",
+                crate::real::to_f64(T::one() / dt),
+                format_args!(
+                    "> sigma = {} so that a forward-Euler step keeps Khat >= 0 (sigma / fs < 1)",
+                    crate::real::to_f64(self.leakage)
+                ),
+            ))
+        }
+    }
 }

@@ -114,6 +114,10 @@ impl<T: Real, const N: usize> GainLaw<T, N> for LeakageGain<T> {
     fn state_derivative(&self, ctx: &GainContext<T, N>, kbar: &T) -> T {
         self.eta * ctx.h * norm(&ctx.sigma) * ctx.f_norm - self.rho * self.eta * *kbar
     }
+    /// `Kbar >= 0`: law (9) keeps it positive from `Kbar(0) > 0` (11).
+    fn check_state(&self, t: T, kbar: &T) -> Result<(), ControlError> {
+        super::non_negative_state(t, "adaptive gain Kbar", *kbar)
+    }
     /// One Euler step gives `Kbar+ = (1 - rho eta dt) Kbar + eta dt h ||sigma|| ||f||`, which
     /// keeps `Kbar > 0` (as (11) does in continuous time) only if `rho eta dt < 1`.
     fn check_step(&self, dt: T) -> Result<(), ParamError> {

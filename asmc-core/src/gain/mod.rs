@@ -77,4 +77,55 @@ pub trait GainLaw<T: Real, const N: usize> {
         let _ = dt;
         Ok(())
     }
+    /// Checks that a (finite) state is admissible at time `t`: an adaptive gain `>= 0`, as
+    /// the law keeps it from an admissible start. A state from elsewhere (a snapshot, a
+    /// hand-built value) is checked here before it is used. The default accepts every state.
+    fn check_state(&self, t: T, state: &Self::State) -> Result<(), ControlError> {
+        let _ = (t, state);
+        Ok(())
+    }
+}
+
+/// `Ok` if `value >= 0` (NaN refused), else [`ControlError::InadmissibleState`] for `what`:
+/// the check of an adaptive gain's state.
+#[inline]
+pub(crate) fn non_negative_state<T: Real>(
+    t: T,
+    what: &'static str,
+    value: T,
+) -> Result<(), ControlError> {
+    if value >= T::zero() {
+        Ok(())
+    } else {
+        Err(ControlError::InadmissibleState {
+            t: crate::real::to_f64(t),
+            what,
+            value: crate::real::to_f64(value),
+            rule: ">= 0",
+        })
+    }
+}
+
+/// `Ok` if every component of the gain is finite and `>= 0` (a robust term with a negative
+/// gain pushes away from the surface), else [`ControlError::NonFinite`] or
+/// [`ControlError::InadmissibleState`] naming `gain K`.
+#[inline]
+pub(crate) fn check_gain<T: Real, const N: usize>(
+    t: T,
+    gain: &Gain<T, N>,
+) -> Result<(), ControlError> {
+    let one = |k: T| {
+        if !crate::real::is_finite(k) {
+            Err(ControlError::NonFinite {
+                t: crate::real::to_f64(t),
+                what: "gain K",
+            })
+        } else {
+            non_negative_state(t, "gain K", k)
+        }
+    };
+    match gain {
+        Gain::Scalar(k) | Gain::NormProportional(k) => one(*k),
+        Gain::PerChannel(k) => k.iter().try_for_each(|v| one(*v)),
+    }
 }

@@ -206,6 +206,13 @@ impl<T: Real, const N: usize> GainLaw<T, N> for ObeidGain<T, N> {
         }
         Ok(Gain::PerChannel(k))
     }
+    /// `gamma_a >= 0` on every channel, as the law keeps it from `gamma_a(0) >= 0`.
+    fn check_state(&self, t: T, state: &Self::State) -> Result<(), ControlError> {
+        for a in 0..N {
+            super::non_negative_state(t, "adaptive gain gamma_a", state.gamma[a])?;
+        }
+        Ok(())
+    }
     #[inline]
     fn state_derivative(&self, ctx: &GainContext<T, N>, state: &Self::State) -> Self::State {
         ObeidState {

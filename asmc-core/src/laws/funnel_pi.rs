@@ -37,6 +37,7 @@ use crate::map::ConstraintMap;
 use crate::model::{check_finite, invert_regressor, Model};
 use crate::real::Real;
 use crate::signals::{max_one, norm};
+use crate::state::StateSpace;
 use crate::switching::{Linear, Switching};
 use crate::validate;
 use nalgebra::SVector;
@@ -143,6 +144,20 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         self.map.bounds(t)
     }
 
+    fn check_step(&self, dt: T) -> Result<(), ParamError> {
+        self.gain.check_step(dt)
+    }
+
+    fn check_state(&self, t: T, state: &Self::State) -> Result<(), ControlError> {
+        if !state.is_finite() {
+            return Err(ControlError::NonFinite {
+                t: crate::real::to_f64(t),
+                what: "controller state",
+            });
+        }
+        self.gain.check_state(t, &state.gain)
+    }
+
     fn initial_state(&self, t0: T, x0: &SVector<T, N>) -> Result<Self::State, ControlError> {
         check_finite(t0, x0, "measurement x")?;
         // The law is defined only inside the funnel: reject an initial state outside it.
@@ -161,11 +176,12 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         state: &Self::State,
     ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
         check_finite(t, x, "measurement x")?;
+        self.check_state(t, state)?;
         let zeta = self.map.to_unconstrained(x, t)?;
         let chi = zeta - self.map.origin(t);
         let g = self.map.uncertainty_gain(&zeta, t);
         let f_norm = norm(&g);
-        let h = max_one(self.model.alpha0(x));
+        let h = max_one(crate::model::finite_alpha0(t, self.model.alpha0(x))?);
         let ctx = GainContext {
             t,
             sigma: chi,
@@ -176,6 +192,7 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         let mut st = *state;
         st.gain = self.gain.update(&ctx, &st.gain);
         let gain = self.gain.gain(&ctx, &st.gain)?;
+        crate::gain::check_gain(t, &gain)?;
         let p = Linear.apply(&gain, &chi);
         let p_x = match self.form {
             ProportionalForm::Gradient => p.component_div(&self.map.jacobian(&zeta, t)),
@@ -190,6 +207,12 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
             reference: (),
             gain: self.gain.state_derivative(&ctx, &st.gain),
         };
+        if !derivative.is_finite() {
+            return Err(ControlError::NonFinite {
+                t: crate::real::to_f64(t),
+                what: "controller state derivative",
+            });
+        }
         Ok(Evaluation {
             u,
             state: st,
