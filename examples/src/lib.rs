@@ -3,6 +3,7 @@
 //! and the programs themselves ([`program`]).
 #![warn(missing_docs)]
 
+pub mod atomic;
 pub mod cli;
 pub mod designs;
 pub mod file_error;

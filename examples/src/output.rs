@@ -130,9 +130,13 @@ fn header_line() -> csv::Result<String> {
     Ok(text.lines().next().unwrap_or_default().to_string() + "\n")
 }
 
-/// Writes `trace` as CSV into the file at `path` ([`write_trace`]).
+/// Writes `trace` as CSV into the file at `path` ([`write_trace`]), atomically
+/// ([`crate::atomic::write_atomically`]): a failed write leaves no partial file.
 pub fn write_trace_csv(path: &Path, trace: &[TraceRow]) -> csv::Result<()> {
-    write_trace(std::fs::File::create(path)?, trace)
+    crate::atomic::write_atomically(path, |out| {
+        write_trace(out, trace).map_err(std::io::Error::other)
+    })
+    .map_err(csv::Error::from)
 }
 
 /// The JSON report of a run (`formation --format json`).

@@ -118,7 +118,7 @@ pub fn write_run_figures_with(
     let svg = run_figure_svg(r, box_lower, box_upper, opts)?;
     std::fs::create_dir_all(dir)?;
     let path = dir.join(format!("{stem}.svg"));
-    std::fs::write(&path, svg)?;
+    crate::atomic::write_text_atomically(&path, &svg)?;
     Ok(vec![path])
 }
 

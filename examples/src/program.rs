@@ -2,6 +2,7 @@
 //! Table 1 reproduction ([`table1`]), shared by the cargo examples and the `asmc` binary.
 //! Each returns a [`ProgramError`] that says how to exit ([`ProgramError::report`]).
 
+use crate::atomic::{check_output_dir, check_output_file};
 use crate::cli::{FormationArgs, FormationFormat, Table1Args, TableFormat};
 use crate::designs::run_design;
 use crate::output::{formation_json, formation_text, write_trace_csv};
@@ -108,6 +109,13 @@ impl FormationRun {
 /// The `formation` program: one run, its report on stdout, the CSV trace and the figure.
 pub fn formation(a: &FormationArgs) -> Result<(), ProgramError> {
     let o = FormationRun::from_args(a).map_err(usage)?;
+    // Outputs that cannot be written are refused before the run, not after it.
+    if let Some(path) = &a.csv {
+        check_output_file("--csv", Path::new(path)).map_err(usage)?;
+    }
+    if let Some(dir) = &a.plots {
+        check_output_dir("--plots", dir).map_err(usage)?;
+    }
     let r = run_design::<f64>(&o.design, &o.gains, &o.spec).map_err(usage)?;
     if let Some(path) = &a.csv {
         write_trace_csv(Path::new(path), &r.trace)
@@ -207,6 +215,9 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
             .map_err(|e| usage(format!("--gains-file {}: {e}", path.display())))?,
         None => GainsFile::default(),
     };
+    if let Some(dir) = &a.plots {
+        check_output_dir("--plots", dir).map_err(usage)?;
+    }
     let available = std::thread::available_parallelism().map_or(1, |n| n.get());
     let requested = a
         .jobs
