@@ -179,7 +179,7 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
     /// rho_inf`. Requires `c_lo, c_up > 0` componentwise (the funnel must contain the origin,
     /// the control objective), `rho_inf > 0`, `l >= 0` (`l = 0`: a constant funnel) and
     /// `rho0 >= rho_inf`, all finite, and walls whose `2 a b (a + b)` at `t = 0` is finite
-    /// (refused as `c_lo + c_up[k]`).
+    /// and whose squares at `rho_inf` are normal numbers (refused as `c_lo + c_up[k]`).
     ///
     /// ```
     /// use asmc_constraints::FunnelMap;
@@ -222,15 +222,23 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
             ));
         }
         for k in 0..N {
-            // The walls are widest at t = 0; the map's Jacobian forms 2 a b (a + b) there.
-            let (a, b) = (lower_scale[k] * rho0, upper_scale[k] * rho0);
-            if !is_finite((a + a) * b * (a + b)) {
+            // The map forms 2 a b (a + b) and (a + b E)^2: the walls must keep them finite where
+            // they are widest (t = 0) and normal where they are narrowest (rho_inf).
+            let (a0, b0) = (lower_scale[k] * rho0, upper_scale[k] * rho0);
+            let (a1, b1) = (lower_scale[k] * rho_inf, upper_scale[k] * rho_inf);
+            let widest = (a0 + a0) * b0 * (a0 + b0);
+            // 8 / MAX is just above the smallest normal number, in f32 and f64.
+            let tiny = c::<T>(8.0) / T::max_value().unwrap_or_else(T::one);
+            if !(is_finite(widest) && is_finite((a0 + b0) * (a0 + b0)))
+                || !(a1 * a1 >= tiny && b1 * b1 >= tiny)
+            {
                 return Err(ParamError::new(
                     &*validate::component_name("c_lo + c_up", k),
                     to_f64(lower_scale[k] + upper_scale[k]),
                     format_args!(
-                        "small enough that the walls a = c_lo rho(0), b = c_up rho(0) give a finite 2 a b (a + b) (rho(0) = {})",
-                        to_f64(rho0)
+                        "such that the walls a = c_lo rho, b = c_up rho give a finite 2 a b (a + b) at rho(0) = {} and a^2, b^2 not below the smallest normal number at rho_inf = {}",
+                        to_f64(rho0),
+                        to_f64(rho_inf)
                     ),
                 ));
             }
