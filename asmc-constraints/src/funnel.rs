@@ -229,9 +229,11 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
             let widest = (a0 + a0) * b0 * (a0 + b0);
             // 8 / MAX is just above the smallest normal number, in f32 and f64.
             let tiny = c::<T>(8.0) / T::max_value().unwrap_or_else(T::one);
-            if !(is_finite(widest) && is_finite((a0 + b0) * (a0 + b0)))
-                || !(a1 * a1 >= tiny && b1 * b1 >= tiny)
-            {
+            let representable = is_finite(widest)
+                && is_finite((a0 + b0) * (a0 + b0))
+                && a1 * a1 >= tiny
+                && b1 * b1 >= tiny;
+            if !representable {
                 return Err(ParamError::new(
                     &*validate::component_name("c_lo + c_up", k),
                     to_f64(lower_scale[k] + upper_scale[k]),

@@ -91,12 +91,14 @@ fn formation_plants_are_refused_or_safe() {
             });
             t.call(what, || {
                 // Moderate finite parameters, command and time give a finite derivative (a
-                // huge finite parameter, `beta.mean = 1e308`, is accepted and can overflow it:
-                // the simulator stops such a run with a typed non-finite stop).
+                // huge or tiny finite parameter, `beta.mean = 1e308` or `tau = 5e-324`, is
+                // accepted and can overflow it: the simulator stops such a run with a typed
+                // non-finite stop).
                 let moderate = |x: f64| x.is_finite() && x.abs() <= 1e3;
+                let moderate_param = |x: f64| x == 0.0 || (moderate(x) && x.abs() >= 1e-3);
                 let s = plant.apply_command(0.0, &s0, &Vector2::new(v[2], v[3]));
                 let d = plant.derivative(v[6], &s);
-                if !(moderate(v[0]) && moderate(v[2]) && moderate(v[3]) && moderate(v[6])) {
+                if !(moderate_param(v[0]) && moderate(v[2]) && moderate(v[3]) && moderate(v[6])) {
                     return Verdict::Error;
                 }
                 if d.is_finite() {

@@ -90,10 +90,11 @@ fn all_paths(v: &Value) -> Vec<(Vec<Step>, bool)> {
     out
 }
 
-fn at<'a>(v: &'a mut Value, path: &[Step]) -> &'a mut Value {
-    path.iter().fold(v, |v, s| match s {
-        Step::Key(k) => &mut v[k.as_str()],
-        Step::Index(i) => &mut v[*i],
+/// The value at `path`, if an earlier mutation left it there.
+fn at<'a>(v: &'a mut Value, path: &[Step]) -> Option<&'a mut Value> {
+    path.iter().try_fold(v, |v, s| match s {
+        Step::Key(k) => v.get_mut(k.as_str()),
+        Step::Index(i) => v.get_mut(*i),
     })
 }
 
@@ -122,7 +123,7 @@ fn mutate(base: &Value, muts: &[Mutation]) -> Option<String> {
         match *m {
             Mutation::Replace(i, raw) => {
                 let (p, _) = &leaves[i % leaves.len()];
-                let slot = at(&mut v, p);
+                let slot = at(&mut v, p)?;
                 if !(slot.is_number() || slot.is_boolean() || slot.is_string() || slot.is_null()) {
                     return None;
                 }
@@ -131,7 +132,7 @@ fn mutate(base: &Value, muts: &[Mutation]) -> Option<String> {
             }
             Mutation::Drop(i) | Mutation::Duplicate(i) | Mutation::Unknown(i) => {
                 let (p, _) = &objects[i % objects.len()];
-                let obj = at(&mut v, p).as_object_mut()?;
+                let obj = at(&mut v, p)?.as_object_mut()?;
                 let (k, x) = obj.iter().next().map(|(k, x)| (k.clone(), x.clone()))?;
                 match m {
                     Mutation::Drop(_) => {
