@@ -355,7 +355,8 @@ fn the_sampled_simulator_ends_with_a_typed_outcome() {
         |t, (v, law)| {
             let (t_end, fs) = (v[0], v[1].abs() * 100.0);
             // NaN and non-positive spans must be refused; finite long ones are skipped.
-            if t_end.is_finite() && t_end > 0.0 && !(t_end * fs <= MAX_SAMPLES) {
+            let samples = t_end * fs;
+            if t_end.is_finite() && t_end > 0.0 && (samples.is_nan() || samples > MAX_SAMPLES) {
                 t.skipped += 1;
                 return;
             }

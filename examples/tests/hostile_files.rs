@@ -280,7 +280,8 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 
 #[test]
 fn combined_mutations_are_refused_or_safe() {
-    let files: [(&str, &str, fn(&str) -> Verdict); 3] = [
+    type Judge = fn(&str) -> Verdict;
+    let files: [(&str, &str, Judge); 3] = [
         ("constant.json", CONSTANT, judge_scenario),
         ("varying.json", VARYING, judge_scenario),
         ("paper.json", GAINS, judge_gains),
