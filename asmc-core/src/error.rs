@@ -45,7 +45,8 @@ impl ParamError {
 
     /// Builds an error for parameter `name` with value `value` and rule `allowed`, each taken
     /// as it displays (`format_args!` builds a composed one without allocating), with any
-    /// number longer than 20 characters written in scientific notation (`1e308`).
+    /// number that its magnitude makes longer than 20 characters written in scientific
+    /// notation (`1e308`, `5e-324`).
     ///
     /// ```
     /// let e = asmc_core::ParamError::new("mu", 1.5, "in (0, 1]");
@@ -96,7 +97,8 @@ impl ParamError {
 }
 
 /// A number in an error's text longer than this many characters is written in scientific
-/// notation (`1e308`, not the 309 digits `f64`'s `Display` prints).
+/// notation if its magnitude made it long (`1e308`, not the 309 digits `f64`'s `Display`
+/// prints).
 const LONG_NUMBER: usize = 20;
 
 /// Bytes a value's or a rule's text may take before its long numbers are shortened, without
@@ -114,7 +116,9 @@ fn short_numbers(text: &str) -> String {
 }
 
 /// Displays a text with its long numbers (runs of digits, `.`, `-`, `+`, `e` that parse as
-/// an `f64` and are longer than [`LONG_NUMBER`] characters) in scientific notation.
+/// an `f64`, are longer than [`LONG_NUMBER`] characters and at least `1e16` or below `1e-5`
+/// in magnitude, so that their length is zeros) in scientific notation; `-0.050000000000000044`
+/// is kept as it is.
 struct ShortNumbers<'a>(&'a str);
 
 impl core::fmt::Display for ShortNumbers<'_> {
@@ -127,7 +131,10 @@ impl core::fmt::Display for ShortNumbers<'_> {
             let len = run.find(|c: char| !numeric(c)).unwrap_or(run.len());
             let token = &run[..len];
             match token.parse::<f64>() {
-                Ok(x) if token.len() > LONG_NUMBER => write!(f, "{x:e}")?,
+                // Long because of its magnitude (many zeros), not its digits: `1e308`, `5e-324`.
+                Ok(x) if token.len() > LONG_NUMBER && (x.abs() >= 1e16 || x.abs() < 1e-5) => {
+                    write!(f, "{x:e}")?
+                }
                 _ => f.write_str(token)?,
             }
             rest = &run[len..];

@@ -151,6 +151,22 @@ fn an_error_path_allocates_nothing() {
         "{r:?}"
     );
     assert_eq!(n, 0);
+    // A refused step length and a refused state are error paths too.
+    let before = allocs();
+    let r = law.step(0.0, &Vector2::new(0.1, -0.1), &st, -1.0 / 30.0);
+    let mut bad = st;
+    bad.surface[0] = f64::NAN;
+    let r2 = law.step(0.0, &Vector2::new(0.1, -0.1), &bad, 1.0 / 30.0);
+    let n = allocs() - before;
+    assert!(
+        matches!(r, Err(asmc_core::ControlError::StepRefused { .. })),
+        "{r:?}"
+    );
+    assert!(
+        matches!(r2, Err(asmc_core::ControlError::NonFinite { .. })),
+        "{r2:?}"
+    );
+    assert_eq!(n, 0);
 }
 
 #[test]

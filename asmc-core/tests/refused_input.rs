@@ -207,6 +207,9 @@ fn errors_print_values_short() {
         e.to_string(),
         "invalid parameter `dt` = 5e-324: must be < 1e-300"
     );
+    // Long only by its digits: kept as it is.
+    let e = ParamError::new("beta.mean - |beta.amplitude|", -0.050000000000000044, "> 0");
+    assert_eq!(e.value, "-0.050000000000000044");
     // Short numbers and words are kept as they are.
     let e = ParamError::new("delta1[0]", -0.38, "< 0 (the box must contain the origin)");
     assert_eq!(e.value, "-0.38");
