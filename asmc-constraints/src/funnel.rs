@@ -178,7 +178,8 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
     /// The funnel `-c_lo rho(t) < x < c_up rho(t)`, `rho(t) = (rho0 - rho_inf) e^{-l t} +
     /// rho_inf`. Requires `c_lo, c_up > 0` componentwise (the funnel must contain the origin,
     /// the control objective), `rho_inf > 0`, `l >= 0` (`l = 0`: a constant funnel) and
-    /// `rho0 >= rho_inf`, all finite.
+    /// `rho0 >= rho_inf`, all finite, and walls whose `2 a b (a + b)` at `t = 0` is finite
+    /// and whose squares at `rho_inf` are normal numbers (refused as `c_lo + c_up[k]`).
     ///
     /// ```
     /// use asmc_constraints::FunnelMap;
@@ -189,6 +190,8 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
     /// assert_eq!(FunnelMap::new(s, s, 1.0, 0.1, -0.2).unwrap_err().name, "l");
     /// assert_eq!(FunnelMap::new(s, s, 0.05, 0.1, 0.2).unwrap_err().name, "rho(0)");
     /// assert_eq!(FunnelMap::new(s, -s, 1.0, 0.1, 0.2).unwrap_err().name, "c_up[0]");
+    /// let huge = Vector2::repeat(1e200);
+    /// assert_eq!(FunnelMap::new(huge, huge, 1.0, 0.1, 0.2).unwrap_err().name, "c_lo + c_up[0]");
     /// ```
     pub fn new(
         lower_scale: SVector<T, N>,
@@ -217,6 +220,30 @@ impl<T: Real, const N: usize> FunnelMap<T, N> {
                 to_f64(rho0),
                 format_args!(">= rho_inf = {}", to_f64(rho_inf)),
             ));
+        }
+        for k in 0..N {
+            // The map forms 2 a b (a + b) and (a + b E)^2: the walls must keep them finite where
+            // they are widest (t = 0) and normal where they are narrowest (rho_inf).
+            let (a0, b0) = (lower_scale[k] * rho0, upper_scale[k] * rho0);
+            let (a1, b1) = (lower_scale[k] * rho_inf, upper_scale[k] * rho_inf);
+            let widest = (a0 + a0) * b0 * (a0 + b0);
+            // 8 / MAX is just above the smallest normal number, in f32 and f64.
+            let tiny = c::<T>(8.0) / T::max_value().unwrap_or_else(T::one);
+            let representable = is_finite(widest)
+                && is_finite((a0 + b0) * (a0 + b0))
+                && a1 * a1 >= tiny
+                && b1 * b1 >= tiny;
+            if !representable {
+                return Err(ParamError::new(
+                    &*validate::component_name("c_lo + c_up", k),
+                    to_f64(lower_scale[k] + upper_scale[k]),
+                    format_args!(
+                        "such that the walls a = c_lo rho, b = c_up rho give a finite 2 a b (a + b) at rho(0) = {} and a^2, b^2 not below the smallest normal number at rho_inf = {}",
+                        to_f64(rho0),
+                        to_f64(rho_inf)
+                    ),
+                ));
+            }
         }
         Ok(Self {
             c_lo: lower_scale,
