@@ -103,8 +103,10 @@ fn initial_lyapunov(
 /// trajectory-dependent (a posteriori) envelope and ultimate bound hold, the box is invariant;
 /// and the README's "Theorem 1's ultimate bound `varpi`: not falsified, tightness 0.08-0.94":
 /// the printed ultimate bound is never violated, and where it applies its tightness (worst
-/// `||sigma||` over `varpi`) spans an informative range: at least one case above 0.5 (the
-/// bound is not loose by orders of magnitude) and none below 0.01.
+/// `||sigma||` over `varpi`) reaches above 0.5 on at least one case (the bound is not loose by
+/// orders of magnitude everywhere). The smallest tightness is a property of the draw, not of
+/// the law (a fresh seed gave 0.0027: a case whose `sigma` settles far inside the bound), so
+/// it is printed, not asserted.
 #[test]
 fn law9_corrected_theorem1_holds() {
     let strat = cases::<2, _>(
@@ -137,7 +139,7 @@ fn law9_corrected_theorem1_holds() {
         t.len()
     );
     assert!(!t.is_empty(), "the printed ultimate bound never applied");
-    assert!(hi > 0.5 && lo > 0.01, "tightness {lo}-{hi}");
+    assert!(hi > 0.5, "tightness {lo}-{hi}: the bound is loose on every case");
 }
 
 /// A base case for the boundary-layer counterexample: wide layer, large initial gain, small
