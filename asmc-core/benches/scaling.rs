@@ -84,7 +84,7 @@ fn step<const N: usize>(c: &mut Criterion) {
 }
 
 fn run_once<const N: usize>(law: &impl FeedbackController<f64, N>, t_end: f64) -> usize {
-    let cfg = SampledConfig::<f64, N>::new(t_end, FS);
+    let cfg = SampledConfig::<f64, N>::new(t_end, FS).unwrap();
     let out = run_sampled(
         &ScalePlant,
         law,

@@ -419,12 +419,12 @@ fn run21(
     let x0 = (x0, V2::zeros());
     let outcome = match fs {
         None => {
-            let mut cfg = ContinuousConfig::new(t_end, 0.01);
+            let mut cfg = ContinuousConfig::new(t_end, 0.01).unwrap();
             cfg.monitor = monitor;
             run_continuous(&plant, &law, &mut obs, x0, &cfg).unwrap()
         }
         Some(fs) => {
-            let mut cfg = SampledConfig::new(t_end, fs);
+            let mut cfg = SampledConfig::new(t_end, fs).unwrap();
             cfg.monitor = monitor;
             run_sampled(&plant, &law, &mut PerfectSensor, &mut obs, x0, &cfg).unwrap()
         }
@@ -669,7 +669,7 @@ fn barrier_exceeded_in_a_coarse_sampled_loop() {
     };
     let model = FnModel::new(|_x: &V2| M2::identity(), |_x: &V2| 0.0, 0.5).unwrap();
     let x0 = (V2::new(0.1, 0.1), V2::zeros());
-    let cfg = SampledConfig::new(5.0, 2.0);
+    let cfg = SampledConfig::new(5.0, 2.0).unwrap();
 
     let reject = barrier_law(&model, IdentityMap, &BarrierLawParams::paper()).unwrap();
     let out = run_sampled(&plant, &reject, &mut PerfectSensor, &mut (), x0, &cfg).unwrap();
@@ -732,7 +732,7 @@ fn obeid_switches_once_and_stays_inside_its_barrier() {
         amp: 0.3,
         bias: V2::new(0.2, -0.1),
     };
-    let mut cfg = ContinuousConfig::new(5.0, 1e-3);
+    let mut cfg = ContinuousConfig::new(5.0, 1e-3).unwrap();
     cfg.integrator = Integrator::Rk4 { max_step: 1e-4 };
     let mut switch_times: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
     let mut prev = [false, false];

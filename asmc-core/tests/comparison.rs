@@ -448,7 +448,7 @@ fn closed_loop<C: FeedbackController<f64, 2>>(
         law,
         &mut obs,
         (x0, Vector2::zeros()),
-        &ContinuousConfig::new(t_end, 0.01),
+        &ContinuousConfig::new(t_end, 0.01).unwrap(),
     )
     .unwrap();
     let (t, x) = last;
@@ -511,7 +511,7 @@ fn a_sampled_loop_can_lose_the_funnel_and_says_so() {
         &mut PerfectSensor,
         &mut (),
         (Vector2::new(-0.3, 0.09), Vector2::zeros()),
-        &SampledConfig::new(60.0, 2.0),
+        &SampledConfig::new(60.0, 2.0).unwrap(),
     )
     .unwrap();
     println!("{out:?}");
@@ -577,7 +577,7 @@ fn ppc_at_30_hz_outgrows_its_sampling_as_the_funnel_shrinks() {
         &mut PerfectSensor,
         &mut (),
         (X0.into(), Vector2::zeros()),
-        &SampledConfig::new(60.0, fs),
+        &SampledConfig::new(60.0, fs).unwrap(),
     )
     .unwrap()
     .stop;
@@ -597,7 +597,7 @@ fn ppc_at_30_hz_outgrows_its_sampling_as_the_funnel_shrinks() {
         &mut PerfectSensor,
         &mut (),
         (X0.into(), Vector2::zeros()),
-        &SampledConfig::new(60.0, fs),
+        &SampledConfig::new(60.0, fs).unwrap(),
     )
     .unwrap()
     .stop;

@@ -307,7 +307,7 @@ fn generator_inside_run_continuous_matches_closed_form() {
             rows.push((s.t, s.eval.signals.kappa, s.eval.signals.sigma))
         },
         x0,
-        &ContinuousConfig::new(6.0, 0.01),
+        &ContinuousConfig::new(6.0, 0.01).unwrap(),
     )
     .unwrap();
     assert_eq!(out.stop.name(), "completed", "{out:?}");
@@ -355,7 +355,7 @@ fn generator_inside_run_sampled_is_first_order_in_the_period() {
                 rows.push((s.t, s.eval.signals.kappa, s.eval.signals.sigma))
             },
             x0,
-            &SampledConfig::new(6.0, fs),
+            &SampledConfig::new(6.0, fs).unwrap(),
         )
         .unwrap();
         assert_eq!(out.stop.name(), "completed", "{out:?}");

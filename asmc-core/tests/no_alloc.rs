@@ -86,7 +86,7 @@ fn a_sampled_run_without_observers_allocates_nothing() {
     )
     .unwrap();
     let plant = common::test_plant();
-    let cfg = SampledConfig::new(10.0, 30.0);
+    let cfg = SampledConfig::new(10.0, 30.0).unwrap();
     let before = allocs();
     let out = run_sampled(
         &plant,
@@ -197,7 +197,7 @@ fn simulators_advanced_in_pieces_allocate_nothing() {
     .unwrap();
     let plant = common::test_plant();
     let x0 = (Vector2::new(0.5, -0.5), Vector2::zeros());
-    let mut cfg = SampledConfig::new(10.0, 30.0);
+    let mut cfg = SampledConfig::new(10.0, 30.0).unwrap();
     cfg.integrator = Integrator::Dopri5 {
         rtol: 1e-6,
         atol: 1e-9,
@@ -209,8 +209,14 @@ fn simulators_advanced_in_pieces_allocate_nothing() {
         assert_eq!(sim.advance_to(t).unwrap(), Status::Reached);
     }
     let out = sim.finish();
-    let mut sim =
-        ContinuousSimulator::new(&plant, &law, (), x0, &ContinuousConfig::new(5.0, 0.01)).unwrap();
+    let mut sim = ContinuousSimulator::new(
+        &plant,
+        &law,
+        (),
+        x0,
+        &ContinuousConfig::new(5.0, 0.01).unwrap(),
+    )
+    .unwrap();
     sim.advance_to(2.0).unwrap();
     let out_c = sim.finish();
     let after = allocs();

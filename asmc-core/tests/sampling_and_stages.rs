@@ -4,7 +4,9 @@
 
 mod common;
 use asmc_constraints::{FunnelMap, IdentityMap, LogisticBox};
-use asmc_core::sim::{integrate, run_sampled, Integrator, SampledConfig, StepStats};
+use asmc_core::sim::{
+    integrate, run_sampled, IntegrateError, Integrator, SampledConfig, StepStats,
+};
 use asmc_core::{
     leakage_law, obeid_law, ConstraintMap, Controller, ControllerParams, FeedbackController,
     FnModel, LeakageGain, LeakageLawParams, ObeidParams, PerfectSensor, PlainSurface, Saturation,
@@ -42,7 +44,7 @@ fn leakage_rate_too_fast_for_the_sample_period_is_refused() {
         &mut PerfectSensor,
         &mut (),
         x0,
-        &SampledConfig::new(5.0, 12.0),
+        &SampledConfig::new(5.0, 12.0).unwrap(),
     )
     .unwrap_err();
     assert_eq!(err.name, "fs");
@@ -113,7 +115,7 @@ fn trial_points_outside_the_domain_shorten_the_step() {
         |_t, y| if *y > 0.0 { Ok(-y) } else { Err("left") },
         |_t, _| Ok(false),
     );
-    assert_eq!(r, Err("left"));
+    assert_eq!(r, Err(IntegrateError::Callback("left")));
 }
 
 proptest! {

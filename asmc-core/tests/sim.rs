@@ -161,7 +161,7 @@ fn hold_intervals_and_events_are_integrated_exactly() {
     }
     let plant = Integrator1 { t_event: 0.55 };
     let mut rec = Recorder::default();
-    let cfg = SampledConfig::new(1.0, 10.0);
+    let cfg = SampledConfig::new(1.0, 10.0).unwrap();
     let out = run_sampled(
         &plant,
         &Constant,
@@ -200,7 +200,7 @@ fn forward_euler_and_integrated_hold_agree_to_first_order_in_the_period() {
     let diff = |fs: f64| {
         let mut a = Recorder::default();
         let mut b = Recorder::default();
-        let mut cfg = SampledConfig::new(5.0, fs);
+        let mut cfg = SampledConfig::new(5.0, fs).unwrap();
         run_sampled(&plant, &law(), &mut PerfectSensor, &mut a, x0, &cfg).unwrap();
         cfg.update = ControllerUpdate::IntegratedOverHold;
         run_sampled(&plant, &law(), &mut PerfectSensor, &mut b, x0, &cfg).unwrap();
@@ -233,7 +233,7 @@ fn continuous_mode_matches_fine_sampling() {
         &law(),
         &mut c,
         x0,
-        &ContinuousConfig::new(5.0, 0.01),
+        &ContinuousConfig::new(5.0, 0.01).unwrap(),
     )
     .unwrap();
     let mut s = Recorder::default();
@@ -243,7 +243,7 @@ fn continuous_mode_matches_fine_sampling() {
         &mut PerfectSensor,
         &mut s,
         x0,
-        &SampledConfig::new(5.0, 2000.0),
+        &SampledConfig::new(5.0, 2000.0).unwrap(),
     )
     .unwrap();
     let xc = c.rows.last().unwrap().x;
@@ -251,8 +251,10 @@ fn continuous_mode_matches_fine_sampling() {
     assert!((xc - xs).norm() < 2e-3, "{xc} vs {xs}");
 }
 
-/// When the 2 Hz loop of `monitor_and_controller_errors_stop_with_time` leaves its box.
-const EXIT_T: f64 = 0.125;
+/// The end of the first RK4 step of the 2 Hz loop of
+/// `monitor_and_controller_errors_stop_with_time`, where the exit was reported before event
+/// location.
+const FIRST_STEP_END: f64 = 0.125;
 
 #[test]
 fn monitor_and_controller_errors_stop_with_time() {
@@ -273,7 +275,7 @@ fn monitor_and_controller_errors_stop_with_time() {
         amp: 2.0,
         beta_min: 0.5,
     };
-    let mut cfg = SampledConfig::new(10.0, 2.0);
+    let mut cfg = SampledConfig::new(10.0, 2.0).unwrap();
     cfg.monitor =
         Some(BoxMonitor::new(Vector2::new(-0.05, -0.05), Vector2::new(0.05, 0.05)).unwrap());
     let out = run_sampled(
@@ -287,10 +289,23 @@ fn monitor_and_controller_errors_stop_with_time() {
     .unwrap();
     match out.stop {
         // The perturbation pushes x out between two samples of the 2 Hz loop: the monitor
-        // stops the run at the exit (at t = 0.125 s, a quarter of the way into the first hold), not at a sample instant.
-        Stop::ConstraintViolated { t, .. } => {
-            println!("exit at t = {t}");
-            assert!((t - EXIT_T).abs() < 1e-9, "exit at t = {t}");
+        // stops the run at the exit, located inside the first RK4 step (it ends at 0.125 s), not
+        // at a sample instant nor at the step's end: the component is on the wall there to
+        // |xdot| * 1e-9 (|xdot| < 3 here).
+        Stop::ConstraintViolated {
+            t,
+            component,
+            value,
+            lower,
+            ..
+        } => {
+            println!("exit at t = {t}, x[{component}] = {value}");
+            assert!(t > 0.0 && t < FIRST_STEP_END, "exit at t = {t}");
+            assert!(
+                (value - lower).abs() <= 3.0 * 1e-9 + 1e-12,
+                "{value} vs {lower}"
+            );
+            assert_eq!(out.t_end, t);
         }
         other => panic!("{other:?}"),
     }
@@ -322,27 +337,32 @@ fn invalid_settings_are_rejected() {
         beta_min: 0.5,
     };
     let x0 = (Vector2::new(0.1, 0.1), Vector2::zeros());
-    let e = run_sampled(
-        &plant,
-        &law(),
-        &mut PerfectSensor,
-        &mut (),
-        x0,
-        &SampledConfig::new(5.0, 0.0),
-    )
-    .unwrap_err();
+    // Refused by the constructor, and again before a run when the field is set afterwards.
+    assert_eq!(
+        SampledConfig::<f64, 2>::new(5.0, 0.0).unwrap_err().name,
+        "fs"
+    );
+    let mut zero_fs = SampledConfig::new(5.0, 30.0).unwrap();
+    zero_fs.fs = 0.0;
+    let e = run_sampled(&plant, &law(), &mut PerfectSensor, &mut (), x0, &zero_fs).unwrap_err();
     assert_eq!(e.name, "fs");
+    assert_eq!(
+        SampledConfig::<f64, 2>::new(-1.0, 30.0).unwrap_err().name,
+        "t_end"
+    );
+    let mut negative_end = SampledConfig::new(5.0, 30.0).unwrap();
+    negative_end.t_end = -1.0;
     let e = run_sampled(
         &plant,
         &law(),
         &mut PerfectSensor,
         &mut (),
         x0,
-        &SampledConfig::new(-1.0, 30.0),
+        &negative_end,
     )
     .unwrap_err();
     assert_eq!(e.name, "t_end");
-    let mut cfg = ContinuousConfig::new(1.0, 0.1);
+    let mut cfg = ContinuousConfig::new(1.0, 0.1).unwrap();
     cfg.integrator = Integrator::Dopri5 {
         rtol: 0.0,
         atol: 1e-9,
@@ -371,7 +391,7 @@ fn runs_are_deterministic_bit_for_bit() {
             &mut PerfectSensor,
             &mut r,
             x0,
-            &SampledConfig::new(5.0, 30.0),
+            &SampledConfig::new(5.0, 30.0).unwrap(),
         )
         .unwrap();
         r.rows
@@ -394,11 +414,11 @@ fn an_inverted_monitor_is_refused_before_the_run() {
         lower: Vector2::new(1.0, -1.0),
         upper: Vector2::new(-1.0, 1.0),
     };
-    let mut cfg = SampledConfig::new(1.0, 30.0);
+    let mut cfg = SampledConfig::new(1.0, 30.0).unwrap();
     cfg.monitor = Some(bad);
     let e = run_sampled(&plant, &law(), &mut PerfectSensor, &mut (), x0, &cfg).unwrap_err();
     assert_eq!(e.name, "upper[0]");
-    let mut ccfg = ContinuousConfig::new(1.0, 0.1);
+    let mut ccfg = ContinuousConfig::new(1.0, 0.1).unwrap();
     ccfg.monitor = Some(bad);
     let e = run_continuous(&plant, &law(), &mut (), x0, &ccfg).unwrap_err();
     assert_eq!(e.name, "upper[0]");

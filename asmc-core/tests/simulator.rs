@@ -54,7 +54,7 @@ fn assert_same(one: (Outcome, Vec<Record<f64, 2>>), pieces: (Outcome, Vec<Record
 
 /// The sampled settings under test: `mode` picks the integrator and the controller update.
 fn sampled_cfg(mode: u8, t_end: f64, fs: f64) -> SampledConfig<f64, 2> {
-    let mut cfg = SampledConfig::new(t_end, fs);
+    let mut cfg = SampledConfig::new(t_end, fs).unwrap();
     if mode & 1 == 1 {
         cfg.integrator = Integrator::Dopri5 {
             rtol: 1e-6,
@@ -105,7 +105,7 @@ fn sampled_in_pieces<C: FeedbackController<f64, 2>>(
 }
 
 fn continuous_cfg(t_end: f64, record_dt: f64) -> ContinuousConfig<f64, 2> {
-    let mut cfg = ContinuousConfig::new(t_end, record_dt);
+    let mut cfg = ContinuousConfig::new(t_end, record_dt).unwrap();
     // A looser tolerance than the default, so that each segment takes several adaptive steps.
     cfg.integrator = Integrator::Dopri5 {
         rtol: 1e-6,
@@ -250,7 +250,7 @@ fn the_step_size_memory_is_carried_across_pieces() {
 fn advance_to_rejects_nan_and_earlier_targets() {
     let p = plant(0.3);
     let l = law(1.0);
-    let cfg = SampledConfig::new(2.0, 50.0);
+    let cfg = SampledConfig::new(2.0, 50.0).unwrap();
     let mut sim = SampledSimulator::new(&p, &l, PerfectSensor, (), X0, &cfg).unwrap();
     assert_eq!(sim.advance_to(f64::NAN).unwrap_err().name, "t");
     assert_eq!(sim.advance_to(-1.0).unwrap_err().name, "t");
@@ -261,7 +261,8 @@ fn advance_to_rejects_nan_and_earlier_targets() {
     let e = sim.advance_to(0.5).unwrap_err();
     assert_eq!((e.name.as_str(), e.value.as_str()), ("t", "0.5"));
     let mut cs =
-        ContinuousSimulator::new(&p, &l, (), X0, &ContinuousConfig::new(1.0, 0.1)).unwrap();
+        ContinuousSimulator::new(&p, &l, (), X0, &ContinuousConfig::new(1.0, 0.1).unwrap())
+            .unwrap();
     assert_eq!(cs.advance_to(f64::NAN).unwrap_err().name, "t");
 }
 
@@ -269,7 +270,7 @@ fn advance_to_rejects_nan_and_earlier_targets() {
 fn an_ended_run_stays_ended() {
     let p = plant(0.3);
     let l = law(1.0);
-    let cfg = SampledConfig::new(1.0, 50.0);
+    let cfg = SampledConfig::new(1.0, 50.0).unwrap();
     let mut sim = SampledSimulator::new(&p, &l, PerfectSensor, Hooks::default(), X0, &cfg).unwrap();
     let Status::Ended(out) = sim.advance_to(5.0).unwrap() else {
         panic!("a target past the end ends the run")
@@ -307,7 +308,7 @@ impl<CS> Observer<f64, 2, PlantState, CS> for Hooks {
 fn start_and_finish_are_called_once_with_the_run_s_values() {
     let p = plant(0.3);
     let l = law(1.0);
-    let mut cfg = SampledConfig::new(2.0, 50.0);
+    let mut cfg = SampledConfig::new(2.0, 50.0).unwrap();
     cfg.t0 = 0.5;
     let mut hooks = Hooks::default();
     let out = run_sampled(&p, &l, &mut PerfectSensor, &mut hooks, X0, &cfg).unwrap();
@@ -322,7 +323,7 @@ fn start_and_finish_are_called_once_with_the_run_s_values() {
         &l,
         Hooks::default(),
         X0,
-        &ContinuousConfig::new(1.0, 0.1),
+        &ContinuousConfig::new(1.0, 0.1).unwrap(),
     )
     .unwrap();
     assert_eq!(sim.observer().starts, vec![(0.0, X0)]);
@@ -336,7 +337,7 @@ fn start_and_finish_are_called_once_with_the_run_s_values() {
 
     // A stop (the monitor) ends the run too.
     let p2 = plant(2.0);
-    let mut cfg = SampledConfig::new(10.0, 2.0);
+    let mut cfg = SampledConfig::new(10.0, 2.0).unwrap();
     cfg.monitor = Some(BoxMonitor::new(V2::repeat(-0.05), V2::repeat(0.05)).unwrap());
     let mut hooks = Hooks::default();
     let x0 = (V2::zeros(), V2::zeros());
@@ -348,7 +349,7 @@ fn start_and_finish_are_called_once_with_the_run_s_values() {
     // nothing.
     let mut hooks = Hooks::default();
     let outside = (V2::new(2.0, 0.0), V2::zeros());
-    let cfg = SampledConfig::new(1.0, 50.0);
+    let cfg = SampledConfig::new(1.0, 50.0).unwrap();
     let out = run_sampled(&p, &l, &mut PerfectSensor, &mut hooks, outside, &cfg).unwrap();
     assert_eq!(out.stop.name(), "outside_constraint");
     assert_eq!((out.samples, hooks.observed), (0, 0));
@@ -380,7 +381,7 @@ impl<CS> Observer<f64, 2, PlantState, CS> for StopAt {
 fn an_observer_stops_a_run_at_a_given_sample() {
     let p = plant(0.3);
     let l = law(1.0);
-    let cfg = SampledConfig::new(2.0, 50.0);
+    let cfg = SampledConfig::new(2.0, 50.0).unwrap();
     let mut obs = StopAt { n: 7, seen: 0 };
     let out = run_sampled(&p, &l, &mut PerfectSensor, &mut obs, X0, &cfg).unwrap();
     // The sample instant as the simulator computes it: t0 + k / fs.
@@ -396,7 +397,8 @@ fn an_observer_stops_a_run_at_a_given_sample() {
     // Continuous mode, in pieces: the stop comes in the piece that contains it.
     let obs = StopAt { n: 4, seen: 0 };
     let mut sim =
-        ContinuousSimulator::new(&p, &l, obs, X0, &ContinuousConfig::new(1.0, 0.1)).unwrap();
+        ContinuousSimulator::new(&p, &l, obs, X0, &ContinuousConfig::new(1.0, 0.1).unwrap())
+            .unwrap();
     assert_eq!(sim.advance_to(0.3).unwrap(), Status::Reached);
     let Status::Ended(out) = sim.advance_to(0.9).unwrap() else {
         panic!("the observer stops the run at t = 0.4")
@@ -411,7 +413,7 @@ fn an_observer_stops_a_run_at_a_given_sample() {
 fn a_closure_can_break_and_a_pair_observes_with_both() {
     let p = plant(0.3);
     let l = law(1.0);
-    let cfg = SampledConfig::new(2.0, 50.0);
+    let cfg = SampledConfig::new(2.0, 50.0).unwrap();
     let mut seen = 0;
     let mut obs = |s: &Sample<'_, f64, 2, PlantState, _>| {
         seen += 1;
@@ -439,7 +441,14 @@ fn a_closure_can_break_and_a_pair_observes_with_both() {
             }
         },
     );
-    let out = run_continuous(&p, &l, &mut pair, X0, &ContinuousConfig::new(2.0, 0.1)).unwrap();
+    let out = run_continuous(
+        &p,
+        &l,
+        &mut pair,
+        X0,
+        &ContinuousConfig::new(2.0, 0.1).unwrap(),
+    )
+    .unwrap();
     assert_eq!(out.stop, Stop::Observer { t: 0.5 });
     assert_eq!(pair.0.rows.len(), 6);
     drop(pair);

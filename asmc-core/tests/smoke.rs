@@ -20,7 +20,7 @@ fn law9_sampled_and_continuous_run() {
         &mut PerfectSensor,
         &mut rec,
         x0,
-        &SampledConfig::new(20.0, 100.0),
+        &SampledConfig::new(20.0, 100.0).unwrap(),
     )
     .unwrap();
     assert_eq!(out.stop, Stop::Completed);
@@ -34,7 +34,7 @@ fn law9_sampled_and_continuous_run() {
         &law,
         &mut rec2,
         x0,
-        &ContinuousConfig::new(20.0, 0.01),
+        &ContinuousConfig::new(20.0, 0.01).unwrap(),
     )
     .unwrap();
     assert_eq!(out2.stop, Stop::Completed);
@@ -53,7 +53,7 @@ fn law9_sampled_and_continuous_run() {
         &mut PerfectSensor,
         &mut (),
         x0,
-        &SampledConfig::new(20.0, 100.0),
+        &SampledConfig::new(20.0, 100.0).unwrap(),
     )
     .unwrap();
     // The identity map has no walls: (19) runs the whole horizon on this mild plant too.

@@ -139,7 +139,7 @@ fn sampled_run_applies_the_delay_exactly() {
     let mut obs = |s: &asmc_core::sim::Sample<'_, f64, 2, FormationState<f64>, ()>| {
         rows.push((s.t, s.plant.velocity, s.eval.u));
     };
-    let cfg = SampledConfig::new(3.0, 30.0);
+    let cfg = SampledConfig::new(3.0, 30.0).unwrap();
     let out = run_sampled(
         &plant,
         &ctrl,
@@ -269,7 +269,7 @@ fn leader_step_is_exact_in_a_sampled_run() {
         worst = worst.max((s.plant.leader.theta - want).abs());
         n += 1;
     };
-    let mut cfg = SampledConfig::new(40.0, 30.0);
+    let mut cfg = SampledConfig::new(40.0, 30.0).unwrap();
     cfg.t0 = 38.0;
     let mut p = *plant.params();
     p.lose_outside_box = false;
@@ -338,7 +338,7 @@ fn rates_that_would_overflow_the_delay_line_are_refused() {
     assert_eq!(e.name, "fs");
     assert!(e.allowed.contains("600 Hz"), "{e}");
     // Through the simulator: a typed error before the run, not a starved actuator.
-    let cfg = SampledConfig::<f64, 2>::new(1.0, 1000.0);
+    let cfg = SampledConfig::<f64, 2>::new(1.0, 1000.0).unwrap();
     let err = run_sampled(
         &lag,
         &StepCommand {

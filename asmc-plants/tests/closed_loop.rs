@@ -41,7 +41,7 @@ fn run<T: Real>(scenario: Scenario, mode: ActuatorMode, t_end: f64, seed: u64) -
             tail_x = tail_x.max(asmc_core::real::to_f64(s.x.amax()));
         }
     };
-    let cfg = SampledConfig::new(c(t_end), c(CONTROL_RATE_HZ));
+    let cfg = SampledConfig::new(c(t_end), c(CONTROL_RATE_HZ)).unwrap();
     assert!(!plant.memoryless_input() || mode == ActuatorMode::Gain);
     let out = run_sampled(
         &plant,

@@ -170,7 +170,7 @@ fn run<'py, const N: usize, C: FeedbackController<f64, N>>(
             "invalid t_end = {t_end}: <= 1e7 / fs (at most 1e7 samples a run)"
         )));
     }
-    let mut cfg = SampledConfig::<f64, N>::new(t_end, fs);
+    let mut cfg = SampledConfig::<f64, N>::new(t_end, fs).map_err(value_error)?;
     cfg.integrator = Integrator::Rk4 {
         max_step: 1.0 / (4.0 * fs),
     };

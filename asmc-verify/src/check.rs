@@ -214,6 +214,8 @@ where
         record_dt: cfg.record_dt,
         integrator: cfg.integrator,
         monitor,
+        budget: asmc_core::sim::WorkBudget::default(),
+        event_tolerance: asmc_core::sim::DEFAULT_EVENT_TOLERANCE,
     };
     let mut memory: Option<K::Memory> = None;
     let mut u_sup: f64 = 0.0;

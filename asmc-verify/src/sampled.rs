@@ -34,7 +34,7 @@ pub fn sampled_band<const N: usize, C: FeedbackController<f64, N>>(
     t_end: f64,
     t_settle: f64,
 ) -> Result<BandPoint, ParamError> {
-    let mut cfg = SampledConfig::new(t_end, fs);
+    let mut cfg = SampledConfig::new(t_end, fs)?;
     cfg.integrator = Integrator::Rk4 {
         max_step: 1.0 / (4.0 * fs),
     };

@@ -298,7 +298,7 @@ fn law21_theorem2_on_the_formation() {
                 worst_at = (s.t, un, bound);
             }
         };
-        let mut ccfg = asmc_core::sim::ContinuousConfig::new(T_END, RECORD_DT);
+        let mut ccfg = asmc_core::sim::ContinuousConfig::new(T_END, RECORD_DT).unwrap();
         ccfg.integrator = config(&p).integrator;
         let out =
             asmc_core::sim::run_continuous(&p, &law, &mut obs, p.0.initial_state(), &ccfg).unwrap();

@@ -200,7 +200,7 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     plant: &FormationPlant<T>,
     spec: &RunSpec,
 ) -> Result<RunResult, ParamError> {
-    let mut cfg = SampledConfig::<T, 2>::new(c(spec.t_end), c(spec.fs));
+    let mut cfg = SampledConfig::<T, 2>::new(c(spec.t_end), c(spec.fs))?;
     cfg.integrator = Integrator::Rk4 {
         max_step: c(1.0 / (4.0 * spec.fs)),
     };

@@ -3,7 +3,6 @@
 use super::integrate::Integrator;
 use crate::error::ParamError;
 use crate::real::{c, to_f64, Real};
-use crate::validate;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
@@ -20,7 +19,47 @@ pub enum ControllerUpdate {
     IntegratedOverHold,
 }
 
+/// Caps on the work of one run, checked before it starts where the count can be predicted
+/// (samples or records, fixed RK4 steps, the fewest Dopri5 steps) and during it where it
+/// cannot ([`Stop::WorkBudgetExhausted`](super::Stop::WorkBudgetExhausted) for the adaptive
+/// method).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+pub struct WorkBudget {
+    /// Integrator steps attempted (accepted and rejected), at most; default
+    /// [`DEFAULT_MAX_STEPS`].
+    pub max_steps: usize,
+    /// Samples (sampled mode) or record instants (continuous mode), at most; default
+    /// [`DEFAULT_MAX_SAMPLES`].
+    pub max_samples: usize,
+}
+
+/// The default cap on integrator steps per run: `10^8`.
+pub const DEFAULT_MAX_STEPS: usize = 100_000_000;
+/// The default cap on samples (or record instants) per run: `10^8`.
+pub const DEFAULT_MAX_SAMPLES: usize = 100_000_000;
+/// The default time tolerance of event location: `1e-9` s.
+pub const DEFAULT_EVENT_TOLERANCE: f64 = 1e-9;
+
+impl Default for WorkBudget {
+    fn default() -> Self {
+        Self {
+            max_steps: DEFAULT_MAX_STEPS,
+            max_samples: DEFAULT_MAX_SAMPLES,
+        }
+    }
+}
+
+#[cfg(feature = "serde")]
+fn default_event_tolerance<T: Real>() -> T {
+    c(DEFAULT_EVENT_TOLERANCE)
+}
+
 /// Settings of a sampled run.
+///
+/// The fields are public; whatever they are set to is checked again before a run
+/// ([`SampledSimulator::new`](super::SampledSimulator::new)), with the same errors as
+/// [`new`](Self::new).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct SampledConfig<T: Real, const N: usize> {
@@ -36,12 +75,35 @@ pub struct SampledConfig<T: Real, const N: usize> {
     pub update: ControllerUpdate,
     /// A constraint checked after every integrator step.
     pub monitor: Option<BoxMonitor<T, N>>,
+    /// Caps on the run's work.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub budget: WorkBudget,
+    /// Time tolerance (s) to which a stop event inside an integrator step is located.
+    #[cfg_attr(feature = "serde", serde(default = "default_event_tolerance"))]
+    pub event_tolerance: T,
 }
 
 impl<T: Real, const N: usize> SampledConfig<T, N> {
-    /// `fs` Hz from `t0 = 0` to `t_end`, RK4 with 4 steps per hold, forward-Euler controller.
-    pub fn new(t_end: T, fs: T) -> Self {
-        Self {
+    /// `fs` Hz from `t0 = 0` to `t_end`, RK4 with 4 steps per hold, forward-Euler controller,
+    /// the default [`WorkBudget`] and event tolerance.
+    ///
+    /// `Err` for a non-finite or non-positive `t_end` or `fs`, a sample period that cannot
+    /// advance time at `t_end`, or more than [`DEFAULT_MAX_SAMPLES`] samples or
+    /// [`DEFAULT_MAX_STEPS`] integrator steps.
+    ///
+    /// ```
+    /// use asmc_core::sim::SampledConfig;
+    /// let cfg = SampledConfig::<f64, 2>::new(60.0, 30.0)?;
+    /// assert_eq!(cfg.fs, 30.0);
+    /// let e = SampledConfig::<f64, 2>::new(1e300, 30.0).unwrap_err();
+    /// assert_eq!((e.name(), e.value()), ("t_end", "1e300"));
+    /// assert!(SampledConfig::<f64, 2>::new(f64::INFINITY, 30.0).is_err());
+    /// # Ok::<(), asmc_core::ParamError>(())
+    /// ```
+    pub fn new(t_end: T, fs: T) -> Result<Self, ParamError> {
+        positive("t_end", t_end)?;
+        positive("fs", fs)?;
+        let cfg = Self {
             t0: T::zero(),
             t_end,
             fs,
@@ -50,12 +112,17 @@ impl<T: Real, const N: usize> SampledConfig<T, N> {
             },
             update: ControllerUpdate::ForwardEuler,
             monitor: None,
-        }
+            budget: WorkBudget::default(),
+            event_tolerance: c(DEFAULT_EVENT_TOLERANCE),
+        };
+        cfg.check()?;
+        Ok(cfg)
     }
     pub(crate) fn check(&self) -> Result<(), ParamError> {
-        validate::positive("fs", self.fs)?;
+        positive("fs", self.fs)?;
+        let grid = Grid::check(self.t0, self.t_end, "fs", self.fs, T::one() / self.fs)?;
         check_monitor(&self.monitor)?;
-        check_run(self.t0, self.t_end, &self.integrator)
+        grid.check_work(&self.budget, &self.integrator, self.event_tolerance)
     }
 }
 
@@ -69,34 +136,177 @@ fn check_monitor<T: Real, const N: usize>(m: &Option<BoxMonitor<T, N>>) -> Resul
     }
 }
 
-/// `t_end > t0` and a valid integrator: what every run needs.
-fn check_run<T: Real>(t0: T, t_end: T, m: &Integrator<T>) -> Result<(), ParamError> {
-    if !(t_end > t0) {
-        return Err(ParamError::new(
-            "t_end",
-            to_f64(t_end),
-            format!("> t0 = {}", to_f64(t0)),
-        ));
-    }
-    check_integrator(m)
-}
+/// A value printed short in an error: `1e300`, `5e-324`, `0.25`.
+struct Short(f64);
 
-fn check_integrator<T: Real>(m: &Integrator<T>) -> Result<(), ParamError> {
-    match *m {
-        Integrator::Rk4 { max_step } => validate::positive("max_step", max_step).map(|_| ()),
-        Integrator::Dopri5 {
-            rtol,
-            atol,
-            max_step,
-        } => {
-            validate::positive("rtol", rtol)?;
-            validate::positive("atol", atol)?;
-            validate::positive("max_step", max_step).map(|_| ())
+impl core::fmt::Display for Short {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-4..1e6).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
         }
     }
 }
 
+fn short<T: Real>(v: T) -> Short {
+    Short(to_f64(v))
+}
+
+/// `v` finite and `> 0`.
+fn positive<T: Real>(name: &str, v: T) -> Result<(), ParamError> {
+    if crate::real::is_finite(v) && v > T::zero() {
+        Ok(())
+    } else {
+        Err(ParamError::new(name, short(v), "finite and > 0"))
+    }
+}
+
+/// `t + h > t` at the run's largest time `horizon`: a step `h` that advances time everywhere
+/// in the run.
+fn advances<T: Real>(name: &str, h: T, horizon: T, what: &str) -> Result<(), ParamError> {
+    positive(name, h)?;
+    if horizon + h > horizon {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            name,
+            short(h),
+            format_args!(
+                "{what} that advances time at t = {} (t + {name} > t)",
+                short(horizon)
+            ),
+        ))
+    }
+}
+
+/// A run's time grid `t0 + k dt <= t_end`, checked.
+struct Grid<T> {
+    t0: T,
+    t_end: T,
+    /// The setting that gives the spacing (`fs` or `record_dt`), and its value.
+    rate_name: &'static str,
+    rate: T,
+    /// The spacing.
+    dt: T,
+    /// Grid instants (samples or records), as `f64` (it may not fit a `usize`).
+    instants: f64,
+    /// The largest `|t|` of the run.
+    horizon: T,
+}
+
+impl<T: Real> Grid<T> {
+    /// Finite `t0 < t_end`; the spacing `dt` is set by `rate_name` = `rate` (checked with the
+    /// work).
+    fn check(t0: T, t_end: T, rate_name: &'static str, rate: T, dt: T) -> Result<Self, ParamError> {
+        if !crate::real::is_finite(t0) {
+            return Err(ParamError::new("t0", short(t0), "finite"));
+        }
+        if !(crate::real::is_finite(t_end) && t_end > t0) {
+            return Err(ParamError::new(
+                "t_end",
+                short(t_end),
+                format_args!("finite and > t0 = {}", short(t0)),
+            ));
+        }
+        let horizon = t0.abs().max(t_end.abs());
+        let instants = (to_f64(t_end) - to_f64(t0)) / to_f64(dt) + 1.0;
+        Ok(Self {
+            t0,
+            t_end,
+            rate_name,
+            rate,
+            dt,
+            instants,
+            horizon,
+        })
+    }
+
+    /// The budget, the event tolerance, the grid's spacing and the integrator, and the work that
+    /// can be predicted against the budget: the grid's instants, RK4's fixed steps and Dopri5's
+    /// fewest steps.
+    fn check_work(
+        &self,
+        budget: &WorkBudget,
+        m: &Integrator<T>,
+        event_tolerance: T,
+    ) -> Result<(), ParamError> {
+        if budget.max_steps == 0 {
+            return Err(ParamError::new("budget.max_steps", 0, ">= 1"));
+        }
+        if budget.max_samples == 0 {
+            return Err(ParamError::new("budget.max_samples", 0, ">= 1"));
+        }
+        positive("event_tolerance", event_tolerance)?;
+        if !(self.instants <= budget.max_samples as f64) {
+            return Err(ParamError::new(
+                "t_end",
+                short(self.t_end),
+                format_args!(
+                    "at most budget.max_samples = {} grid instants ((t_end - t0) / {} + 1 = {})",
+                    Short(budget.max_samples as f64),
+                    short(self.dt),
+                    Short(self.instants.floor())
+                ),
+            ));
+        }
+        if !(crate::real::is_finite(self.dt) && self.horizon + self.dt > self.horizon) {
+            return Err(ParamError::new(
+                self.rate_name,
+                short(self.rate),
+                format_args!("a period that advances time at t = {}", short(self.horizon)),
+            ));
+        }
+        let (max_step, name) = match *m {
+            Integrator::Rk4 { max_step } => (max_step, "max_step"),
+            Integrator::Dopri5 {
+                rtol,
+                atol,
+                max_step,
+            } => {
+                let floor = T::default_epsilon() * c::<T>(100.0);
+                if !(crate::real::is_finite(rtol) && rtol >= floor) {
+                    return Err(ParamError::new(
+                        "rtol",
+                        short(rtol),
+                        format_args!("finite and >= {} (100 machine epsilons)", short(floor)),
+                    ));
+                }
+                positive("atol", atol)?;
+                (max_step, "max_step")
+            }
+        };
+        advances(name, max_step, self.horizon, "a step")?;
+        // RK4 splits every interval into ceil(dt / max_step) steps; Dopri5 takes at least
+        // (t_end - t0) / max_step.
+        let per_interval = match m {
+            Integrator::Rk4 { .. } => (to_f64(self.dt) / to_f64(max_step)).ceil().max(1.0),
+            Integrator::Dopri5 { .. } => to_f64(self.dt) / to_f64(max_step),
+        };
+        let steps = per_interval * (self.instants - 1.0).max(1.0);
+        if !(steps <= budget.max_steps as f64) {
+            return Err(ParamError::new(
+                name,
+                short(max_step),
+                format_args!(
+                    "at most budget.max_steps = {} integrator steps from t0 = {} to t_end = {} (this needs {})",
+                    Short(budget.max_steps as f64),
+                    short(self.t0),
+                    short(self.t_end),
+                    Short(steps.ceil())
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Settings of a continuous-time run.
+///
+/// The fields are public; whatever they are set to is checked again before a run
+/// ([`ContinuousSimulator::new`](super::ContinuousSimulator::new)), with the same errors as
+/// [`new`](Self::new).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct ContinuousConfig<T: Real, const N: usize> {
@@ -110,12 +320,34 @@ pub struct ContinuousConfig<T: Real, const N: usize> {
     pub integrator: Integrator<T>,
     /// A constraint checked after every integrator step.
     pub monitor: Option<BoxMonitor<T, N>>,
+    /// Caps on the run's work.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub budget: WorkBudget,
+    /// Time tolerance (s) to which a stop event inside an integrator step is located.
+    #[cfg_attr(feature = "serde", serde(default = "default_event_tolerance"))]
+    pub event_tolerance: T,
 }
 
 impl<T: Real, const N: usize> ContinuousConfig<T, N> {
-    /// From 0 to `t_end`, recording every `record_dt`, Dopri5 with `rtol = 1e-8`, `atol = 1e-10`.
-    pub fn new(t_end: T, record_dt: T) -> Self {
-        Self {
+    /// From 0 to `t_end`, recording every `record_dt`, Dopri5 with `rtol = 1e-8`,
+    /// `atol = 1e-10` and `max_step = record_dt`, the default [`WorkBudget`] and event
+    /// tolerance.
+    ///
+    /// `Err` for a non-finite or non-positive `t_end` or `record_dt`, a `record_dt` that cannot
+    /// advance time at `t_end`, or more than [`DEFAULT_MAX_SAMPLES`] record instants.
+    ///
+    /// ```
+    /// use asmc_core::sim::ContinuousConfig;
+    /// let cfg = ContinuousConfig::<f64, 2>::new(20.0, 0.1)?;
+    /// assert_eq!(cfg.record_dt, 0.1);
+    /// let e = ContinuousConfig::<f64, 2>::new(20.0, f64::NAN).unwrap_err();
+    /// assert_eq!(e.name(), "record_dt");
+    /// # Ok::<(), asmc_core::ParamError>(())
+    /// ```
+    pub fn new(t_end: T, record_dt: T) -> Result<Self, ParamError> {
+        positive("t_end", t_end)?;
+        positive("record_dt", record_dt)?;
+        let cfg = Self {
             t0: T::zero(),
             t_end,
             record_dt,
@@ -125,12 +357,23 @@ impl<T: Real, const N: usize> ContinuousConfig<T, N> {
                 max_step: record_dt,
             },
             monitor: None,
-        }
+            budget: WorkBudget::default(),
+            event_tolerance: c(DEFAULT_EVENT_TOLERANCE),
+        };
+        cfg.check()?;
+        Ok(cfg)
     }
     pub(crate) fn check(&self) -> Result<(), ParamError> {
-        validate::positive("record_dt", self.record_dt)?;
+        positive("record_dt", self.record_dt)?;
+        let grid = Grid::check(
+            self.t0,
+            self.t_end,
+            "record_dt",
+            self.record_dt,
+            self.record_dt,
+        )?;
         check_monitor(&self.monitor)?;
-        check_run(self.t0, self.t_end, &self.integrator)
+        grid.check_work(&self.budget, &self.integrator, self.event_tolerance)
     }
 }
 

@@ -2,7 +2,7 @@
 //! [`run_continuous`].
 
 use super::config::ContinuousConfig;
-use super::integrate::{integrate, StepStats};
+use super::integrate::{integrate_segment, Segment, StepStats};
 use super::monitor::{output_checked, BoxMonitor};
 use super::observe::{Observer, ObserverRef, Sample};
 use super::progress::{self, GridLoop, Progress, Status};
@@ -53,7 +53,7 @@ type Evaluated<T, const N: usize, S> = (SVector<T, N>, Evaluation<T, N, S>);
 /// let mut p = LeakageLawParams::paper();
 /// p.gamma = Matrix1::new(1.0);
 /// let law = leakage_law(model, asmc_constraints::IdentityMap, &p)?;
-/// let cfg = ContinuousConfig::new(2.0, 0.1);
+/// let cfg = ContinuousConfig::new(2.0, 0.1)?;
 /// let x0 = (Vector1::new(0.5), Vector1::zeros());
 /// let mut times = Vec::new();
 /// let observer = |s: &asmc_core::sim::Sample<'_, f64, 1, _, _>| times.push(s.t);
@@ -213,14 +213,19 @@ where
         }
         let t_next = self.progress.grid_time(k + 1);
         let at_step_end = &mut self.at_step_end;
-        let (ps, next_cs) = integrate(
-            &self.cfg.integrator,
+        let seg = Segment {
+            method: &self.cfg.integrator,
+            max_steps: self.cfg.budget.max_steps,
+            event_tol: Some(self.cfg.event_tolerance),
+        };
+        let integrated = integrate_segment(
+            &seg,
             t,
             t_next,
             (self.plant_state.clone(), *cs),
             &mut self.progress.h,
             &mut self.progress.stats,
-            |tt, s: &(P::State, C::State)| {
+            &mut |tt, s: &(P::State, C::State)| {
                 let x = output_checked(plant, monitor, tt, &s.0)?;
                 let ev = ctrl
                     .evaluate_stage(tt, &x, &s.1)
@@ -229,7 +234,7 @@ where
                 Ok((plant.derivative(tt, &latched), ev.derivative))
             },
             // Discrete transitions (phase switches, restarts) are taken after every step.
-            |tt, s: &mut (P::State, C::State)| {
+            &mut |tt, s: &mut (P::State, C::State)| {
                 let (x, ev) = evaluate_at(plant, ctrl, monitor, tt, &s.0, &s.1)?;
                 // Report a change only when a transition was taken, so that Dopri5 keeps its
                 // first-same-as-last stage otherwise.
@@ -238,8 +243,21 @@ where
                 *at_step_end = Some((tt, (x, ev)));
                 Ok(changed)
             },
-        )
-        .map_err(|s| (s, t_next))?;
+            // The same test without the transition, for event location.
+            &mut |tt, s: &(P::State, C::State)| {
+                evaluate_at(plant, ctrl, monitor, tt, &s.0, &s.1).map(|_| ())
+            },
+        );
+        let (ps, next_cs) = match integrated {
+            Ok(r) => r,
+            Err(halt) => {
+                // Stopped inside the segment: at the located point.
+                self.plant_state = halt.state.0;
+                *cs = halt.state.1;
+                self.progress.t = halt.t;
+                return Err((halt.reason, halt.t));
+            }
+        };
         self.plant_state = ps;
         *cs = next_cs;
         self.progress.k = k + 1;
@@ -248,7 +266,7 @@ where
     }
 
     /// The current time: the record instant `t_k` whose observation is pending (after the run
-    /// has ended, the last instant reached before the stop).
+    /// has ended, the time where it stopped: a stop event inside a step is located there).
     pub fn time(&self) -> T {
         self.progress.t
     }
@@ -256,7 +274,8 @@ where
     pub fn record_index(&self) -> usize {
         self.progress.k
     }
-    /// The plant's state at [`time`](Self::time).
+    /// The plant's state at [`time`](Self::time) (after a stop inside a step, the located
+    /// state).
     pub fn plant_state(&self) -> &P::State {
         &self.plant_state
     }

@@ -1,4 +1,7 @@
-//! Fixed-step RK4 and the Dormand-Prince 5(4) embedded pair, over any [`StateSpace`].
+//! Fixed-step RK4 and the Dormand-Prince 5(4) embedded pair ([`dopri5`](super::dopri5)), over
+//! any [`StateSpace`], with a bound on work, a typed stop for a step that cannot advance time,
+//! and the location of an event inside the step in which it happens
+//! ([`locate`](super::locate)).
 //!
 //! Hand-written rather than taken from `ode_solvers`, `differential-equations` or `diffsol`:
 //! those integrate `SVector`/`DVector` states (or, for diffsol, sparse matrix-backed systems with a
@@ -6,7 +9,9 @@
 //! discrete parts (latched commands, phase switches) and must stop exactly at sample instants
 //! and plant events. Both methods are short and tested against closed forms.
 
-use crate::real::{c, Real};
+use super::dopri5;
+use super::locate::{locate, Halt, Probe};
+use crate::real::{c, to_f64, Real};
 use crate::state::StateSpace;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
@@ -46,11 +51,59 @@ pub struct StepStats {
     pub forced: usize,
 }
 
+impl StepStats {
+    /// Steps attempted: accepted and rejected (what the work budget counts).
+    pub fn attempted(&self) -> usize {
+        self.accepted.saturating_add(self.rejected)
+    }
+}
+
+/// Why an integration stopped before its end although every evaluation succeeded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
+#[non_exhaustive]
+pub enum IntegrationLimit {
+    /// The next step `h` could not advance time from `t` (`t + h == t` in floating point, or
+    /// `h` not positive): without this stop the integration would never end.
+    StepSizeTooSmall {
+        /// Time reached.
+        t: f64,
+        /// The step that could not advance it.
+        h: f64,
+    },
+    /// The work budget (integrator steps attempted, accepted and rejected) was used up.
+    WorkBudgetExhausted {
+        /// Time reached.
+        t: f64,
+        /// Steps attempted when it stopped.
+        steps: usize,
+    },
+}
+
+/// Why [`integrate`] did not reach its end time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum IntegrateError<E> {
+    /// `f` or `after` returned this error.
+    Callback(E),
+    /// A step could not advance time, or the default work budget
+    /// ([`DEFAULT_MAX_STEPS`](super::DEFAULT_MAX_STEPS) steps counted in `stats`) was used up.
+    Limit(IntegrationLimit),
+}
+
+impl<E> From<IntegrationLimit> for IntegrateError<E> {
+    fn from(l: IntegrationLimit) -> Self {
+        IntegrateError::Limit(l)
+    }
+}
+
 /// Integrates `y' = f(t, y)` over `[t0, t1]`, calling `after(t, &mut y)` after every accepted
 /// step; `after` may take discrete transitions on `y` and returns whether it changed it.
 /// `h_hint` carries the adaptive step size from one segment to the next.
 ///
-/// Errors of `f` or `after` stop the integration and are returned.
+/// Errors of `f` or `after` stop the integration and are returned
+/// ([`IntegrateError::Callback`]); so are a step that cannot advance time and a run past
+/// [`DEFAULT_MAX_STEPS`](super::DEFAULT_MAX_STEPS) attempted steps (counted in `stats`,
+/// [`IntegrateError::Limit`]). Events are not located here: the simulators do that.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate<T, S, E, F, A>(
     method: &Integrator<T>,
@@ -61,50 +114,214 @@ pub fn integrate<T, S, E, F, A>(
     stats: &mut StepStats,
     mut f: F,
     mut after: A,
-) -> Result<S, E>
+) -> Result<S, IntegrateError<E>>
 where
     T: Real,
     S: StateSpace<T>,
     F: FnMut(T, &S) -> Result<S, E>,
     A: FnMut(T, &mut S) -> Result<bool, E>,
 {
+    let seg = Segment {
+        method,
+        max_steps: super::DEFAULT_MAX_STEPS,
+        event_tol: None,
+    };
+    integrate_segment(
+        &seg,
+        t0,
+        t1,
+        y0,
+        h_hint,
+        stats,
+        &mut |t, y: &S| f(t, y).map_err(IntegrateError::Callback),
+        &mut |t, y: &mut S| after(t, y).map_err(IntegrateError::Callback),
+        &mut |_, _: &S| Ok(()),
+    )
+    .map_err(|h| h.reason)
+}
+
+/// What the simulators tell the integrator besides the method.
+pub(crate) struct Segment<'m, T: Real> {
+    /// The method.
+    pub method: &'m Integrator<T>,
+    /// Stop with [`IntegrationLimit::WorkBudgetExhausted`] once `stats.attempted()` reaches
+    /// this.
+    pub max_steps: usize,
+    /// Locate an event (an error of `after`, or of a stage that cannot be avoided) to this
+    /// time tolerance inside its step; `None`: report it at the step's end, unlocated.
+    pub event_tol: Option<T>,
+}
+
+/// Integrates over `[t0, t1]` as [`integrate`] does, with the segment's work budget, and, when
+/// `after` or an unavoidable stage fails, locates the event inside its step: `check(t, y)` is
+/// the side-effect-free test that `after` makes (`Err` past the event).
+///
+/// On `Err`, the [`Halt`] holds the reason and the state and time where the run stops: the
+/// located point, or the last accepted one when nothing was located.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_segment<T, S, E, F, A, K>(
+    seg: &Segment<'_, T>,
+    t0: T,
+    t1: T,
+    y0: S,
+    h_hint: &mut T,
+    stats: &mut StepStats,
+    f: &mut F,
+    after: &mut A,
+    check: &mut K,
+) -> Result<S, Halt<T, S, E>>
+where
+    T: Real,
+    S: StateSpace<T>,
+    E: From<IntegrationLimit>,
+    F: FnMut(T, &S) -> Result<S, E>,
+    A: FnMut(T, &mut S) -> Result<bool, E>,
+    K: FnMut(T, &S) -> Result<(), E>,
+{
     let span = t1 - t0;
-    if span <= T::zero() {
+    if !(span > T::zero()) {
         return Ok(y0);
     }
-    match *method {
-        Integrator::Rk4 { max_step } => {
-            let n = num_steps(span, max_step);
-            let h = span / c::<T>(n as f64);
-            let mut y = y0;
-            for i in 0..n {
-                let t = t0 + h * c::<T>(i as f64);
-                y = rk4_step(&mut f, t, &y, h)?;
-                stats.accepted += 1;
-                let t_next = if i + 1 == n {
-                    t1
-                } else {
-                    t0 + h * c::<T>((i + 1) as f64)
-                };
-                after(t_next, &mut y)?;
-            }
-            Ok(y)
-        }
+    match *seg.method {
+        Integrator::Rk4 { max_step } => rk4(seg, max_step, t0, t1, y0, stats, f, after, check),
         Integrator::Dopri5 {
             rtol,
             atol,
             max_step,
-        } => dopri5(
-            &mut f, &mut after, t0, t1, y0, rtol, atol, max_step, h_hint, stats,
+        } => dopri5::integrate(
+            seg,
+            dopri5::Settings {
+                rtol,
+                atol,
+                max_step,
+            },
+            t0,
+            t1,
+            y0,
+            h_hint,
+            stats,
+            f,
+            after,
+            check,
         ),
     }
+}
+
+/// The stop when `stats` has used the budget, at `(t, y)`.
+pub(crate) fn budget_stop<T: Real, S, E: From<IntegrationLimit>>(
+    seg: &Segment<'_, T>,
+    stats: &StepStats,
+    t: T,
+    y: &S,
+) -> Option<Halt<T, S, E>>
+where
+    S: Clone,
+{
+    (stats.attempted() >= seg.max_steps).then(|| Halt {
+        reason: IntegrationLimit::WorkBudgetExhausted {
+            t: to_f64(t),
+            steps: stats.attempted(),
+        }
+        .into(),
+        t,
+        state: y.clone(),
+    })
+}
+
+/// The stop for a step `h` that does not advance time from `t`, if it does not.
+pub(crate) fn stalled<T: Real, S: Clone, E: From<IntegrationLimit>>(
+    t: T,
+    h: T,
+    y: &S,
+) -> Option<Halt<T, S, E>> {
+    (!(h > T::zero() && t + h > t)).then(|| Halt {
+        reason: IntegrationLimit::StepSizeTooSmall {
+            t: to_f64(t),
+            h: to_f64(h),
+        }
+        .into(),
+        t,
+        state: y.clone(),
+    })
+}
+
+/// Fixed-step RK4 over `[t0, t1]` in equal steps of at most `max_step`. An event is located
+/// by re-integrating the failed step from its start with a shortened step (one RK4 step of
+/// the located length, so the located state is the method's own solution there).
+#[allow(clippy::too_many_arguments)]
+fn rk4<T, S, E, F, A, K>(
+    seg: &Segment<'_, T>,
+    max_step: T,
+    t0: T,
+    t1: T,
+    y0: S,
+    stats: &mut StepStats,
+    f: &mut F,
+    after: &mut A,
+    check: &mut K,
+) -> Result<S, Halt<T, S, E>>
+where
+    T: Real,
+    S: StateSpace<T>,
+    E: From<IntegrationLimit>,
+    F: FnMut(T, &S) -> Result<S, E>,
+    A: FnMut(T, &mut S) -> Result<bool, E>,
+    K: FnMut(T, &S) -> Result<(), E>,
+{
+    let n = num_steps(t1 - t0, max_step);
+    let h = (t1 - t0) / c::<T>(n as f64);
+    if let Some(halt) = stalled(t0, h, &y0) {
+        return Err(halt);
+    }
+    let mut y = y0;
+    for i in 0..n {
+        let t = t0 + h * c::<T>(i as f64);
+        if let Some(halt) = budget_stop(seg, stats, t, &y) {
+            return Err(halt);
+        }
+        let t_next = if i + 1 == n {
+            t1
+        } else {
+            t0 + h * c::<T>((i + 1) as f64)
+        };
+        let failed = match rk4_step(f, t, &y, h) {
+            Ok(mut y_next) => {
+                stats.accepted += 1;
+                match after(t_next, &mut y_next) {
+                    Ok(_) => {
+                        y = y_next;
+                        continue;
+                    }
+                    Err(e) => (e, Some(y_next)),
+                }
+            }
+            Err(e) => (e, None),
+        };
+        let probe = |s: T| -> Probe<S, E> {
+            let ys = rk4_step(f, t, &y, s).map_err(|e| (e, None))?;
+            match check(t + s, &ys) {
+                Ok(()) => Ok(ys),
+                Err(e) => Err((e, Some(ys))),
+            }
+        };
+        return Err(locate(
+            seg.event_tol,
+            t,
+            y.clone(),
+            t_next - t,
+            failed,
+            probe,
+        ));
+    }
+    Ok(y)
 }
 
 fn num_steps<T: Real>(span: T, max_step: T) -> usize {
     let r = span / max_step;
     // Tolerate round-off so that a span equal to a whole number of steps is not split once more.
     let r = r * (T::one() - c::<T>(1e-9));
-    let n: f64 = crate::real::to_f64(r.ceil());
+    let n: f64 = to_f64(r.ceil());
+    // A NaN or an astronomically large count saturates; the step-size check then stops it.
     (n.max(1.0)) as usize
 }
 
@@ -126,190 +343,4 @@ fn rk4_step<T: Real, S: StateSpace<T>, E, F: FnMut(T, &S) -> Result<S, E>>(
         .axpy(third, &k2)
         .axpy(third, &k3)
         .axpy(sixth, &k4))
-}
-
-#[allow(clippy::too_many_arguments)]
-fn dopri5<T, S, E, F, A>(
-    f: &mut F,
-    after: &mut A,
-    t0: T,
-    t1: T,
-    y0: S,
-    rtol: T,
-    atol: T,
-    max_step: T,
-    h_hint: &mut T,
-    stats: &mut StepStats,
-) -> Result<S, E>
-where
-    T: Real,
-    S: StateSpace<T>,
-    F: FnMut(T, &S) -> Result<S, E>,
-    A: FnMut(T, &mut S) -> Result<bool, E>,
-{
-    // Dormand & Prince (1980) coefficients.
-    let a21 = c::<T>(1.0 / 5.0);
-    let (a31, a32) = (c::<T>(3.0 / 40.0), c::<T>(9.0 / 40.0));
-    let (a41, a42, a43) = (
-        c::<T>(44.0 / 45.0),
-        c::<T>(-56.0 / 15.0),
-        c::<T>(32.0 / 9.0),
-    );
-    let (a51, a52, a53, a54) = (
-        c::<T>(19372.0 / 6561.0),
-        c::<T>(-25360.0 / 2187.0),
-        c::<T>(64448.0 / 6561.0),
-        c::<T>(-212.0 / 729.0),
-    );
-    let (a61, a62, a63, a64, a65) = (
-        c::<T>(9017.0 / 3168.0),
-        c::<T>(-355.0 / 33.0),
-        c::<T>(46732.0 / 5247.0),
-        c::<T>(49.0 / 176.0),
-        c::<T>(-5103.0 / 18656.0),
-    );
-    let (b1, b3, b4, b5, b6) = (
-        c::<T>(35.0 / 384.0),
-        c::<T>(500.0 / 1113.0),
-        c::<T>(125.0 / 192.0),
-        c::<T>(-2187.0 / 6784.0),
-        c::<T>(11.0 / 84.0),
-    );
-    // e_i = b_i - b*_i (5th minus 4th order weights).
-    let (e1, e3, e4, e5, e6, e7) = (
-        c::<T>(71.0 / 57600.0),
-        c::<T>(-71.0 / 16695.0),
-        c::<T>(71.0 / 1920.0),
-        c::<T>(-17253.0 / 339200.0),
-        c::<T>(22.0 / 525.0),
-        c::<T>(-1.0 / 40.0),
-    );
-    let (c2, c3, c4, c5) = (c::<T>(0.2), c::<T>(0.3), c::<T>(0.8), c::<T>(8.0 / 9.0));
-
-    let mut t = t0;
-    let mut y = y0;
-    let span = t1 - t0;
-    let mut h = if *h_hint > T::zero() {
-        *h_hint
-    } else {
-        span.min(max_step) * c::<T>(0.1)
-    };
-    let h_min = span * c::<T>(1e-12);
-    let mut k1 = f(t, &y)?;
-    loop {
-        let remaining = t1 - t;
-        if remaining <= h_min {
-            break;
-        }
-        h = h.min(max_step);
-        let last = h >= remaining;
-        let hs = if last { remaining } else { h };
-
-        let t_new = if last { t1 } else { t + hs };
-        // Trial stages: an error there (a trial state outside the controller's domain) rejects
-        // the step and shortens it; only errors at accepted points end the integration.
-        let trial = (|| -> Result<(S, S, S, S, S, S), E> {
-            let y2 = y.axpy(hs * a21, &k1);
-            let k2 = f(t + hs * c2, &y2)?;
-            let y3 = y.axpy(hs * a31, &k1).axpy(hs * a32, &k2);
-            let k3 = f(t + hs * c3, &y3)?;
-            let y4 = y
-                .axpy(hs * a41, &k1)
-                .axpy(hs * a42, &k2)
-                .axpy(hs * a43, &k3);
-            let k4 = f(t + hs * c4, &y4)?;
-            let y5 = y
-                .axpy(hs * a51, &k1)
-                .axpy(hs * a52, &k2)
-                .axpy(hs * a53, &k3)
-                .axpy(hs * a54, &k4);
-            let k5 = f(t + hs * c5, &y5)?;
-            let y6 = y
-                .axpy(hs * a61, &k1)
-                .axpy(hs * a62, &k2)
-                .axpy(hs * a63, &k3)
-                .axpy(hs * a64, &k4)
-                .axpy(hs * a65, &k5);
-            let k6 = f(t + hs, &y6)?;
-            let y_new = y
-                .axpy(hs * b1, &k1)
-                .axpy(hs * b3, &k3)
-                .axpy(hs * b4, &k4)
-                .axpy(hs * b5, &k5)
-                .axpy(hs * b6, &k6);
-            let k7 = f(t_new, &y_new)?;
-            Ok((k3, k4, k5, k6, y_new, k7))
-        })();
-        let (k3, k4, k5, k6, y_new, k7) = match trial {
-            Ok(r) => r,
-            Err(e) => {
-                if hs * c::<T>(0.25) < h_min {
-                    return Err(e);
-                }
-                stats.rejected += 1;
-                h = hs * c::<T>(0.25);
-                continue;
-            }
-        };
-        // Error estimate as a state-shaped value: err = h * sum e_i k_i (built on a zero state).
-        let zero = y.axpy(-T::one(), &y);
-        let err = zero
-            .axpy(hs * e1, &k1)
-            .axpy(hs * e3, &k3)
-            .axpy(hs * e4, &k4)
-            .axpy(hs * e5, &k5)
-            .axpy(hs * e6, &k6)
-            .axpy(hs * e7, &k7);
-        let mut acc = (T::zero(), 0usize);
-        y.accumulate_error(&err, &y_new, atol, rtol, &mut acc);
-        let en = if acc.1 == 0 {
-            T::zero()
-        } else {
-            (acc.0 / c::<T>(acc.1 as f64)).sqrt()
-        };
-        let finite = crate::real::is_finite(en);
-        if finite && en <= T::one() {
-            t = t_new;
-            y = y_new;
-            k1 = k7;
-            stats.accepted += 1;
-            if after(t, &mut y)? {
-                k1 = f(t, &y)?;
-            }
-            let fac = if en == T::zero() {
-                c::<T>(5.0)
-            } else {
-                (c::<T>(0.9) * en.powf(c::<T>(-0.2)))
-                    .min(c::<T>(5.0))
-                    .max(c::<T>(0.2))
-            };
-            if !last {
-                h = hs * fac;
-            }
-            *h_hint = if last { h.max(hs) } else { h };
-            if last {
-                break;
-            }
-        } else {
-            stats.rejected += 1;
-            let fac = if finite {
-                (c::<T>(0.9) * en.powf(c::<T>(-0.2))).max(c::<T>(0.1))
-            } else {
-                c::<T>(0.1)
-            };
-            h = hs * fac;
-            if h < h_min {
-                // Cannot meet the tolerance: take the step anyway and let the caller's checks
-                // (finiteness, constraints) judge the result.
-                t = t_new;
-                y = y_new;
-                stats.accepted += 1;
-                stats.forced += 1;
-                after(t, &mut y)?;
-                k1 = f(t, &y)?;
-                h = h_min * c::<T>(10.0);
-            }
-        }
-    }
-    Ok(y)
 }

@@ -21,8 +21,23 @@
 //! step-size memory of the adaptive integrator ([`Integrator::Dopri5`]) is carried from one
 //! segment to the next. A run ends at its last grid instant `t_k <= t_end`
 //! ([`Stop::Completed`]) or earlier at a stop event: a violated monitor, a lost output, a
-//! non-finite state, a controller error, or an [`Observer`] that breaks. How it ended is an
-//! [`Outcome`]; an `Err` is only ever an invalid setting.
+//! non-finite state, a controller error, or an [`Observer`] that breaks; or at a limit: a step
+//! that cannot advance time, or the [`WorkBudget`] used up. How it ended is an [`Outcome`]; an
+//! `Err` is only ever an invalid setting.
+//!
+//! # Bounded work and located events
+//!
+//! Every run's work is bounded: the configs refuse non-finite spans and rates, integrator
+//! settings that cannot advance time or cannot be met in floating point, and work that can be
+//! predicted beyond the [`WorkBudget`] (samples or record instants, RK4's fixed steps,
+//! Dopri5's fewest steps); what cannot be predicted (Dopri5's adaptive steps) is a typed stop.
+//!
+//! A stop event inside an integrator step is located there to the config's
+//! `event_tolerance` (default [`DEFAULT_EVENT_TOLERANCE`] = `1e-9` s), by bisection on the
+//! step's own solution: one step of the same method, from the failed step's start, of the
+//! probed length (for RK4 one RK4 step, for Dopri5 one Dormand-Prince step). The run stops at
+//! the located time, which the [`Stop`] and [`Outcome::t_end`] report, with the simulator's
+//! plant (and integrated controller) state the located one. See [`Stop`] for the semantics.
 //!
 //! # Advancing in pieces
 //!
@@ -35,16 +50,21 @@
 
 mod config;
 mod continuous;
+mod dopri5;
 mod integrate;
+mod locate;
 mod monitor;
 mod observe;
 mod progress;
 mod sampled;
 mod stop;
 
-pub use config::{ContinuousConfig, ControllerUpdate, SampledConfig};
+pub use config::{
+    ContinuousConfig, ControllerUpdate, SampledConfig, WorkBudget, DEFAULT_EVENT_TOLERANCE,
+    DEFAULT_MAX_SAMPLES, DEFAULT_MAX_STEPS,
+};
 pub use continuous::{run_continuous, ContinuousSimulator};
-pub use integrate::{integrate, Integrator, StepStats};
+pub use integrate::{integrate, IntegrateError, IntegrationLimit, Integrator, StepStats};
 pub use monitor::BoxMonitor;
 pub use observe::{IntoControlFlow, Observer, Record, Recorder, Sample};
 pub use progress::Status;

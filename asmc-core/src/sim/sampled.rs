@@ -2,7 +2,8 @@
 //! [`run_sampled`].
 
 use super::config::{ControllerUpdate, SampledConfig};
-use super::integrate::{integrate, Integrator, StepStats};
+use super::integrate::{integrate_segment, Segment, StepStats};
+use super::locate::Halt;
 use super::monitor::output_checked;
 use super::observe::{Observer, ObserverRef, Sample};
 use super::progress::{self, GridLoop, Progress, Status};
@@ -52,7 +53,7 @@ use nalgebra::SVector;
 /// let mut p = LeakageLawParams::paper();
 /// p.gamma = Matrix1::new(1.0);
 /// let law = leakage_law(model, asmc_constraints::IdentityMap, &p)?;
-/// let cfg = SampledConfig::new(2.0, 50.0);
+/// let cfg = SampledConfig::new(2.0, 50.0)?;
 /// let x0 = (Vector1::new(0.5), Vector1::zeros());
 /// let mut sim = SampledSimulator::new(&Drifting, &law, PerfectSensor, Recorder::default(), x0, &cfg)?;
 ///
@@ -202,12 +203,17 @@ where
         let t_next = self.progress.grid_time(k + 1);
         let ps = plant.apply_command(t, &self.plant_state, &ev.u);
         let (h, stats) = (&mut self.progress.h, &mut self.progress.stats);
-        let method = &self.cfg.integrator;
+        let seg = Segment {
+            method: &self.cfg.integrator,
+            max_steps: self.cfg.budget.max_steps,
+            event_tol: Some(self.cfg.event_tolerance),
+        };
+        let checked = |tt: T, s: &P::State| output_checked(plant, monitor, tt, s).map(|_| ());
         let (ps, next_cs) = match self.cfg.update {
             ControllerUpdate::ForwardEuler => {
                 let ps = integrate_with_events(
                     plant,
-                    method,
+                    &seg,
                     t,
                     t_next,
                     ps,
@@ -215,14 +221,21 @@ where
                     |s| s,
                     h,
                     stats,
-                    |tt, s| Ok(plant.derivative(tt, s)),
-                    |tt, s: &mut P::State| output_checked(plant, monitor, tt, s).map(|_| false),
+                    &mut |tt, s| Ok(plant.derivative(tt, s)),
+                    &mut |tt, s: &mut P::State| checked(tt, s).map(|_| false),
+                    &mut |tt, s: &P::State| checked(tt, s),
                 );
-                (ps.map_err(|s| (s, t_next))?, next_cs)
+                match ps {
+                    Ok(ps) => (ps, next_cs),
+                    Err(halt) => {
+                        self.plant_state = halt.state;
+                        return Err(self.stopped(halt.reason, halt.t));
+                    }
+                }
             }
-            ControllerUpdate::IntegratedOverHold => integrate_with_events(
+            ControllerUpdate::IntegratedOverHold => match integrate_with_events(
                 plant,
-                method,
+                &seg,
                 t,
                 t_next,
                 (ps, next_cs),
@@ -230,18 +243,23 @@ where
                 |s| &mut s.0,
                 h,
                 stats,
-                |tt, s: &(P::State, C::State)| {
+                &mut |tt, s: &(P::State, C::State)| {
                     let x = output_checked(plant, monitor, tt, &s.0)?;
                     let ev = ctrl
                         .evaluate_stage(tt, &x, &s.1)
                         .map_err(Stop::Controller)?;
                     Ok((plant.derivative(tt, &s.0), ev.derivative))
                 },
-                |tt, s: &mut (P::State, C::State)| {
-                    output_checked(plant, monitor, tt, &s.0).map(|_| false)
-                },
-            )
-            .map_err(|s| (s, t_next))?,
+                &mut |tt, s: &mut (P::State, C::State)| checked(tt, &s.0).map(|_| false),
+                &mut |tt, s: &(P::State, C::State)| checked(tt, &s.0),
+            ) {
+                Ok(r) => r,
+                Err(halt) => {
+                    self.plant_state = halt.state.0;
+                    *cs = halt.state.1;
+                    return Err(self.stopped(halt.reason, halt.t));
+                }
+            },
         };
         self.plant_state = ps;
         *cs = next_cs;
@@ -250,8 +268,15 @@ where
         Ok(())
     }
 
+    /// Moves the clock to `t`, where the run stops (a located event inside a hold), for the
+    /// caller to end the run there.
+    fn stopped(&mut self, stop: Stop, t: T) -> (Stop, T) {
+        self.progress.t = t;
+        (stop, t)
+    }
+
     /// The current time: the sample instant `t_k` whose sample is pending (after the run has
-    /// ended, the last instant reached before the stop).
+    /// ended, the time where it stopped: a stop event inside a hold is located there).
     pub fn time(&self) -> T {
         self.progress.t
     }
@@ -259,7 +284,8 @@ where
     pub fn sample_index(&self) -> usize {
         self.progress.k
     }
-    /// The plant's state at [`time`](Self::time), the command of the previous sample latched.
+    /// The plant's state at [`time`](Self::time), the command of the previous sample latched
+    /// (after a stop inside a hold, the located state).
     pub fn plant_state(&self) -> &P::State {
         &self.plant_state
     }
@@ -364,11 +390,12 @@ where
     Ok(SampledSimulator::new(plant, ctrl, sensor, observer, x0, cfg)?.finish())
 }
 
-/// Integrates a plant-side segment `[ta, tb]`, splitting at plant events.
+/// Integrates a plant-side segment `[ta, tb]`, splitting at plant events, locating a stop
+/// event inside its step (`check` is `after`'s test without side effects).
 #[allow(clippy::too_many_arguments)]
-fn integrate_with_events<T, const N: usize, P, S, F, A>(
+fn integrate_with_events<T, const N: usize, P, S, F, A, K>(
     plant: &P,
-    method: &Integrator<T>,
+    seg: &Segment<'_, T>,
     ta: T,
     tb: T,
     y: S,
@@ -376,15 +403,17 @@ fn integrate_with_events<T, const N: usize, P, S, F, A>(
     plant_of_mut: fn(&mut S) -> &mut P::State,
     h: &mut T,
     stats: &mut StepStats,
-    mut f: F,
-    mut after: A,
-) -> Result<S, Stop>
+    f: &mut F,
+    after: &mut A,
+    check: &mut K,
+) -> Result<S, Halt<T, S, Stop>>
 where
     T: Real,
     P: Plant<T, N>,
     S: StateSpace<T>,
     F: FnMut(T, &S) -> Result<S, Stop>,
     A: FnMut(T, &mut S) -> Result<bool, Stop>,
+    K: FnMut(T, &S) -> Result<(), Stop>,
 {
     let mut t = ta;
     let mut y = y;
@@ -393,7 +422,7 @@ where
             .next_event(t, plant_of(&y))
             .filter(|&te| te > t && te < tb);
         let seg_end = next.unwrap_or(tb);
-        y = integrate(method, t, seg_end, y, h, stats, &mut f, &mut after)?;
+        y = integrate_segment(seg, t, seg_end, y, h, stats, f, after, check)?;
         t = seg_end;
         match next {
             Some(te) => {

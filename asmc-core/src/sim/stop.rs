@@ -1,11 +1,29 @@
 //! Why and how a run ended: [`Stop`] and [`Outcome`].
 
-use super::integrate::StepStats;
+use super::integrate::{IntegrationLimit, StepStats};
 use crate::error::ControlError;
 #[cfg(feature = "serde")]
 use serde::Serialize;
 
 /// Why a run ended.
+///
+/// # When a stop is reported
+///
+/// Events that happen inside an integrator step (the monitored box left, the output lost, the
+/// plant state non-finite, a controller error at an accepted point of a continuous run) are
+/// located inside that step, to the config's `event_tolerance` (default `1e-9` s): `t` is the
+/// first probed time at which the event has happened, at most `event_tolerance` after the last
+/// probed time at which it had not (`t_exact <= t <= t_exact + event_tolerance`, plus the
+/// integrator's own error in the crossing time, which is that of one step of the method). The
+/// values a stop carries (`value` of [`ConstraintViolated`](Stop::ConstraintViolated)) are
+/// those at `t`, and the simulator's state is the one at `t`. Where the step to `t` itself
+/// could not be made (a stage outside the controller's domain), the state is the last good
+/// one, at most `event_tolerance` earlier, and the controller's error carries the stage's time.
+///
+/// Events at grid instants are not located, they happen there: a controller error at a sample
+/// (sampled mode, where the controller is evaluated only at samples: a barrier crossing
+/// there), an [`Observer`](Stop::Observer) stop. A step that leaves and re-enters the box
+/// within itself is not seen.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize))]
 #[non_exhaustive]
@@ -14,7 +32,7 @@ pub enum Stop {
     Completed,
     /// The monitored constraint was violated.
     ConstraintViolated {
-        /// Time of the step at which it was seen.
+        /// Located time of the exit.
         t: f64,
         /// Component.
         component: usize,
@@ -41,6 +59,23 @@ pub enum Stop {
     },
     /// The controller returned an error.
     Controller(ControlError),
+    /// A step could not advance time (`t + h == t` in floating point, or `h` not positive):
+    /// the run stops instead of never ending.
+    StepSizeTooSmall {
+        /// Time reached.
+        t: f64,
+        /// The step that could not advance it.
+        h: f64,
+    },
+    /// The work budget ([`WorkBudget::max_steps`](super::WorkBudget::max_steps) integrator
+    /// steps, accepted and rejected) was used up before the end: only the adaptive method's
+    /// work cannot be predicted before a run.
+    WorkBudgetExhausted {
+        /// Time reached.
+        t: f64,
+        /// Steps attempted.
+        steps: usize,
+    },
     /// An observer asked to stop ([`Observer::observe`](super::Observer::observe) returned
     /// `Break`).
     Observer {
@@ -57,6 +92,8 @@ impl Stop {
             Stop::ConstraintViolated { t, .. }
             | Stop::OutputLost { t, .. }
             | Stop::NonFinite { t, .. }
+            | Stop::StepSizeTooSmall { t, .. }
+            | Stop::WorkBudgetExhausted { t, .. }
             | Stop::Observer { t } => Some(t),
             Stop::Controller(e) => Some(e.time()),
         }
@@ -72,6 +109,8 @@ impl Stop {
             Stop::Controller(ControlError::OutsideConstraint { .. }) => "outside_constraint",
             Stop::Controller(ControlError::SingularRegressor { .. }) => "singular_regressor",
             Stop::Controller(_) => "controller_error",
+            Stop::StepSizeTooSmall { .. } => "step_size_too_small",
+            Stop::WorkBudgetExhausted { .. } => "work_budget_exhausted",
             Stop::Observer { .. } => "observer",
         }
     }
@@ -93,7 +132,27 @@ impl core::fmt::Display for Stop {
             Stop::OutputLost { t, reason } => write!(f, "t = {t:.3}: output lost ({reason})"),
             Stop::NonFinite { t, what } => write!(f, "t = {t:.3}: {what} not finite"),
             Stop::Controller(e) => write!(f, "{e}"),
+            Stop::StepSizeTooSmall { t, h } => {
+                write!(f, "t = {t:.3}: the step h = {h:e} cannot advance time")
+            }
+            Stop::WorkBudgetExhausted { t, steps } => {
+                write!(
+                    f,
+                    "t = {t:.3}: work budget exhausted after {steps} integrator steps"
+                )
+            }
             Stop::Observer { t } => write!(f, "t = {t:.3}: stopped by an observer"),
+        }
+    }
+}
+
+impl From<IntegrationLimit> for Stop {
+    fn from(l: IntegrationLimit) -> Self {
+        match l {
+            IntegrationLimit::StepSizeTooSmall { t, h } => Stop::StepSizeTooSmall { t, h },
+            IntegrationLimit::WorkBudgetExhausted { t, steps } => {
+                Stop::WorkBudgetExhausted { t, steps }
+            }
         }
     }
 }
@@ -104,10 +163,11 @@ impl core::fmt::Display for Stop {
 pub struct Outcome {
     /// Why it ended.
     pub stop: Stop,
-    /// The last time reached.
+    /// The last time reached: the stop's time (the located one for an event inside a step).
     pub t_end: f64,
     /// Controller evaluations observed (samples in sampled mode, records in continuous mode).
     pub samples: usize,
-    /// Integrator counters.
+    /// Integrator counters (`steps.forced > 0`: a step somewhere missed its tolerance). The
+    /// probes of event location are not counted.
     pub steps: StepStats,
 }

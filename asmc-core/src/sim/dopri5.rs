@@ -1,0 +1,311 @@
+//! The Dormand-Prince 5(4) embedded pair with error control: the tableau and one trial step
+//! ([`Tableau::trial`]), the scaled error norm ([`Tableau::error_norm`]), and the adaptive loop
+//! over a segment ([`integrate`]) with its step-size control, work budget and event location.
+
+use super::integrate::{budget_stop, stalled, IntegrationLimit, Segment, StepStats};
+use super::locate::{locate, Halt, Probe};
+use crate::real::{c, Real};
+use crate::state::StateSpace;
+
+/// The method's settings.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Settings<T> {
+    pub rtol: T,
+    pub atol: T,
+    pub max_step: T,
+}
+
+/// Dormand & Prince (1980) coefficients.
+struct Tableau<T> {
+    a21: T,
+    a3: (T, T),
+    a4: (T, T, T),
+    a5: (T, T, T, T),
+    a6: (T, T, T, T, T),
+    /// 5th-order weights (`b2 = 0`, `b7 = 0`).
+    b: (T, T, T, T, T),
+    /// `e_i = b_i - b*_i` (5th minus 4th order weights).
+    e: (T, T, T, T, T, T),
+    /// Nodes `c2..c5` (`c6 = c7 = 1`).
+    nodes: (T, T, T, T),
+}
+
+/// A trial step's stages `k3..k7` and its 5th-order solution.
+struct Trial<S> {
+    k3: S,
+    k4: S,
+    k5: S,
+    k6: S,
+    y_new: S,
+    k7: S,
+}
+
+impl<T: Real> Tableau<T> {
+    fn new() -> Self {
+        Self {
+            a21: c(1.0 / 5.0),
+            a3: (c(3.0 / 40.0), c(9.0 / 40.0)),
+            a4: (c(44.0 / 45.0), c(-56.0 / 15.0), c(32.0 / 9.0)),
+            a5: (
+                c(19372.0 / 6561.0),
+                c(-25360.0 / 2187.0),
+                c(64448.0 / 6561.0),
+                c(-212.0 / 729.0),
+            ),
+            a6: (
+                c(9017.0 / 3168.0),
+                c(-355.0 / 33.0),
+                c(46732.0 / 5247.0),
+                c(49.0 / 176.0),
+                c(-5103.0 / 18656.0),
+            ),
+            b: (
+                c(35.0 / 384.0),
+                c(500.0 / 1113.0),
+                c(125.0 / 192.0),
+                c(-2187.0 / 6784.0),
+                c(11.0 / 84.0),
+            ),
+            e: (
+                c(71.0 / 57600.0),
+                c(-71.0 / 16695.0),
+                c(71.0 / 1920.0),
+                c(-17253.0 / 339200.0),
+                c(22.0 / 525.0),
+                c(-1.0 / 40.0),
+            ),
+            nodes: (c(0.2), c(0.3), c(0.8), c(8.0 / 9.0)),
+        }
+    }
+
+    /// One step of length `hs` from `(t, y)` with first stage `k1`, ending at `t_new`.
+    fn trial<S: StateSpace<T>, E, F: FnMut(T, &S) -> Result<S, E>>(
+        &self,
+        f: &mut F,
+        t: T,
+        y: &S,
+        k1: &S,
+        hs: T,
+        t_new: T,
+    ) -> Result<Trial<S>, E> {
+        let (c2, c3, c4, c5) = self.nodes;
+        let (a31, a32) = self.a3;
+        let (a41, a42, a43) = self.a4;
+        let (a51, a52, a53, a54) = self.a5;
+        let (a61, a62, a63, a64, a65) = self.a6;
+        let (b1, b3, b4, b5, b6) = self.b;
+        let y2 = y.axpy(hs * self.a21, k1);
+        let k2 = f(t + hs * c2, &y2)?;
+        let y3 = y.axpy(hs * a31, k1).axpy(hs * a32, &k2);
+        let k3 = f(t + hs * c3, &y3)?;
+        let y4 = y.axpy(hs * a41, k1).axpy(hs * a42, &k2).axpy(hs * a43, &k3);
+        let k4 = f(t + hs * c4, &y4)?;
+        let y5 = y
+            .axpy(hs * a51, k1)
+            .axpy(hs * a52, &k2)
+            .axpy(hs * a53, &k3)
+            .axpy(hs * a54, &k4);
+        let k5 = f(t + hs * c5, &y5)?;
+        let y6 = y
+            .axpy(hs * a61, k1)
+            .axpy(hs * a62, &k2)
+            .axpy(hs * a63, &k3)
+            .axpy(hs * a64, &k4)
+            .axpy(hs * a65, &k5);
+        let k6 = f(t + hs, &y6)?;
+        let y_new = y
+            .axpy(hs * b1, k1)
+            .axpy(hs * b3, &k3)
+            .axpy(hs * b4, &k4)
+            .axpy(hs * b5, &k5)
+            .axpy(hs * b6, &k6);
+        let k7 = f(t_new, &y_new)?;
+        Ok(Trial {
+            k3,
+            k4,
+            k5,
+            k6,
+            y_new,
+            k7,
+        })
+    }
+
+    /// The scaled RMS norm of the error estimate `err = h sum e_i k_i` of a trial from `y`.
+    fn error_norm<S: StateSpace<T>>(
+        &self,
+        y: &S,
+        k1: &S,
+        tr: &Trial<S>,
+        hs: T,
+        s: &Settings<T>,
+    ) -> T {
+        let (e1, e3, e4, e5, e6, e7) = self.e;
+        // Built on a zero state, so that it is state-shaped.
+        let zero = y.axpy(-T::one(), y);
+        let err = zero
+            .axpy(hs * e1, k1)
+            .axpy(hs * e3, &tr.k3)
+            .axpy(hs * e4, &tr.k4)
+            .axpy(hs * e5, &tr.k5)
+            .axpy(hs * e6, &tr.k6)
+            .axpy(hs * e7, &tr.k7);
+        let mut acc = (T::zero(), 0usize);
+        y.accumulate_error(&err, &tr.y_new, s.atol, s.rtol, &mut acc);
+        if acc.1 == 0 {
+            T::zero()
+        } else {
+            (acc.0 / c::<T>(acc.1 as f64)).sqrt()
+        }
+    }
+}
+
+/// Integrates `[t0, t1]` with error control (see [`integrate_segment`]
+/// (super::integrate::integrate_segment) for the contract). The smallest step is `1e-12` of
+/// the segment; a step that fails its error test there is taken anyway and counted in
+/// [`StepStats::forced`]; a step that cannot advance time is
+/// [`IntegrationLimit::StepSizeTooSmall`].
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate<T, S, E, F, A, K>(
+    seg: &Segment<'_, T>,
+    set: Settings<T>,
+    t0: T,
+    t1: T,
+    y0: S,
+    h_hint: &mut T,
+    stats: &mut StepStats,
+    f: &mut F,
+    after: &mut A,
+    check: &mut K,
+) -> Result<S, Halt<T, S, E>>
+where
+    T: Real,
+    S: StateSpace<T>,
+    E: From<IntegrationLimit>,
+    F: FnMut(T, &S) -> Result<S, E>,
+    A: FnMut(T, &mut S) -> Result<bool, E>,
+    K: FnMut(T, &S) -> Result<(), E>,
+{
+    let tab = Tableau::<T>::new();
+    let mut t = t0;
+    let mut y = y0;
+    let span = t1 - t0;
+    let mut h = if *h_hint > T::zero() {
+        *h_hint
+    } else {
+        span.min(set.max_step) * c::<T>(0.1)
+    };
+    let h_min = span * c::<T>(1e-12);
+    let unlocated = |reason, t, state| Halt { reason, t, state };
+    let mut k1 = match f(t, &y) {
+        Ok(k) => k,
+        Err(e) => return Err(unlocated(e, t, y)),
+    };
+    loop {
+        let remaining = t1 - t;
+        if remaining <= h_min {
+            break;
+        }
+        if let Some(halt) = budget_stop(seg, stats, t, &y) {
+            return Err(halt);
+        }
+        h = h.min(set.max_step);
+        let last = h >= remaining;
+        let hs = if last { remaining } else { h };
+        if let Some(halt) = stalled(t, hs, &y) {
+            return Err(halt);
+        }
+        let t_new = if last { t1 } else { t + hs };
+        // The step to `t_a + s` from the current point, for event location.
+        macro_rules! probe {
+            () => {
+                |s: T| -> Probe<S, E> {
+                    let tr = tab.trial(f, t, &y, &k1, s, t + s).map_err(|e| (e, None))?;
+                    match check(t + s, &tr.y_new) {
+                        Ok(()) => Ok(tr.y_new),
+                        Err(e) => Err((e, Some(tr.y_new))),
+                    }
+                }
+            };
+        }
+        // Trial stages: an error there (a trial state outside the controller's domain) rejects
+        // the step and shortens it; only errors at accepted points end the integration.
+        let tr = match tab.trial(f, t, &y, &k1, hs, t_new) {
+            Ok(r) => r,
+            Err(e) => {
+                if hs * c::<T>(0.25) < h_min {
+                    let y_a = y.clone();
+                    return Err(locate(seg.event_tol, t, y_a, hs, (e, None), probe!()));
+                }
+                stats.rejected += 1;
+                h = hs * c::<T>(0.25);
+                continue;
+            }
+        };
+        let en = tab.error_norm(&y, &k1, &tr, hs, &set);
+        let finite = crate::real::is_finite(en);
+        let passed = finite && en <= T::one();
+        if !passed {
+            stats.rejected += 1;
+            let fac = if finite {
+                (c::<T>(0.9) * en.powf(c::<T>(-0.2))).max(c::<T>(0.1))
+            } else {
+                c::<T>(0.1)
+            };
+            h = hs * fac;
+            if !(h < h_min) {
+                continue;
+            }
+            // Cannot meet the tolerance: take the step anyway and let the caller's checks
+            // (finiteness, constraints) judge the result.
+            stats.forced += 1;
+        }
+        stats.accepted += 1;
+        let mut y_next = tr.y_new;
+        let changed = match after(t_new, &mut y_next) {
+            Ok(changed) => changed,
+            Err(e) => {
+                let y_a = y.clone();
+                return Err(locate(
+                    seg.event_tol,
+                    t,
+                    y_a,
+                    hs,
+                    (e, Some(y_next)),
+                    probe!(),
+                ));
+            }
+        };
+        t = t_new;
+        y = y_next;
+        k1 = tr.k7;
+        if !passed {
+            k1 = match f(t, &y) {
+                Ok(k) => k,
+                Err(e) => return Err(unlocated(e, t, y)),
+            };
+            h = h_min * c::<T>(10.0);
+            continue;
+        }
+        if changed {
+            k1 = match f(t, &y) {
+                Ok(k) => k,
+                Err(e) => return Err(unlocated(e, t, y)),
+            };
+        }
+        let fac = if en == T::zero() {
+            c::<T>(5.0)
+        } else {
+            (c::<T>(0.9) * en.powf(c::<T>(-0.2)))
+                .min(c::<T>(5.0))
+                .max(c::<T>(0.2))
+        };
+        if !last {
+            h = hs * fac;
+        }
+        *h_hint = if last { h.max(hs) } else { h };
+        if last {
+            break;
+        }
+    }
+    Ok(y)
+}
