@@ -218,9 +218,13 @@ where
         // The step to `t_a + s` from the current point, for event location.
         macro_rules! probe {
             () => {
-                |s: T| -> Probe<S, E> {
-                    let tr = tab.trial(f, t, &y, &k1, s, t + s).map_err(|e| (e, None))?;
-                    match check(t + s, &tr.y_new) {
+                |ts: T, ys: &S, s: T| -> Probe<S, E> {
+                    // The first stage again (the same value as `k1` at the step's start).
+                    let k1s = f(ts, ys).map_err(|e| (e, None))?;
+                    let tr = tab
+                        .trial(f, ts, ys, &k1s, s, ts + s)
+                        .map_err(|e| (e, None))?;
+                    match check(ts + s, &tr.y_new) {
                         Ok(()) => Ok(tr.y_new),
                         Err(e) => Err((e, Some(tr.y_new))),
                     }

@@ -297,11 +297,11 @@ where
             }
             Err(e) => (e, None),
         };
-        let probe = |s: T| -> Probe<S, E> {
-            let ys = rk4_step(f, t, &y, s).map_err(|e| (e, None))?;
-            match check(t + s, &ys) {
-                Ok(()) => Ok(ys),
-                Err(e) => Err((e, Some(ys))),
+        let probe = |ts: T, ys: &S, s: T| -> Probe<S, E> {
+            let y_end = rk4_step(f, ts, ys, s).map_err(|e| (e, None))?;
+            match check(ts + s, &y_end) {
+                Ok(()) => Ok(y_end),
+                Err(e) => Err((e, Some(y_end))),
             }
         };
         return Err(locate(
