@@ -143,10 +143,17 @@ impl core::fmt::Display for Short {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         let a = self.0.abs();
         if a == 0.0 || !a.is_finite() || (1e-4..1e6).contains(&a) {
-            write!(f, "{}", self.0)
-        } else {
-            write!(f, "{:e}", self.0)
+            return write!(f, "{}", self.0);
         }
+        let full = format!("{:e}", self.0);
+        if full.len() <= 10 {
+            return f.write_str(&full);
+        }
+        // At most 5 significant digits, trailing zeros dropped: 6.0000000001e10 -> 6e10.
+        let rounded = format!("{:.4e}", self.0);
+        let (mantissa, exp) = rounded.split_once('e').unwrap_or((&rounded, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        write!(f, "{mantissa}e{exp}")
     }
 }
 
@@ -244,9 +251,13 @@ impl<T: Real> Grid<T> {
                 "t_end",
                 short(self.t_end),
                 format_args!(
-                    "at most budget.max_samples = {} grid instants ((t_end - t0) / {} + 1 = {})",
+                    "at most budget.max_samples = {} grid instants (here (t_end - t0) {} + 1 = {})",
                     Short(budget.max_samples as f64),
-                    short(self.dt),
+                    if self.rate_name == "fs" {
+                        "* fs"
+                    } else {
+                        "/ record_dt"
+                    },
                     Short(self.instants.floor())
                 ),
             ));
