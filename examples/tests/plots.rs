@@ -97,8 +97,9 @@ fn short_law9_run_has_four_panels_and_no_loss_marker() {
 }
 
 /// Law (19) (no constraint map) with the time-varying actuator gain `beta(t)`, seed 1: after
-/// the leader's velocity step at 39 s, `x` leaves the box through `delta2[0] = 0.4` at the
-/// controller sample of 43.33 s (1300 / 30 Hz).
+/// the leader's velocity step at 39 s, `x` leaves the box through `delta2[0] = 0.4` in the
+/// last RK4 step (1/120 s) of the hold that ends at the controller sample of 43.33 s
+/// (1300 / 30 Hz), located there at 43.3254 s.
 fn lost_run() -> RunResult {
     let spec = RunSpec::paper(Scenario::Varying, ActuatorMode::Gain, 1);
     let r =
@@ -106,10 +107,13 @@ fn lost_run() -> RunResult {
     assert_eq!(r.stop_reason, "constraint_violated", "{}", r.stop_detail);
     assert!(r.constraint_violated);
     let tl = r.feature_lost_at.expect("the feature is lost");
-    assert!((tl - 1300.0 / 30.0).abs() < 1e-9, "lost at {tl}");
+    assert!(
+        tl > 1300.0 / 30.0 - 1.0 / 120.0 && tl < 1300.0 / 30.0,
+        "lost at {tl}"
+    );
     assert!(
         r.stop_detail
-            .starts_with("t = 43.333: constraint violated, x[0] = 0.4"),
+            .starts_with("t = 43.325: constraint violated, x[0] = 0.4"),
         "{}",
         r.stop_detail
     );
@@ -124,7 +128,7 @@ fn lost_run_shows_the_loss_marker() {
     let svg = write_and_check(&r, "law19-lost");
     assert!(svg.contains(&format!("{LOSS_LABEL} (t = {tl:.2} s)")));
     assert!(
-        svg.contains("stop: constraint_violated \u{2014} t = 43.333"),
+        svg.contains("stop: constraint_violated \u{2014} t = 43.325"),
         "the caption gives the stop"
     );
 }
