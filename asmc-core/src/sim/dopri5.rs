@@ -159,8 +159,28 @@ impl<T: Real> Tableau<T> {
     }
 }
 
-/// Integrates `[t0, t1]` with error control (see [`integrate_segment`]
-/// (super::integrate::integrate_segment) for the contract). The smallest step is `1e-12` of
+/// The next step over this one after a rejection with error norm `en` (`> 1`, or not finite).
+fn shrink_factor<T: Real>(en: T, finite: bool) -> T {
+    if finite {
+        (c::<T>(0.9) * en.powf(c::<T>(-0.2))).max(c::<T>(0.1))
+    } else {
+        c::<T>(0.1)
+    }
+}
+
+/// The next step over this one after an acceptance with error norm `en <= 1`: at most 5 times.
+fn grow_factor<T: Real>(en: T) -> T {
+    if en == T::zero() {
+        c::<T>(5.0)
+    } else {
+        (c::<T>(0.9) * en.powf(c::<T>(-0.2)))
+            .min(c::<T>(5.0))
+            .max(c::<T>(0.2))
+    }
+}
+
+/// Integrates `[t0, t1]` with error control (see
+/// [`integrate_segment`](super::integrate::integrate_segment) for the contract). The smallest step is `1e-12` of
 /// the segment; a step that fails its error test there is taken anyway and counted in
 /// [`StepStats::forced`]; a step that cannot advance time is
 /// [`IntegrationLimit::StepSizeTooSmall`].
@@ -250,12 +270,7 @@ where
         let passed = finite && en <= T::one();
         if !passed {
             stats.rejected += 1;
-            let fac = if finite {
-                (c::<T>(0.9) * en.powf(c::<T>(-0.2))).max(c::<T>(0.1))
-            } else {
-                c::<T>(0.1)
-            };
-            h = hs * fac;
+            h = hs * shrink_factor(en, finite);
             if !(h < h_min) {
                 continue;
             }
@@ -296,15 +311,8 @@ where
                 Err(e) => return Err(unlocated(e, t, y)),
             };
         }
-        let fac = if en == T::zero() {
-            c::<T>(5.0)
-        } else {
-            (c::<T>(0.9) * en.powf(c::<T>(-0.2)))
-                .min(c::<T>(5.0))
-                .max(c::<T>(0.2))
-        };
         if !last {
-            h = hs * fac;
+            h = hs * grow_factor(en);
         }
         *h_hint = if last { h.max(hs) } else { h };
         if last {
