@@ -111,7 +111,7 @@ pub(crate) fn locate<T: Real, S: Clone, E>(
             break;
         }
         // A stage failed at `hi`: restart from `lo`, growing the bracket until a probe fails.
-        t_s = t_s + b.lo;
+        t_s += b.lo;
         y_s = b.lo_state.clone();
         let mut s = b.hi - b.lo;
         b.lo = T::zero();
