@@ -290,3 +290,62 @@ proptest! {
         }
     }
 }
+
+/// The controller of [`controller`] over the logistic box `(-1, upper)`: its domain ends at the
+/// wall, so that leaving it is a controller error.
+fn boxed_controller(upper: f64) -> impl asmc_core::FeedbackController<f64, 1> {
+    let model = FnModel::new(
+        |_x: &Vector1<f64>| Matrix1::identity(),
+        |_x: &Vector1<f64>| 0.0,
+        1.0,
+    )
+    .unwrap();
+    let mut p = LeakageLawParams::paper();
+    p.gamma = Matrix1::new(1.0);
+    let bx = asmc_constraints::LogisticBox::new(Vector1::new(-1.0), Vector1::new(upper)).unwrap();
+    leakage_law(model, bx, &p).unwrap()
+}
+
+#[test]
+fn a_controller_domain_exit_is_located_in_continuous_time() {
+    // In continuous time the controller is evaluated along the step: leaving its box (here at
+    // x = 0.3 under xdot = 0.37, t* = 0.3 / 0.37) is a controller error, located like a monitor's
+    // exit (no monitor here).
+    let plant = Drift {
+        rate: 0.37,
+        decay: 0.0,
+        x_inf: 0.0,
+        lost_at: None,
+    };
+    let ctrl = boxed_controller(0.3);
+    let t_exact = 0.3 / 0.37;
+    for method in [
+        Integrator::Rk4 { max_step: 0.01 },
+        Integrator::Dopri5 {
+            rtol: 1e-10,
+            atol: 1e-12,
+            max_step: 0.05,
+        },
+    ] {
+        let mut cfg = ContinuousConfig::new(5.0, 0.1).unwrap();
+        cfg.integrator = method;
+        let mut sim = ContinuousSimulator::new(&plant, &ctrl, (), x0(), &cfg).unwrap();
+        let out = sim.finish();
+        assert!(
+            matches!(
+                out.stop,
+                Stop::Controller(asmc_core::ControlError::OutsideConstraint { .. })
+            ),
+            "{method:?}: {:?}",
+            out.stop
+        );
+        let t = out.stop.time().unwrap();
+        assert!(
+            t >= t_exact - 1e-12 && t <= t_exact + TOL + 1e-12,
+            "{method:?}: located at {t}, exact {t_exact}"
+        );
+        // The state is the last one inside the domain, at most TOL before.
+        assert!(sim.time() <= t && t - sim.time() <= TOL + 1e-12);
+        assert!(sim.plant_state().0[0] < 0.3 && sim.plant_state().0[0] > 0.3 - 0.37 * 2e-9);
+    }
+}
