@@ -376,3 +376,16 @@ fn the_public_integrator_has_the_default_budget() {
         "{r:?}"
     );
 }
+
+#[test]
+fn the_default_configs_hold_in_f32() {
+    // The default Dopri5 rtol is raised to the f32 floor (100 f32::EPSILON) rather than refused.
+    let c = ContinuousConfig::<f32, 1>::new(20.0, 0.1).unwrap();
+    match c.integrator {
+        Integrator::Dopri5 { rtol, .. } => assert_eq!(rtol, 100.0 * f32::EPSILON),
+        other => panic!("{other:?}"),
+    }
+    let f = ContinuousConfig::<f64, 1>::new(20.0, 0.1).unwrap();
+    assert!(matches!(f.integrator, Integrator::Dopri5 { rtol, .. } if rtol == 1e-8));
+    assert!(SampledConfig::<f32, 1>::new(60.0, 30.0).is_ok());
+}

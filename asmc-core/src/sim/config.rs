@@ -340,9 +340,9 @@ pub struct ContinuousConfig<T: Real, const N: usize> {
 }
 
 impl<T: Real, const N: usize> ContinuousConfig<T, N> {
-    /// From 0 to `t_end`, recording every `record_dt`, Dopri5 with `rtol = 1e-8`,
-    /// `atol = 1e-10` and `max_step = record_dt`, the default [`WorkBudget`] and event
-    /// tolerance.
+    /// From 0 to `t_end`, recording every `record_dt`, Dopri5 with `rtol = 1e-8` (in `f32`,
+    /// `100 f32::EPSILON`, the smallest allowed), `atol = 1e-10` and `max_step = record_dt`, the
+    /// default [`WorkBudget`] and event tolerance.
     ///
     /// `Err` for a non-finite or non-positive `t_end` or `record_dt`, a `record_dt` that cannot
     /// advance time at `t_end`, or more than [`DEFAULT_MAX_SAMPLES`] record instants.
@@ -363,7 +363,8 @@ impl<T: Real, const N: usize> ContinuousConfig<T, N> {
             t_end,
             record_dt,
             integrator: Integrator::Dopri5 {
-                rtol: c(1e-8),
+                // In f32, 1e-8 cannot be met: the floor of 100 machine epsilons instead.
+                rtol: c::<T>(1e-8).max(T::default_epsilon() * c::<T>(100.0)),
                 atol: c(1e-10),
                 max_step: record_dt,
             },
