@@ -389,3 +389,35 @@ fn the_default_configs_hold_in_f32() {
     assert!(matches!(f.integrator, Integrator::Dopri5 { rtol, .. } if rtol == 1e-8));
     assert!(SampledConfig::<f32, 1>::new(60.0, 30.0).is_ok());
 }
+
+#[test]
+fn deserialised_configs_get_the_defaults_and_the_same_checks() {
+    // A config written before budgets and event location: the defaults fill in.
+    let json = r#"{"t0":0.0,"t_end":2.0,"fs":30.0,"integrator":{"Rk4":{"max_step":0.01}},
+                   "update":"ForwardEuler","monitor":null}"#;
+    let cfg: SampledConfig<f64, 1> = serde_json::from_str(json).unwrap();
+    assert_eq!(cfg.budget, WorkBudget::default());
+    assert_eq!(cfg.event_tolerance, asmc_core::sim::DEFAULT_EVENT_TOLERANCE);
+    let out = run_sampled(
+        &CALM,
+        &controller(),
+        &mut PerfectSensor,
+        &mut (),
+        x0(),
+        &cfg,
+    )
+    .unwrap();
+    assert_eq!(out.stop, Stop::Completed);
+    // Deserialising does not go through `new`, but the run checks the same rules.
+    let cfg: SampledConfig<f64, 1> = serde_json::from_str(&json.replace("2.0", "1e300")).unwrap();
+    let e = run_sampled(
+        &CALM,
+        &controller(),
+        &mut PerfectSensor,
+        &mut (),
+        x0(),
+        &cfg,
+    )
+    .unwrap_err();
+    assert_eq!((e.name.as_str(), e.value()), ("t_end", "1e300"));
+}
