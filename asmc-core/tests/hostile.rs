@@ -354,13 +354,11 @@ fn the_sampled_simulator_ends_with_a_typed_outcome() {
         (prop::collection::vec(hostile(), 6), 0usize..3),
         |t, (v, law)| {
             let (t_end, fs) = (v[0], v[1].abs() * 100.0);
-            // NaN and non-positive spans must be refused; finite long ones are skipped.
+            // NaN, infinite and non-positive spans must be refused (the configuration's work
+            // budget refuses an infinite one); finite long ones are skipped to keep the suite
+            // short.
             let samples = t_end * fs;
             if t_end.is_finite() && t_end > 0.0 && (samples.is_nan() || samples > MAX_SAMPLES) {
-                t.skipped += 1;
-                return;
-            }
-            if t_end == f64::INFINITY {
                 t.skipped += 1;
                 return;
             }
@@ -380,31 +378,37 @@ fn the_sampled_simulator_ends_with_a_typed_outcome() {
                 })
             };
             let bx = LogisticBox::new(v2(-0.38, -0.47), v2(0.40, 0.11)).unwrap();
-            t.call(what, || match law {
-                0 => judge(run_sampled(
-                    &plant,
-                    &leakage_law(model, bx, &LeakageLawParams::paper()).unwrap(),
-                    &mut PerfectSensor,
-                    &mut (),
-                    x0,
-                    &cfg,
-                )),
-                1 => judge(run_sampled(
-                    &plant,
-                    &barrier_law(model, bx, &BarrierLawParams::paper()).unwrap(),
-                    &mut PerfectSensor,
-                    &mut (),
-                    x0,
-                    &cfg,
-                )),
-                _ => judge(run_sampled(
-                    &plant,
-                    &obeid_law(model, bx, &ObeidParams::paper()).unwrap(),
-                    &mut PerfectSensor,
-                    &mut (),
-                    x0,
-                    &cfg,
-                )),
+            t.call(what, || {
+                let cfg = match &cfg {
+                    Ok(cfg) => cfg,
+                    Err(e) => return judge(Err(e.clone())),
+                };
+                match law {
+                    0 => judge(run_sampled(
+                        &plant,
+                        &leakage_law(model, bx, &LeakageLawParams::paper()).unwrap(),
+                        &mut PerfectSensor,
+                        &mut (),
+                        x0,
+                        cfg,
+                    )),
+                    1 => judge(run_sampled(
+                        &plant,
+                        &barrier_law(model, bx, &BarrierLawParams::paper()).unwrap(),
+                        &mut PerfectSensor,
+                        &mut (),
+                        x0,
+                        cfg,
+                    )),
+                    _ => judge(run_sampled(
+                        &plant,
+                        &obeid_law(model, bx, &ObeidParams::paper()).unwrap(),
+                        &mut PerfectSensor,
+                        &mut (),
+                        x0,
+                        cfg,
+                    )),
+                }
             });
         },
     );

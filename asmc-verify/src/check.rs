@@ -326,6 +326,8 @@ where
         record_dt: c::<T>(cfg.record_dt),
         integrator: cfg.integrator,
         monitor,
+        budget: asmc_core::sim::WorkBudget::default(),
+        event_tolerance: c::<T>(asmc_core::sim::DEFAULT_EVENT_TOLERANCE),
     };
     let mut obs = |s: &Sample<'_, T, N, P::State, C::State>| run.observe(plant, cert, s);
     let out = run_continuous(plant, ctrl, &mut obs, x0, &ccfg)?;

@@ -112,7 +112,7 @@ where
     K: Certificate<N, T, State = C::State>,
 {
     let mut run = ClaimRun::new(cert, cfg.constraint.as_ref(), cfg.u_max, cfg.atol, cfg.rtol);
-    let mut scfg = SampledConfig::new(c::<T>(cfg.t_end), c::<T>(cfg.fs));
+    let mut scfg = SampledConfig::new(c::<T>(cfg.t_end), c::<T>(cfg.fs))?;
     scfg.integrator = cfg.integrator;
     scfg.update = cfg.update;
     scfg.monitor = cfg.constraint.as_ref().map(monitor).transpose()?;
@@ -154,7 +154,7 @@ where
     P: Plant<T, N>,
     C: FeedbackController<T, N>,
 {
-    let mut cfg = SampledConfig::new(c::<T>(t_end), c::<T>(fs));
+    let mut cfg = SampledConfig::new(c::<T>(t_end), c::<T>(fs))?;
     cfg.integrator = Integrator::Rk4 {
         max_step: c::<T>(1.0 / (4.0 * fs)),
     };

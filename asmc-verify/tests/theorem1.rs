@@ -139,7 +139,10 @@ fn law9_corrected_theorem1_holds() {
         t.len()
     );
     assert!(!t.is_empty(), "the printed ultimate bound never applied");
-    assert!(hi > 0.5, "tightness {lo}-{hi}: the bound is loose on every case");
+    assert!(
+        hi > 0.5,
+        "tightness {lo}-{hi}: the bound is loose on every case"
+    );
 }
 
 /// A base case for the boundary-layer counterexample: wide layer, large initial gain, small
