@@ -247,7 +247,9 @@ fn an_exit_between_samples_fails_invariance() {
     assert_eq!(r.stop, "constraint_violated", "{}", r.stop_detail);
     let inv = r.claim("invariance").unwrap();
     assert!(inv.outcome.is_violated(), "{inv:?}");
-    assert!(inv.worst_margin < 0.0);
+    // The simulator locates the exit: the last state is on the wall (margin 0 in f32, whose
+    // time grid cannot resolve the crossing finer), which the open box excludes.
+    assert!(inv.worst_margin <= 0.0, "{inv:?}");
     // Between samples: the exit time is not a sample instant (samples are 0.1 s apart).
     let k = (inv.worst_t * 10.0).round();
     assert!(
@@ -467,9 +469,12 @@ fn forced_steps_make_a_trajectory_inconclusive() {
     );
     assert_eq!(ok.forced_steps, 0);
     assert!(!matches!(ok.verdict(), Verdict::Inconclusive { .. }));
+    // The tightest tolerances the configuration accepts (rtol >= 100 eps): across the jump,
+    // Dopri5's error estimate (about h * 0.4 * |b - b^|) stays above 1e-13 * |x| down to its
+    // smallest step (span * 1e-12), which it then takes anyway (forced).
     let tight = base.with_integrator(Integrator::Dopri5 {
-        rtol: 1e-20,
-        atol: 1e-20,
+        rtol: 1e-13,
+        atol: 1e-300,
         max_step: 0.05,
     });
     let r = check_trajectory(&p, &law, &cert, s0, &tight).unwrap();
