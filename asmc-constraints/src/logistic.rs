@@ -119,12 +119,14 @@ impl<T: Real, const N: usize> From<LogisticBox<T, N>> for LogisticBoxSpec<T, N> 
     }
 }
 
-/// `psi(z) (1 - psi(z)) = e^{-|z|} / (1 + e^{-|z|})^2`, even in `z`, never cancelling.
+/// `psi(z) (1 - psi(z)) = e^{-|z|} / (1 + e^{-|z|})^2`, even in `z`, never cancelling, and its
+/// reciprocal `g = (1 + e^{-|z|})^2 / e^{-|z|}` of (6): one `exp` for both.
 #[inline]
-fn psi_dot<T: Real>(z: T) -> T {
+fn psi_dot_and_reciprocal<T: Real>(z: T) -> (T, T) {
     let e = (-z.abs()).exp();
     let d = T::one() + e;
-    e / (d * d)
+    let d2 = d * d;
+    (e / d2, d2 / e)
 }
 
 impl<T: Real, const N: usize> ConstraintMap<T, N> for LogisticBox<T, N> {
@@ -144,7 +146,15 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for LogisticBox<T, N> {
                     upper: to_f64(self.delta2[k]),
                 });
             }
-            zeta[k] = lo.ln() - hi.ln();
+            // (5) with one logarithm, `ln(lo / hi)`, while the ratio is far from under- and
+            // overflow (`eps <= lo / hi <= 1 / eps`); within `eps` of a wall, the difference of
+            // two logarithms, which cannot underflow.
+            let eps = T::default_epsilon();
+            zeta[k] = if lo >= hi * eps && hi >= lo * eps {
+                (lo / hi).ln()
+            } else {
+                lo.ln() - hi.ln()
+            };
         }
         Ok(zeta)
     }
@@ -165,17 +175,25 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for LogisticBox<T, N> {
 
     #[inline]
     fn jacobian(&self, zeta: &SVector<T, N>, _t: T) -> SVector<T, N> {
-        SVector::from_fn(|k, _| self.lambda[k] * psi_dot(zeta[k]))
+        SVector::from_fn(|k, _| self.lambda[k] * psi_dot_and_reciprocal(zeta[k]).0)
     }
 
     #[inline]
     fn uncertainty_gain(&self, zeta: &SVector<T, N>, _t: T) -> SVector<T, N> {
-        // g = 1/(psi (1 - psi)) = e^{|z|} (1 + e^{-|z|})^2.
-        zeta.map(|z| {
-            let a = z.abs();
-            let d = T::one() + (-a).exp();
-            a.exp() * d * d
-        })
+        // g = 1/(psi (1 - psi)) = (1 + e^{-|z|})^2 / e^{-|z|}.
+        zeta.map(|z| psi_dot_and_reciprocal(z).1)
+    }
+
+    #[inline]
+    fn jacobian_and_gain(&self, zeta: &SVector<T, N>, _t: T) -> (SVector<T, N>, SVector<T, N>) {
+        let mut jac = SVector::zeros();
+        let mut g = SVector::zeros();
+        for k in 0..N {
+            let (p, r) = psi_dot_and_reciprocal(zeta[k]);
+            jac[k] = self.lambda[k] * p;
+            g[k] = r;
+        }
+        (jac, g)
     }
 
     #[inline]

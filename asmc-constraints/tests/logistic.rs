@@ -74,6 +74,31 @@ proptest! {
     }
 
     #[test]
+    fn jacobian_and_gain_together_equal_each_alone((d1, d2) in boxes(), z in prop::array::uniform3(-40f64..40.0)) {
+        let m = LogisticBox::new(d1, d2).unwrap();
+        let z = Vector3::from(z);
+        let (j, g) = m.jacobian_and_gain(&z, 0.0);
+        prop_assert_eq!(j, m.jacobian(&z, 0.0));
+        prop_assert_eq!(g, m.uncertainty_gain(&z, 0.0));
+    }
+
+    #[test]
+    fn one_logarithm_equals_the_difference_of_two((d1, d2) in boxes(), s in prop::array::uniform3(0.0f64..1.0), ulps in 1u32..8) {
+        // (5) as ln(lo / hi) against ln(lo) - ln(hi), inside and a few ulps from a wall, where
+        // the difference of two logarithms is kept.
+        let m = LogisticBox::new(d1, d2).unwrap();
+        let mut x = d1 + (d2 - d1).component_mul(&Vector3::from(s));
+        let near = f64::EPSILON * f64::from(ulps);
+        x[0] = d1[0] + near * d1[0].abs();
+        x[1] = d2[1] - near * d2[1].abs();
+        let Ok(z) = m.to_unconstrained(&x, 0.0) else { return Ok(()); };
+        for k in 0..3 {
+            let two = (x[k] - d1[k]).ln() - (d2[k] - x[k]).ln();
+            prop_assert!((z[k] - two).abs() <= 4.0 * f64::EPSILON * (1.0 + two.abs()), "k={} {} vs {}", k, z[k], two);
+        }
+    }
+
+    #[test]
     fn states_on_or_outside_are_errors((d1, d2) in boxes(), k in 0usize..3, beyond in 0f64..5.0, upper in any::<bool>()) {
         let m = LogisticBox::new(d1, d2).unwrap();
         let mut x = (d1 + d2) * 0.5;

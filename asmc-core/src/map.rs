@@ -28,6 +28,14 @@ pub trait ConstraintMap<T: Real, const N: usize> {
     /// into `alpha~`), for the identity `g = I`. It enters the gain through `||f||`.
     fn uncertainty_gain(&self, zeta: &SVector<T, N>, t: T) -> SVector<T, N>;
 
+    /// Both diagonals at once, `(jacobian, uncertainty_gain)`, for a map where they share work
+    /// (the logistic box: one `exp` per component for both). The default calls
+    /// [`ConstraintMap::jacobian`] and [`ConstraintMap::uncertainty_gain`].
+    #[inline]
+    fn jacobian_and_gain(&self, zeta: &SVector<T, N>, t: T) -> (SVector<T, N>, SVector<T, N>) {
+        (self.jacobian(zeta, t), self.uncertainty_gain(zeta, t))
+    }
+
     /// `partial x / partial t` at fixed `zeta`: zero for a static map.
     fn time_derivative(&self, zeta: &SVector<T, N>, t: T) -> SVector<T, N> {
         let _ = (zeta, t);
@@ -62,6 +70,9 @@ impl<T: Real, const N: usize, M: ConstraintMap<T, N> + ?Sized> ConstraintMap<T, 
     }
     fn uncertainty_gain(&self, zeta: &SVector<T, N>, t: T) -> SVector<T, N> {
         (**self).uncertainty_gain(zeta, t)
+    }
+    fn jacobian_and_gain(&self, zeta: &SVector<T, N>, t: T) -> (SVector<T, N>, SVector<T, N>) {
+        (**self).jacobian_and_gain(zeta, t)
     }
     fn time_derivative(&self, zeta: &SVector<T, N>, t: T) -> SVector<T, N> {
         (**self).time_derivative(zeta, t)

@@ -93,13 +93,38 @@ pub fn invert_regressor<T: Real, const N: usize>(
         rcond: to_f64(rcond),
         rcond_min: to_f64(rcond_min),
     };
-    let inv = phi.try_inverse().ok_or_else(|| singular(T::zero()))?;
-    let rcond = T::one() / (phi.norm() * inv.norm());
+    let (inv, rcond) = if N == 2 {
+        inverse_2x2(phi).ok_or_else(|| singular(T::zero()))?
+    } else {
+        let inv = phi.try_inverse().ok_or_else(|| singular(T::zero()))?;
+        let rcond = T::one() / (phi.norm() * inv.norm());
+        (inv, rcond)
+    };
     // `!(>=)` also rejects a NaN condition estimate.
     if !(rcond >= rcond_min) {
         return Err(singular(rcond));
     }
     Ok(inv)
+}
+
+/// The closed-form inverse of a 2 x 2 `Phi = [[a, b], [c, d]]`, `adj(Phi) / det` with
+/// `adj = [[d, -b], [-c, a]]`, and the reciprocal condition estimate of [`invert_regressor`]
+/// without square roots: `||adj||_F = ||Phi||_F`, so `1/(||Phi||_F ||Phi^{-1}||_F) =
+/// |det| / ||Phi||_F^2`. `None` for `det = 0` (as `try_inverse`). Only called with `N = 2`.
+#[inline]
+fn inverse_2x2<T: Real, const N: usize>(phi: &SMatrix<T, N, N>) -> Option<(SMatrix<T, N, N>, T)> {
+    let (a, b, c, d) = (phi[(0, 0)], phi[(0, 1)], phi[(1, 0)], phi[(1, 1)]);
+    let det = a * d - b * c;
+    if det == T::zero() {
+        return None;
+    }
+    let mut inv = SMatrix::<T, N, N>::zeros();
+    inv[(0, 0)] = d / det;
+    inv[(0, 1)] = -b / det;
+    inv[(1, 0)] = -c / det;
+    inv[(1, 1)] = a / det;
+    let rcond = det.abs() / (a * a + b * b + c * c + d * d);
+    Some((inv, rcond))
 }
 
 /// `Ok` if `t` and every component of `v` are finite, else [`crate::ControlError::NonFinite`]

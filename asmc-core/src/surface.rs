@@ -1,8 +1,8 @@
 //! Sliding surfaces: the variable `sigma` a law drives to a bound.
 
 use crate::error::ParamError;
-use crate::real::Real;
-use crate::signals::sig_pow;
+use crate::real::{c, Real};
+use crate::signals::{norm, sig_pow};
 use crate::state::StateSpace;
 use crate::validate;
 use nalgebra::SVector;
@@ -81,6 +81,29 @@ impl<T: Real, const N: usize> PiSurface<T, N> {
     pub fn mu(&self) -> T {
         self.mu
     }
+
+    /// `[chi]^mu` of (7), `sig_pow(chi, mu)` with its `powf` replaced by square roots where
+    /// `mu` allows: `[y]^mu = y ||y||^(mu - 1)`, so `mu = 1`: `chi`; `mu = 3/4`:
+    /// `chi / sqrt(sqrt(||chi||))`; `mu = 1/2`: `chi / sqrt(||chi||)` (`0` at `chi = 0`).
+    /// Other exponents: [`sig_pow`].
+    #[inline]
+    fn chi_pow(&self, chi: &SVector<T, N>) -> SVector<T, N> {
+        let mu = self.mu;
+        if mu == T::one() {
+            return *chi;
+        }
+        let half = c::<T>(0.5);
+        if mu == half || mu == c::<T>(0.75) {
+            let n = norm(chi);
+            if n == T::zero() {
+                return SVector::zeros();
+            }
+            let root = n.sqrt();
+            let d = if mu == half { root } else { root.sqrt() };
+            return chi.map(|v| v / d);
+        }
+        sig_pow(chi, mu)
+    }
 }
 
 /// The serialised form of a [`PiSurface`], its constructor's arguments: deserialising goes
@@ -128,11 +151,11 @@ impl<T: Real, const N: usize> SlidingSurface<T, N> for PiSurface<T, N> {
     }
     #[inline]
     fn drift(&self, chi: &SVector<T, N>) -> SVector<T, N> {
-        self.omega.component_mul(&sig_pow(chi, self.mu))
+        self.omega.component_mul(&self.chi_pow(chi))
     }
     #[inline]
     fn state_derivative(&self, chi: &SVector<T, N>, _integral: &Self::State) -> Self::State {
-        sig_pow(chi, self.mu)
+        self.chi_pow(chi)
     }
     #[inline]
     fn drift_and_rate(
@@ -140,7 +163,7 @@ impl<T: Real, const N: usize> SlidingSurface<T, N> for PiSurface<T, N> {
         chi: &SVector<T, N>,
         _integral: &Self::State,
     ) -> (SVector<T, N>, Self::State) {
-        let p = sig_pow(chi, self.mu);
+        let p = self.chi_pow(chi);
         (self.omega.component_mul(&p), p)
     }
 }

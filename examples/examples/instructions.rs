@@ -1,6 +1,6 @@
 //! The workload of `scripts/callgrind.sh`, a stable figure for regressions: `instructions step
 //! K` runs K control steps of law (9) (N = 2, f64, mu = 1, the formation-like regressor of
-//! `asmc-core/benches/control_step.rs`), `instructions run K` runs K 120 s formation runs
+//! `asmc-core/benches/control_step.rs`), `instructions step075 K` the same at mu = 0.75, `instructions run K` runs K 120 s formation runs
 //! (law (9), constant leader, `gain` actuator, noise on, seed 1). The script counts the
 //! instructions of K = 0 and K > 0 under callgrind and divides the difference by K, so that
 //! process start-up does not count.
@@ -24,11 +24,12 @@ fn alpha0(x: &Vector2<f64>) -> f64 {
     v.abs() * (1.0 + u * u + v * v).sqrt()
 }
 
-fn steps(k: u64) -> f64 {
+fn steps(k: u64, mu: f64) -> f64 {
     let model = FnModel::new(phi, alpha0, 0.5).expect("beta_lo > 0");
     let bx = LogisticBox::new(Vector2::new(-0.38, -0.47), Vector2::new(0.40, 0.11))
         .expect("a valid box");
-    let law = leakage_law(model, bx, &LeakageLawParams::paper()).expect("the paper's gains");
+    let law =
+        leakage_law(model, bx, &LeakageLawParams::paper().with_mu(mu)).expect("the paper's gains");
     let st = law
         .initial_state(0.0, &Vector2::new(0.18, 0.04))
         .expect("inside the box");
@@ -59,10 +60,11 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let k = args.get(1).and_then(|k| k.parse::<u64>().ok());
     let out = match (args.first().map(String::as_str), k) {
-        (Some("step"), Some(k)) => steps(k),
+        (Some("step"), Some(k)) => steps(k, 1.0),
+        (Some("step075"), Some(k)) => steps(k, 0.75),
         (Some("run"), Some(k)) => runs(k),
         _ => {
-            eprintln!("usage: instructions step|run K");
+            eprintln!("usage: instructions step|step075|run K");
             return ExitCode::from(2);
         }
     };

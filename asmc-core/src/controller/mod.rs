@@ -122,7 +122,8 @@ where
         let sigma = self.surface.sigma(&chi, &state.surface);
         // [chi]^mu once for both the drift and the integral's rate.
         let (drift, surface_rate) = self.surface.drift_and_rate(&chi, &state.surface);
-        let g = self.map.uncertainty_gain(&zeta, t);
+        // The map's Jacobian (used for `u` below) and `g` share their work.
+        let (jac, g) = self.map.jacobian_and_gain(&zeta, t);
         // ||f|| for f = [g, -drift]: Frobenius norm (reading 6), no n x (n+1) matrix needed.
         let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
         let h = max_one(self.model.alpha0(x));
@@ -159,7 +160,6 @@ where
 
         let phi = self.model.regressor(x);
         let phi_inv = invert_regressor(t, &phi, self.params.rcond_min)?;
-        let jac = self.map.jacobian(&zeta, t);
         let scale = match self.params.scaling {
             InputScaling::InverseBetaLo => T::one() / self.model.beta_lo(),
             InputScaling::Unit => T::one(),

@@ -1,0 +1,96 @@
+//! The control step's closed forms agree with the general computations they replace: the 2 x 2
+//! regressor inverse and its square-root-free condition estimate against nalgebra's inverse and
+//! `1 / (||Phi||_F ||Phi^{-1}||_F)`, with the same singularity rule; `[chi]^mu` by square roots
+//! (`mu = 1/2, 3/4`) against `sig_pow`'s `powf`.
+
+use asmc_core::model::invert_regressor;
+use asmc_core::signals::sig_pow;
+use asmc_core::{ControlError, PiSurface, SlidingSurface};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
+use proptest::prelude::*;
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / a.abs().max(b.abs()).max(f64::MIN_POSITIVE)
+}
+
+proptest! {
+    #[test]
+    fn inverse_2x2_matches_the_general_inverse(m in prop::array::uniform4(-10f64..10.0)) {
+        let phi = Matrix2::new(m[0], m[1], m[2], m[3]);
+        let general = phi.try_inverse();
+        let rcond_general = general.map(|inv| 1.0 / (phi.norm() * inv.norm()));
+        match (invert_regressor(0.0, &phi, 1e-8), rcond_general) {
+            (Ok(inv), Some(r)) => {
+                prop_assert!(r >= 1e-8);
+                let g = general.unwrap();
+                let scale = g.amax();
+                for k in 0..4 {
+                    prop_assert!((inv[k] - g[k]).abs() <= 1e-12 * scale, "{} vs {}", inv, g);
+                }
+            }
+            (Err(ControlError::SingularRegressor { rcond, .. }), r) => {
+                // Refused: so is it by the general rule, up to rounding at the threshold.
+                let r = r.unwrap_or(0.0);
+                prop_assert!(r < 1e-8 * (1.0 + 1e-12), "refused with rcond {} (general {})", rcond, r);
+                prop_assert!(rcond == 0.0 || rel(rcond, r) <= 1e-12, "rcond {} vs {}", rcond, r);
+            }
+            (other, r) => prop_assert!(false, "{:?} with general rcond {:?}", other, r),
+        }
+    }
+
+    #[test]
+    fn sqrt_powers_match_powf(c in prop::array::uniform2(-5f64..5.0), scale in -12i32..3) {
+        let chi = Vector2::from(c) * 10f64.powi(scale);
+        for mu in [0.5, 0.75] {
+            let s = PiSurface::new(Vector2::new(0.2, 0.3), mu).unwrap();
+            let (drift, rate) = s.drift_and_rate(&chi, &Vector2::zeros());
+            let p = sig_pow(&chi, mu);
+            for k in 0..2 {
+                prop_assert!((rate[k] - p[k]).abs() <= 4.0 * f64::EPSILON * p.amax(), "mu {}: {} vs {}", mu, rate, p);
+            }
+            prop_assert_eq!(drift, s.omega().component_mul(&rate));
+            prop_assert_eq!(s.state_derivative(&chi, &Vector2::zeros()), rate);
+        }
+    }
+}
+
+#[test]
+fn singular_2x2_is_refused_with_rcond_zero_and_the_determinant() {
+    let phi = Matrix2::new(1.0, 2.0, 2.0, 4.0);
+    match invert_regressor(3.0, &phi, 1e-8) {
+        Err(ControlError::SingularRegressor {
+            t,
+            det,
+            rcond,
+            rcond_min,
+        }) => {
+            assert_eq!((t, det, rcond, rcond_min), (3.0, 0.0, 0.0, 1e-8));
+        }
+        other => panic!("{other:?}"),
+    }
+    // Ill-conditioned, not singular: refused with its condition estimate.
+    let phi = Matrix2::new(1.0, 1.0, 1.0, 1.0 + 1e-10);
+    match invert_regressor(0.0, &phi, 1e-8) {
+        Err(ControlError::SingularRegressor { rcond, .. }) => {
+            assert!(rcond > 0.0 && rcond < 1e-8, "{rcond}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // NaN entries: refused, never a NaN inverse.
+    assert!(invert_regressor(0.0, &Matrix2::new(f64::NAN, 0.0, 0.0, 1.0), 1e-8).is_err());
+    // Other sizes keep the general inverse.
+    let inv = invert_regressor(0.0, &(Matrix3::identity() * 2.0), 1e-8).unwrap();
+    assert_eq!(inv, Matrix3::identity() * 0.5);
+}
+
+#[test]
+fn sqrt_powers_are_zero_at_zero_and_keep_non_finite_values_visible() {
+    for mu in [0.5, 0.75] {
+        let s = PiSurface::new(Vector3::new(0.2, 0.2, 0.2), mu).unwrap();
+        assert_eq!(s.drift(&Vector3::zeros()), Vector3::zeros());
+        let nan = s.state_derivative(&Vector3::new(f64::NAN, 0.0, 1.0), &Vector3::zeros());
+        assert!(nan.iter().any(|v| v.is_nan()));
+        let inf = s.state_derivative(&Vector3::new(f64::INFINITY, 0.0, 1.0), &Vector3::zeros());
+        assert!(inf.iter().any(|v| !v.is_finite()));
+    }
+}
