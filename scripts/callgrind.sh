@@ -3,7 +3,8 @@
 # builds examples/examples/instructions.rs (release) and counts, under
 # `valgrind --tool=callgrind`, the instructions of one law (9) control step (10,000 steps, at
 # mu = 1 and mu = 0.75) and of
-# one 120 s formation run (law (9), constant leader, `gain` actuator, noise on). Each figure is
+# one 120 s formation run (law (9), constant leader, `gain` actuator, noise on; 4 and 1 RK4 steps
+# per hold). Each figure is
 # (count with K repetitions - count with none) / K, so process start-up is not counted.
 #   scripts/callgrind.sh            # prints instructions per step and per run
 set -euo pipefail
@@ -30,6 +31,8 @@ per() { # per WHAT K
 step="$(per step 10000)"
 step075="$(per step075 10000)"
 run="$(per run 1)"
+run1="$(per run1 1)"
 echo "law (9) control step, N = 2, f64, mu = 1: $step instructions"
 echo "law (9) control step, N = 2, f64, mu = 0.75: $step075 instructions"
 echo "120 s formation run, law (9), constant leader, gain actuator, noise on: $run instructions"
+echo "the same run with 1 RK4 step per hold (--steps-per-hold 1): $run1 instructions"

@@ -1,7 +1,8 @@
 //! The workload of `scripts/callgrind.sh`, a stable figure for regressions: `instructions step
 //! K` runs K control steps of law (9) (N = 2, f64, mu = 1, the formation-like regressor of
 //! `asmc-core/benches/control_step.rs`), `instructions step075 K` the same at mu = 0.75, `instructions run K` runs K 120 s formation runs
-//! (law (9), constant leader, `gain` actuator, noise on, seed 1). The script counts the
+//! (law (9), constant leader, `gain` actuator, noise on, seed 1; RK4 with 4 steps per hold, the
+//! default), `instructions run1 K` the same with 1 step per hold (`--steps-per-hold 1`). The script counts the
 //! instructions of K = 0 and K > 0 under callgrind and divides the difference by K, so that
 //! process start-up does not count.
 
@@ -44,8 +45,9 @@ fn steps(k: u64, mu: f64) -> f64 {
     acc
 }
 
-fn runs(k: u64) -> f64 {
-    let spec = RunSpec::paper(Scenario::Constant, ActuatorMode::Gain, 1);
+fn runs(k: u64, steps_per_hold: Option<u32>) -> f64 {
+    let mut spec = RunSpec::paper(Scenario::Constant, ActuatorMode::Gain, 1);
+    spec.steps_per_hold = steps_per_hold;
     let gains = GainOverrides::default();
     let mut acc = 0.0;
     for _ in 0..k {
@@ -62,9 +64,10 @@ fn main() -> ExitCode {
     let out = match (args.first().map(String::as_str), k) {
         (Some("step"), Some(k)) => steps(k, 1.0),
         (Some("step075"), Some(k)) => steps(k, 0.75),
-        (Some("run"), Some(k)) => runs(k),
+        (Some("run"), Some(k)) => runs(k, None),
+        (Some("run1"), Some(k)) => runs(k, Some(1)),
         _ => {
-            eprintln!("usage: instructions step|step075|run K");
+            eprintln!("usage: instructions step|step075|run|run1 K");
             return ExitCode::from(2);
         }
     };

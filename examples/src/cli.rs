@@ -267,6 +267,9 @@ pub struct FormationArgs {
     /// Controller rate in Hz [default: the scenario's, 30]
     #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     pub fs: Option<f64>,
+    /// RK4 steps per hold interval, 1 to 4096 [default: 4]
+    #[arg(long, value_name = "N")]
+    pub steps_per_hold: Option<u32>,
     /// Write the trace as CSV
     #[arg(long, value_name = "FILE", value_parser = NonEmptyStringValueParser::new())]
     pub csv: Option<String>,

@@ -94,6 +94,11 @@ impl FormationRun {
         }
         spec.t_end = a.t_end.unwrap_or(spec.t_end);
         spec.fs = a.fs.unwrap_or(spec.fs);
+        if let Some(n) = a.steps_per_hold {
+            let n = crate::run::check_steps_per_hold(n)
+                .map_err(|e| format!("--steps-per-hold: {e}"))?;
+            spec.steps_per_hold = Some(n);
+        }
         spec.validate()
             .map_err(|e| format!("run settings (--t-end, --fs or the scenario's `run`): {e}"))?;
         Ok(Self {

@@ -33,6 +33,36 @@ pub struct RunSpec {
     /// The plant, when it is not the paper's for `scenario` (e.g. read from a scenario file,
     /// [`crate::scenario`]); `None`: [`FormationParams::paper`].
     pub plant: Option<FormationParams<f64>>,
+    /// RK4 steps per hold interval, `1..=`[`MAX_STEPS_PER_HOLD`]; `None`: the default
+    /// [`DEFAULT_STEPS_PER_HOLD`]. A step chosen by the accuracy a comparison needs (the
+    /// `--steps-per-hold` option); not written to a report when `None`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps_per_hold: Option<u32>,
+}
+
+/// RK4 steps per hold interval of a run whose spec does not say: 4 (step `1 / (4 fs)`).
+pub const DEFAULT_STEPS_PER_HOLD: u32 = 4;
+
+/// The most RK4 steps per hold interval a spec may ask for.
+pub const MAX_STEPS_PER_HOLD: u32 = 4096;
+
+/// `n` if `1 <= n <= MAX_STEPS_PER_HOLD`, else an error naming `steps_per_hold`.
+///
+/// ```
+/// use asmc_examples::run::check_steps_per_hold;
+/// assert_eq!(check_steps_per_hold(1).unwrap(), 1);
+/// assert_eq!(check_steps_per_hold(0).unwrap_err().name, "steps_per_hold");
+/// ```
+pub fn check_steps_per_hold(n: u32) -> Result<u32, ParamError> {
+    if (1..=MAX_STEPS_PER_HOLD).contains(&n) {
+        Ok(n)
+    } else {
+        Err(ParamError::new(
+            "steps_per_hold",
+            f64::from(n),
+            format!("in 1..={MAX_STEPS_PER_HOLD} (RK4 steps per hold interval)"),
+        ))
+    }
 }
 
 impl RunSpec {
@@ -48,11 +78,22 @@ impl RunSpec {
             window: 20.0,
             noise_std: NOISE_STD,
             plant: None,
+            steps_per_hold: None,
         }
     }
 
-    /// Checks `t_end > 0`, `fs > 0`, `0 < window < t_end` and `noise_std >= 0` (all finite).
+    /// The RK4 steps per hold interval of this run: [`RunSpec::steps_per_hold`] or
+    /// [`DEFAULT_STEPS_PER_HOLD`].
+    pub fn rk4_steps_per_hold(&self) -> u32 {
+        self.steps_per_hold.unwrap_or(DEFAULT_STEPS_PER_HOLD)
+    }
+
+    /// Checks `t_end > 0`, `fs > 0`, `0 < window < t_end`, `noise_std >= 0` (all finite) and
+    /// `1 <= steps_per_hold <= MAX_STEPS_PER_HOLD`.
     pub fn validate(&self) -> Result<(), ParamError> {
+        if let Some(n) = self.steps_per_hold {
+            check_steps_per_hold(n)?;
+        }
         asmc_core::validate::positive("t_end", self.t_end)?;
         asmc_core::validate::positive("fs", self.fs)?;
         asmc_core::validate::positive("window", self.window)?;
@@ -191,9 +232,9 @@ fn v2<T: Real>(v: &Vector2<T>) -> [f64; 2] {
     [to_f64(v[0]), to_f64(v[1])]
 }
 
-/// Runs `ctrl` on `plant` as the spec says, with a sampled (ZOH) loop, RK4 with 4 steps per
-/// hold, controller states advanced by forward Euler, and the image box monitored after every
-/// integrator step.
+/// Runs `ctrl` on `plant` as the spec says, with a sampled (ZOH) loop, RK4 with
+/// [`RunSpec::rk4_steps_per_hold`] steps per hold (4 unless the spec says), controller states
+/// advanced by forward Euler, and the image box monitored after every integrator step.
 pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     design: &str,
     ctrl: &C,
@@ -202,7 +243,7 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
 ) -> Result<RunResult, ParamError> {
     let mut cfg = SampledConfig::<T, 2>::new(c(spec.t_end), c(spec.fs));
     cfg.integrator = Integrator::Rk4 {
-        max_step: c(1.0 / (4.0 * spec.fs)),
+        max_step: c(1.0 / (f64::from(spec.rk4_steps_per_hold()) * spec.fs)),
     };
     cfg.monitor = BoxMonitor::new(plant.box_lower(), plant.box_upper()).ok();
     let mut sensor = if spec.noise {

@@ -191,6 +191,7 @@ impl ScenarioFile {
             window: self.run.window,
             noise_std: self.run.noise_std,
             plant: Some(self.plant),
+            steps_per_hold: None,
         }
     }
 

@@ -171,6 +171,12 @@ fn unknown_options_and_missing_values_are_named() {
         refused(&p, &["--gain", "rho"], &["--gain", "NAME=VALUE"]);
         refused(
             &p,
+            &["--steps-per-hold", "0"],
+            &["--steps-per-hold", "1..=4096"],
+        );
+        refused(&p, &["--steps-per-hold", "-1"], &["-1"]);
+        refused(
+            &p,
             &["--scenario", "constant", "--scenario-file", "x.json"],
             &["--scenario"],
         );
