@@ -48,7 +48,7 @@ print(best)
 PY
 }
 
-rmse() { "$venv/bin/python" -c 'import json,sys; print(json.load(open(sys.argv[1]))["metrics"]["rmse_mm"])' "$1"; }
+rmse() { "$venv/bin/python" -c 'import json,sys; print(json.load(open(sys.argv[1]))["rmse_mm"])' "$1"; }
 
 asmc_run 256 1 >/dev/null
 ref="$(rmse "$tmp/asmc_256.json")"
@@ -77,8 +77,8 @@ cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.start
 print(f"machine: {cpu}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}")
 print(f"reference (asmc, RK4, 256 steps per hold): RMSE {ref:.6f} mm")
 rows = [
-    ("asmc, RK4, 4 steps per hold (default)", json.load(open(os.path.join(tmp, "asmc_4.json")))["metrics"]["rmse_mm"], t_default),
-    (f"asmc, RK4, {coarse} step(s) per hold (coarsest within 0.01 mm)", json.load(open(os.path.join(tmp, f"asmc_{coarse}.json")))["metrics"]["rmse_mm"], t_coarse),
+    ("asmc, RK4, 4 steps per hold (default)", json.load(open(os.path.join(tmp, "asmc_4.json")))["rmse_mm"], t_default),
+    (f"asmc, RK4, {coarse} step(s) per hold (coarsest within 0.01 mm)", json.load(open(os.path.join(tmp, f"asmc_{coarse}.json")))["rmse_mm"], t_coarse),
     ("scipy solve_ivp RK45, rtol 1e-6", sp["metrics"]["rmse_mm"], sp["best_s"]),
 ]
 for name, r, t in rows:
