@@ -1,4 +1,7 @@
-//! One full 120 s formation run of law (9) at 30 Hz (3601 samples, RMSE metrics included).
+//! One full 120 s formation run of law (9) at 30 Hz (3601 samples, RMSE metrics included): the
+//! paper's `lag` actuator in both scenarios, and the side-by-side comparison's run
+//! (`scripts/scipy-compare/`: constant leader, `gain` actuator) at the default 4 RK4 steps per
+//! hold and at 1 (`--steps-per-hold 1`).
 
 use asmc_examples::designs::run_design;
 use asmc_examples::{Design, GainOverrides, RunSpec};
@@ -13,6 +16,24 @@ fn bench(c: &mut Criterion) {
         ("formation_120s_law9_varying", Scenario::Varying),
     ] {
         let spec = RunSpec::paper(scenario, ActuatorMode::Lag, 1);
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                run_design::<f64>(
+                    black_box(&Design::Law9 { mu: 1.0 }),
+                    &gains,
+                    black_box(&spec),
+                )
+                .unwrap()
+                .metrics
+            })
+        });
+    }
+    for (name, steps) in [
+        ("formation_120s_law9_gain_4_steps_per_hold", None),
+        ("formation_120s_law9_gain_1_step_per_hold", Some(1)),
+    ] {
+        let mut spec = RunSpec::paper(Scenario::Constant, ActuatorMode::Gain, 1);
+        spec.steps_per_hold = steps;
         c.bench_function(name, |b| {
             b.iter(|| {
                 run_design::<f64>(
