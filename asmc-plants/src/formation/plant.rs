@@ -174,11 +174,16 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
                 (self.command_in_effect(t, s) * self.beta(t) - s.velocity) / a.tau
             }
         };
+        // The discrete parts of a derivative are never read (integrators carry the base
+        // state's): an empty delay line instead of a copy of the pending one.
         FormationState {
             leader: s.leader.rate(vi[0], vi[1]),
             follower: s.follower.rate(vj[0], vj[1]),
             velocity,
-            ..*s
+            active: s.active,
+            last_command: s.last_command,
+            queue: CommandQueue::new(),
+            leader_stepped: s.leader_stepped,
         }
     }
 
