@@ -7,8 +7,10 @@
 //! - **inverse pair**: `x = to_constrained(zeta, t)` is finite, inside the set (`contains`, and
 //!   strictly inside `bounds(t)` when the map has them), and `to_unconstrained(x, t)` gives
 //!   `zeta` back (within `rtol (1 + |zeta_k|)` per channel, after the rounding of `x` itself:
-//!   a point whose `x` rounds onto a wall is skipped, see [`MapConformance::saturated`]);
-//!   a point on a wall of `bounds(t)` is refused by `to_unconstrained`;
+//!   a point whose `x` rounds onto a wall is skipped, see [`MapConformance::saturated`]; an
+//!   `x` beyond a wall by more than a few ulps is [`MapRule::ImageInside`]);
+//!   a point on a wall of `bounds(t)`, or beyond one by a quarter of the width, is refused by
+//!   `to_unconstrained`;
 //! - **Jacobian**: `jacobian(zeta, t)_k` is `dx_k/dzeta_k` (central difference), and
 //!   `dx_j/dzeta_k = 0` for `j != k` (componentwise);
 //! - **monotone**: `jacobian_k > 0`, finite;
@@ -16,7 +18,7 @@
 //!   difference in `t`);
 //! - **origin**: `to_constrained(origin(t), t) = 0`;
 //! - **uncertainty gain and scale**: `uncertainty_gain_k > 0`, finite, and
-//!   `1/(jacobian_k uncertainty_gain_k) <= s` with `s` the map's
+//!   `1/(jacobian_k uncertainty_gain_k) <= s (1 + rtol)` with `s` the map's
 //!   [`PerturbationScale`]: the perturbation reaches the `zeta` dynamics as
 //!   `J^{-1} alpha = g (D alpha)`, `|D_k| <= s`, which is what `q* = s alpha_bar + ...` of
 //!   reading 3 assumes. A scale that is too small is refused (it would make the certificates'
@@ -38,7 +40,7 @@
 
 use crate::certificate::PerturbationScale;
 use asmc_core::real::{c, to_f64};
-use asmc_core::{ConstraintMap, Real};
+use asmc_core::{validate, ConstraintMap, ParamError, Real};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -59,7 +61,11 @@ pub struct ConformanceConfig {
 impl ConformanceConfig {
     /// Times `0, 0.5, 2, 10, 40`, `zeta_k` in `-8 .. 8` (9 values), tolerances from the
     /// scalar's precision: `rtol = 1e4 eps` (`2e-12` for `f64`, `1e-3` for `f32`) and
-    /// `fd_rtol = 1e-6` (`f64`) or `2e-2` (`f32`).
+    /// `fd_rtol = 1e-6` (`f64`) or `3e-3` (`f32`). The difference's rounding (about
+    /// `eps^(2/3)` relative) is allowed for separately; `fd_rtol` bounds its truncation
+    /// `(h^2/6) |x'''/x'|`, `h = eps^(1/3) (1 + |zeta|)`: for `f32` at most about `1e-3` on
+    /// this grid for `|x'''/x'| <= 4`, with a margin of 3. The shipped maps and a tanh box pass
+    /// in `f32` with any `fd_rtol >= 1e-7`; a Jacobian 1 % off is refused.
     ///
     /// ```
     /// let cfg = asmc_verify::conformance::ConformanceConfig::for_scalar::<f32>();
@@ -71,7 +77,7 @@ impl ConformanceConfig {
             times: vec![0.0, 0.5, 2.0, 10.0, 40.0],
             zeta_values: vec![-8.0, -3.0, -1.0, -0.3, 0.1, 0.4, 1.5, 4.0, 8.0],
             rtol: 1e4 * eps,
-            fd_rtol: if eps < 1e-10 { 1e-6 } else { 2e-2 },
+            fd_rtol: if eps < 1e-10 { 1e-6 } else { 3e-3 },
         }
     }
 }
@@ -86,7 +92,7 @@ pub enum MapRule {
     ImageInside,
     /// `to_unconstrained(to_constrained(zeta))` is not `zeta`.
     RoundTrip,
-    /// A point on a wall of `bounds(t)` was accepted.
+    /// A point on or beyond a wall of `bounds(t)` was accepted.
     WallRefused,
     /// The Jacobian's diagonal is not `dx_k/dzeta_k`.
     JacobianDiagonal,
@@ -122,6 +128,53 @@ pub struct MapContractViolation {
     pub expected: f64,
     /// What the map gave.
     pub got: f64,
+}
+
+/// Why [`check_map`] did not pass a map: its settings check nothing, or the map broke a rule.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConformanceError {
+    /// The settings are invalid (no times, no `zeta` values, a tolerance not positive and
+    /// finite): a grid without points would pass any map.
+    #[error(transparent)]
+    Config(#[from] ParamError),
+    /// The map broke a rule of the contract.
+    #[error(transparent)]
+    Contract(#[from] MapContractViolation),
+}
+
+impl ConformanceError {
+    /// The broken rule, when the map broke one.
+    pub fn violation(&self) -> Option<&MapContractViolation> {
+        match self {
+            Self::Contract(v) => Some(v),
+            Self::Config(_) => None,
+        }
+    }
+}
+
+impl ConformanceConfig {
+    /// Checks the settings: at least one time and one `zeta` value, all finite, and
+    /// tolerances positive and finite.
+    ///
+    /// ```
+    /// let mut cfg = asmc_verify::conformance::ConformanceConfig::for_scalar::<f64>();
+    /// assert!(cfg.validate().is_ok());
+    /// cfg.times.clear();
+    /// assert_eq!(cfg.validate().unwrap_err().name(), "times");
+    /// ```
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (name, values) in [("times", &self.times), ("zeta_values", &self.zeta_values)] {
+            if values.is_empty() {
+                return Err(ParamError::new(name, "[]", "at least one value"));
+            }
+            for &v in values.iter() {
+                validate::finite(name, v)?;
+            }
+        }
+        validate::positive("rtol", self.rtol)?;
+        validate::positive("fd_rtol", self.fd_rtol)?;
+        Ok(())
+    }
 }
 
 /// What [`check_map`] saw of a conforming map.
@@ -200,8 +253,26 @@ where
         }
     }
     let bounds = map.bounds(t);
-    let on_wall = |k: usize| bounds.is_some_and(|(lo, hi)| x[k] <= lo[k] || x[k] >= hi[k]);
-    let saturated = (0..N).any(on_wall);
+    let eps = to_f64(T::default_epsilon());
+    let ulp = |w: f64| eps * w.abs().max(f64::MIN_POSITIVE);
+    // An image on a wall, or beyond it by no more than a few ulps (of the larger of the two
+    // walls: the rounding of the map's own arithmetic), is an interior point rounded onto it:
+    // the round trip cannot hold there, it is skipped. One beyond a wall by more is outside
+    // the set.
+    let mut saturated = false;
+    if let Some((lo, hi)) = bounds {
+        for k in 0..N {
+            let (l, h) = (to_f64(lo[k]), to_f64(hi[k]));
+            let r = 4.0 * ulp(l.abs().max(h.abs()));
+            if xf[k] < l - r {
+                return Err(v(MapRule::ImageInside, k, l, xf[k]));
+            }
+            if xf[k] > h + r {
+                return Err(v(MapRule::ImageInside, k, h, xf[k]));
+            }
+            saturated |= x[k] <= lo[k] || x[k] >= hi[k];
+        }
+    }
     if !saturated {
         if !map.contains(&x, t) {
             return Err(v(MapRule::ImageInside, 0, 1.0, 0.0));
@@ -213,29 +284,28 @@ where
             let (z, b) = (to_f64(zeta[k]), to_f64(back[k]));
             // The rounding of x_k, carried back through 1/J: a few ulps of x over J.
             let j = to_f64(map.jacobian(zeta, t)[k]).abs();
-            let ulp = to_f64(T::default_epsilon()) * xf[k].abs().max(f64::MIN_POSITIVE);
-            let tol = cfg.rtol * (1.0 + z.abs()) + 4.0 * ulp / j;
+            let tol = cfg.rtol * (1.0 + z.abs()) + 4.0 * ulp(xf[k]) / j;
             if !((b - z).abs() <= tol) {
                 return Err(v(MapRule::RoundTrip, k, z, b));
             }
         }
     }
     if let Some((lo, hi)) = bounds {
+        // On a wall and beyond it (by a quarter of the width): "on or outside" is refused.
         for k in 0..N {
-            let mut w = x;
-            w[k] = lo[k];
-            if map.to_unconstrained(&w, t).is_ok() {
-                return Err(v(MapRule::WallRefused, k, to_f64(lo[k]), 0.0));
-            }
-            w[k] = hi[k];
-            if map.to_unconstrained(&w, t).is_ok() {
-                return Err(v(MapRule::WallRefused, k, to_f64(hi[k]), 0.0));
+            let width = hi[k] - lo[k];
+            let quarter = width / c::<T>(4.0);
+            for wall in [lo[k], lo[k] - quarter, hi[k], hi[k] + quarter] {
+                let mut w = x;
+                w[k] = wall;
+                if map.to_unconstrained(&w, t).is_ok() {
+                    return Err(v(MapRule::WallRefused, k, to_f64(wall), 0.0));
+                }
             }
         }
     }
     let jac = map.jacobian(zeta, t);
     let gain = map.uncertainty_gain(zeta, t);
-    let eps = to_f64(T::default_epsilon());
     let mut jacobian_error: f64 = 0.0;
     let mut scale_needed: f64 = 0.0;
     for k in 0..N {
@@ -269,7 +339,7 @@ where
         scale_needed = scale_needed.max(1.0 / (jk * gk));
     }
     let claimed = map.perturbation_scale();
-    if !(scale_needed <= claimed * (1.0 + cfg.fd_rtol)) {
+    if !(scale_needed <= claimed * (1.0 + cfg.rtol)) {
         let k = (0..N)
             .max_by(|&a, &b| {
                 let f = |i: usize| 1.0 / (to_f64(jac[i]) * to_f64(gain[i]));
@@ -287,8 +357,8 @@ where
     let td = map.time_derivative(zeta, t).map(to_f64);
     for k in 0..N {
         let rounding = 4.0 * eps * xf.amax().max(1.0) / dt;
-        let scale = td[k].abs() + to_f64(jac[k]);
-        if !((dxdt[k] - td[k]).abs() <= cfg.fd_rtol * scale + rounding) {
+        // Relative to the derivative itself (a static map: the rounding alone).
+        if !((dxdt[k] - td[k]).abs() <= cfg.fd_rtol * dxdt[k].abs() + rounding) {
             return Err(v(MapRule::TimeDerivative, k, dxdt[k], td[k]));
         }
     }
@@ -300,14 +370,16 @@ where
 }
 
 /// Runs the contract's rules over the grid of `cfg` (and the origin at every time): `Ok` with
-/// what was seen, or the first broken rule.
+/// what was seen, or the first broken rule ([`ConformanceError::Contract`]); settings that
+/// check nothing (no times or no values) are refused first ([`ConformanceError::Config`]).
 pub fn check_map<T: Real, const N: usize, M>(
     map: &M,
     cfg: &ConformanceConfig,
-) -> Result<MapConformance, MapContractViolation>
+) -> Result<MapConformance, ConformanceError>
 where
     M: ConstraintMap<T, N> + PerturbationScale,
 {
+    cfg.validate()?;
     let vals = &cfg.zeta_values;
     let mut out = MapConformance {
         points: 0,
@@ -325,7 +397,7 @@ where
         for k in 0..N {
             let tol = cfg.rtol * (1.0 + to_f64(z0[k]).abs()) * to_f64(map.jacobian(&z0, t)[k]);
             if !(x0[k].abs() <= tol.max(4.0 * to_f64(T::default_epsilon()))) {
-                return Err(violation(MapRule::Origin, t, &z0, k, 0.0, x0[k]));
+                return Err(violation(MapRule::Origin, t, &z0, k, 0.0, x0[k]).into());
             }
         }
         let z0f = z0.map(to_f64);

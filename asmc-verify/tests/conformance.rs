@@ -6,7 +6,9 @@
 use asmc_constraints::{FunnelMap, IdentityMap, LogisticBox};
 use asmc_core::{ConstraintMap, ControlError, Real};
 use asmc_verify::certificate::PerturbationScale;
-use asmc_verify::conformance::{check_map, check_point, ConformanceConfig, MapRule};
+use asmc_verify::conformance::{
+    check_map, check_point, ConformanceConfig, ConformanceError, MapContractViolation, MapRule,
+};
 use nalgebra::{SVector, Vector2, Vector3};
 
 /// A user's box `-r_k < x_k < r_k` by `x = r tanh(zeta)`: `J = r (1 - tanh^2)`,
@@ -18,6 +20,8 @@ struct TanhBox<T: Real, const N: usize> {
     claimed_scale: f64,
     /// A factor on the Jacobian (1 unless a test breaks it).
     jacobian_factor: T,
+    /// The rule this instance breaks on purpose (`None`: a conforming map).
+    broken: Option<MapRule>,
 }
 
 impl<T: Real, const N: usize> TanhBox<T, N> {
@@ -27,6 +31,13 @@ impl<T: Real, const N: usize> TanhBox<T, N> {
             r,
             claimed_scale: 1.0 / min,
             jacobian_factor: T::one(),
+            broken: None,
+        }
+    }
+    fn breaking(rule: MapRule, r: SVector<T, N>) -> Self {
+        Self {
+            broken: Some(rule),
+            ..Self::new(r)
         }
     }
 }
@@ -36,7 +47,13 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for TanhBox<T, N> {
         let mut z = SVector::zeros();
         for k in 0..N {
             let s = x[k] / self.r[k];
-            if !(s.abs() < T::one()) {
+            // WallRefused: refuses the wall itself but accepts points beyond it.
+            let outside = if self.broken == Some(MapRule::WallRefused) {
+                s.abs() == T::one()
+            } else {
+                !(s.abs() < T::one())
+            };
+            if outside {
                 return Err(ControlError::OutsideConstraint {
                     t: asmc_core::real::to_f64(t),
                     component: k,
@@ -46,11 +63,27 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for TanhBox<T, N> {
                 });
             }
             z[k] = s.atanh();
+            if self.broken == Some(MapRule::RoundTrip) {
+                z[k] *= asmc_core::real::c::<T>(1.01);
+            }
         }
         Ok(z)
     }
     fn to_constrained(&self, zeta: &SVector<T, N>, _t: T) -> SVector<T, N> {
-        zeta.zip_map(&self.r, |z, r| r * z.tanh())
+        // ImageInside: large zeta is sent beyond the box (|x| up to 1.64 r at |zeta| = 8).
+        let spread = |z: T| match self.broken {
+            Some(MapRule::ImageInside) => T::one() + z * z / asmc_core::real::c::<T>(100.0),
+            _ => T::one(),
+        };
+        zeta.zip_map(&self.r, |z, r| r * z.tanh() * spread(z))
+    }
+    fn time_derivative(&self, zeta: &SVector<T, N>, _t: T) -> SVector<T, N> {
+        // TimeDerivative: a static map claiming to move.
+        match self.broken {
+            Some(MapRule::TimeDerivative) => self.r / asmc_core::real::c::<T>(100.0),
+            _ => SVector::zeros(),
+        }
+        .zip_map(zeta, |d, _| d)
     }
     fn jacobian(&self, zeta: &SVector<T, N>, _t: T) -> SVector<T, N> {
         zeta.zip_map(&self.r, |z, r| {
@@ -59,13 +92,22 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for TanhBox<T, N> {
         })
     }
     fn uncertainty_gain(&self, zeta: &SVector<T, N>, _t: T) -> SVector<T, N> {
+        let sign = if self.broken == Some(MapRule::UncertaintyGainPositive) {
+            -T::one()
+        } else {
+            T::one()
+        };
         zeta.map(|z| {
             let th = z.tanh();
-            T::one() / (T::one() - th * th)
+            sign / (T::one() - th * th)
         })
     }
     fn origin(&self, _t: T) -> SVector<T, N> {
-        SVector::zeros()
+        // Origin: a zeta0 that is not the image of x = 0.
+        match self.broken {
+            Some(MapRule::Origin) => SVector::repeat(asmc_core::real::c::<T>(0.1)),
+            _ => SVector::zeros(),
+        }
     }
     fn bounds(&self, _t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
         Some((-self.r, self.r))
@@ -75,6 +117,17 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for TanhBox<T, N> {
 impl<T: Real, const N: usize> PerturbationScale for TanhBox<T, N> {
     fn perturbation_scale(&self) -> f64 {
         self.claimed_scale
+    }
+}
+
+/// The broken rule of a map that must not pass.
+fn broken<T: Real, const N: usize, M>(map: &M, cfg: &ConformanceConfig) -> MapContractViolation
+where
+    M: ConstraintMap<T, N> + PerturbationScale,
+{
+    match check_map(map, cfg) {
+        Err(ConformanceError::Contract(v)) => v,
+        other => panic!("expected a broken rule, got {other:?}"),
     }
 }
 
@@ -137,7 +190,7 @@ fn a_wrong_split_of_the_scale_is_refused() {
     let mut m = TanhBox::new(Vector2::new(0.5, 0.25));
     // Claiming 1/max r instead of 1/min r: q* would be too small by a factor of 2 in alpha*.
     m.claimed_scale = 2.0;
-    let e = check_map(&m, &ConformanceConfig::for_scalar::<f64>()).unwrap_err();
+    let e = broken(&m, &ConformanceConfig::for_scalar::<f64>());
     assert_eq!(e.rule, MapRule::Scale);
     assert_eq!((e.component, e.expected), (1, 2.0));
     assert!((e.got - 4.0).abs() < 1e-9, "{e}");
@@ -151,11 +204,16 @@ fn a_wrong_split_of_the_scale_is_refused() {
 fn a_wrong_jacobian_is_refused() {
     let mut m = TanhBox::new(Vector2::new(0.5, 0.25));
     m.jacobian_factor = 1.01;
-    let e = check_map(&m, &ConformanceConfig::for_scalar::<f64>()).unwrap_err();
+    let e = broken(&m, &ConformanceConfig::for_scalar::<f64>());
     assert_eq!(e.rule, MapRule::JacobianDiagonal, "{e}");
     m.jacobian_factor = -1.0;
-    let e = check_map(&m, &ConformanceConfig::for_scalar::<f64>()).unwrap_err();
+    let e = broken(&m, &ConformanceConfig::for_scalar::<f64>());
     assert_eq!(e.rule, MapRule::Monotone, "{e}");
+    // In f32 too: a Jacobian 1 % off is outside the f32 difference's tolerance.
+    let mut m32 = TanhBox::new(Vector2::new(0.5f32, 0.25));
+    m32.jacobian_factor = 1.01;
+    let e = broken(&m32, &ConformanceConfig::for_scalar::<f32>());
+    assert_eq!(e.rule, MapRule::JacobianDiagonal, "{e}");
 }
 
 /// A norm ball `||x|| < r` by a radial map is not componentwise: refused with that rule.
@@ -202,6 +260,52 @@ impl PerturbationScale for RadialBall {
 
 #[test]
 fn a_radial_norm_ball_is_refused_as_not_componentwise() {
-    let e = check_map(&RadialBall, &ConformanceConfig::for_scalar::<f64>()).unwrap_err();
+    let e = broken(&RadialBall, &ConformanceConfig::for_scalar::<f64>());
     assert_eq!(e.rule, MapRule::Componentwise, "{e}");
 }
+
+#[test]
+fn a_map_breaking_one_rule_is_refused_with_that_rule_in_f64_and_f32() {
+    let rules = [
+        MapRule::ImageInside,
+        MapRule::WallRefused,
+        MapRule::RoundTrip,
+        MapRule::TimeDerivative,
+        MapRule::Origin,
+        MapRule::UncertaintyGainPositive,
+    ];
+    for rule in rules {
+        let m = TanhBox::breaking(rule, Vector3::new(0.5, 0.3, 1.2));
+        let e = broken(&m, &ConformanceConfig::for_scalar::<f64>());
+        assert_eq!(e.rule, rule, "{e}");
+        let m32 = TanhBox::breaking(rule, Vector3::new(0.5f32, 0.3, 1.2));
+        let e = broken(&m32, &ConformanceConfig::for_scalar::<f32>());
+        assert_eq!(e.rule, rule, "f32: {e}");
+    }
+    // The image outside is found where the map sends a large zeta, beyond the wall it names.
+    let m = TanhBox::breaking(MapRule::ImageInside, Vector3::new(0.5, 0.3, 1.2));
+    let e = broken(&m, &ConformanceConfig::for_scalar::<f64>());
+    assert!(e.zeta[e.component].abs() > 3.0 && e.got.abs() > e.expected.abs(), "{e}");
+    // A map accepting points beyond a wall (not on it) is refused at a point beyond it.
+    let m = TanhBox::breaking(MapRule::WallRefused, Vector3::new(0.5, 0.3, 1.2));
+    let e = broken(&m, &ConformanceConfig::for_scalar::<f64>());
+    assert!(e.expected.abs() > [0.5, 0.3, 1.2][e.component], "{e}");
+}
+
+#[test]
+fn settings_without_points_are_refused() {
+    let m = TanhBox::new(Vector2::new(0.5, 0.25));
+    let mut cfg = ConformanceConfig::for_scalar::<f64>();
+    cfg.zeta_values.clear();
+    match check_map(&m, &cfg) {
+        Err(ConformanceError::Config(e)) => assert_eq!(e.name(), "zeta_values"),
+        other => panic!("{other:?}"),
+    }
+    let mut cfg = ConformanceConfig::for_scalar::<f64>();
+    cfg.times.clear();
+    match check_map(&m, &cfg) {
+        Err(ConformanceError::Config(e)) => assert_eq!(e.name(), "times"),
+        other => panic!("{other:?}"),
+    }
+}
+
