@@ -185,7 +185,7 @@ pub fn verify_law9<const N: usize>(
     base: &CheckConfig<N>,
 ) -> Result<Report<N, LeakageLawParams<f64, N>>, CheckError> {
     let law = law9(c)?;
-    let cert = Theorem1::new(&law, &c.plant.assumptions());
+    let cert = Theorem1::new(&law, &c.plant.assumptions())?;
     report(c, base, "(9)", &law, &cert)
 }
 
@@ -196,7 +196,7 @@ pub fn verify_law19<const N: usize>(
     base: &CheckConfig<N>,
 ) -> Result<Report<N, LeakageLawParams<f64, N>>, CheckError> {
     let law = law19(c)?;
-    let cert = Theorem1::new(&law, &c.plant.assumptions());
+    let cert = Theorem1::new(&law, &c.plant.assumptions())?;
     report(c, base, "(19)", &law, &cert)
 }
 
@@ -206,6 +206,6 @@ pub fn verify_law21<const N: usize>(
     base: &CheckConfig<N>,
 ) -> Result<Report<N, BarrierLawParams<f64, N>>, CheckError> {
     let law = law21(c)?;
-    let cert = Theorem2::new(&law, &c.plant.assumptions());
+    let cert = Theorem2::new(&law, &c.plant.assumptions())?;
     report(c, base, "(21)", &law, &cert)
 }

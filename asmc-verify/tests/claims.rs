@@ -172,7 +172,7 @@ fn a_point_on_the_wall_fails_invariance() {
 fn barrier_claim_is_strict() {
     let c = case21();
     let law = law21(&c).unwrap();
-    let cert = Theorem2::new(&law, &c.plant.assumptions());
+    let cert = Theorem2::new(&law, &c.plant.assumptions()).unwrap();
     let x0 = c.x0();
     let cs = law.initial_state(0.0, &x0).unwrap();
     let ev0 = law.evaluate(0.0, &x0, &cs).unwrap();

@@ -285,7 +285,10 @@ fn a_map_breaking_one_rule_is_refused_with_that_rule_in_f64_and_f32() {
     // The image outside is found where the map sends a large zeta, beyond the wall it names.
     let m = TanhBox::breaking(MapRule::ImageInside, Vector3::new(0.5, 0.3, 1.2));
     let e = broken(&m, &ConformanceConfig::for_scalar::<f64>());
-    assert!(e.zeta[e.component].abs() > 3.0 && e.got.abs() > e.expected.abs(), "{e}");
+    assert!(
+        e.zeta[e.component].abs() > 3.0 && e.got.abs() > e.expected.abs(),
+        "{e}"
+    );
     // A map accepting points beyond a wall (not on it) is refused at a point beyond it.
     let m = TanhBox::breaking(MapRule::WallRefused, Vector3::new(0.5, 0.3, 1.2));
     let e = broken(&m, &ConformanceConfig::for_scalar::<f64>());
@@ -308,4 +311,3 @@ fn settings_without_points_are_refused() {
         other => panic!("{other:?}"),
     }
 }
-

@@ -161,7 +161,7 @@ const POINTWISE: [&str; 5] = [
 fn an_f32_law9_at_100_hz_on_a_user_plant_is_certified() {
     let law = law9_for!(f32);
     let plant = body::<f32>();
-    let cert = Theorem1::new(&law, &assumptions());
+    let cert = Theorem1::new(&law, &assumptions()).unwrap();
     let cfg = SampledCheckConfig::<f32, 3>::new(20.0, 100.0)
         .with_constraint(bx())
         .with_tolerances(1e-5, 1e-4);
@@ -214,7 +214,7 @@ fn an_f32_law9_at_100_hz_on_a_user_plant_is_certified() {
 fn an_f32_law9_in_continuous_time_is_certified() {
     let law = law9_for!(f32);
     let plant = body::<f32>();
-    let cert = Theorem1::new(&law, &assumptions());
+    let cert = Theorem1::new(&law, &assumptions()).unwrap();
     let mut cfg = CheckConfig::<3, f32>::new(20.0, 0.02).with_constraint(bx());
     (cfg.atol, cfg.rtol) = (1e-5, 1e-4);
     let x0 = Vector3::from(STARTS[1]).map(|v| v as f32);
@@ -236,7 +236,7 @@ fn an_f32_law9_in_continuous_time_is_certified() {
 fn an_exit_between_samples_fails_invariance() {
     let law = law9_for!(f32);
     let plant = body::<f32>();
-    let cert = Theorem1::new(&law, &assumptions());
+    let cert = Theorem1::new(&law, &assumptions()).unwrap();
     let mut cfg = SampledCheckConfig::<f32, 3>::new(2.0, 10.0)
         .with_constraint(bx())
         .with_tolerances(1e-5, 1e-4);
@@ -263,7 +263,7 @@ fn an_exit_between_samples_fails_invariance() {
 #[test]
 fn a_plant_without_output_rate_is_refused() {
     let law = law9_for!(f64);
-    let cert = Theorem1::new(&law, &assumptions());
+    let cert = Theorem1::new(&law, &assumptions()).unwrap();
     let p = NoRate(body());
     let s0 = (Vector3::new(0.1, 0.0, 0.0), Vector3::zeros());
     let e = check_trajectory(&p, &law, &cert, s0, &CheckConfig::new(1.0, 0.05)).unwrap_err();
@@ -354,7 +354,7 @@ fn theorems_1_and_2_certify_compositions_over_a_user_map() {
     )
     .unwrap();
     let law = leakage_law(c9.plant.model(), map, &c9.gains).unwrap();
-    let cert = Theorem1::new(&law, &c9.plant.assumptions());
+    let cert = Theorem1::new(&law, &c9.plant.assumptions()).unwrap();
     let plant = c9.plant.plant();
     let tanh_box = BoxParams {
         delta1: -r,
@@ -383,7 +383,7 @@ fn theorems_1_and_2_certify_compositions_over_a_user_map() {
     let rs = check_trajectory(
         &plant,
         &stock,
-        &Theorem1::new(&stock, &c9.plant.assumptions()),
+        &Theorem1::new(&stock, &c9.plant.assumptions()).unwrap(),
         plant.state(c9.x0()),
         &CheckConfig::new(c9.t_end, 0.02).with_constraint(c9.bx),
     )
@@ -394,7 +394,7 @@ fn theorems_1_and_2_certify_compositions_over_a_user_map() {
     let r = c21.bx.delta1.abs().zip_map(&c21.bx.delta2, f64::min);
     let map = TanhBox { r };
     let law = barrier_law(c21.plant.model(), map, &c21.gains).unwrap();
-    let cert = Theorem2::new(&law, &c21.plant.assumptions());
+    let cert = Theorem2::new(&law, &c21.plant.assumptions()).unwrap();
     let plant = c21.plant.plant();
     let tanh_box = BoxParams {
         delta1: -r,
@@ -455,7 +455,7 @@ impl Plant<f64, 3> for Jump {
 #[test]
 fn forced_steps_make_a_trajectory_inconclusive() {
     let law = law9_for!(f64);
-    let cert = Theorem1::new(&law, &assumptions());
+    let cert = Theorem1::new(&law, &assumptions()).unwrap();
     let p = Jump(body());
     let s0 = (Vector3::new(0.1, -0.1, 0.2), Vector3::zeros());
     let base = CheckConfig::new(2.0, 0.05).with_constraint(bx());

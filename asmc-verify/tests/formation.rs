@@ -156,7 +156,7 @@ fn law9_keeps_the_feature_in_the_image_box() {
         let p = plant(sc);
         let map = LogisticBox::new(p.box_lower(), p.box_upper()).unwrap();
         let law = leakage_law(p.model(), map, &LeakageLawParams::paper()).unwrap();
-        let cert = Theorem1::new(&law, &assumptions(&p, sc));
+        let cert = Theorem1::new(&law, &assumptions(&p, sc)).unwrap();
         let r = check_trajectory(&p, &law, &cert, p.initial_state(), &config(&p)).unwrap();
         let tag = format!("law (9), {sc:?}");
         println!("{tag}: asserted: invariance, horizon; Theorem 1 claims recorded only (vacuous at the paper's gains)");
@@ -212,7 +212,7 @@ fn law21_theorem2_on_the_formation() {
         let gains = BarrierLawParams::<f64, 2>::paper();
         let law = barrier_law(p.model(), map, &gains).unwrap();
         let a = assumptions(&p, sc);
-        let cert = Theorem2::new(&law, &a);
+        let cert = Theorem2::new(&law, &a).unwrap();
         let r = check_trajectory(&p, &law, &cert, p.initial_state(), &config(&p)).unwrap();
         let tag = format!("law (21), {sc:?}");
         println!("{tag}: asserted: invariance, horizon, T2.barrier, T2.27.reading2, the control bound; others recorded only");

@@ -85,7 +85,7 @@ fn initial_lyapunov(
     case: &Case<2, asmc_core::LeakageLawParams<f64, 2>>,
 ) -> (f64, f64, Theorem1Constants) {
     let law = law9(case).unwrap();
-    let cert = Theorem1::new(&law, &case.plant.assumptions());
+    let cert = Theorem1::new(&law, &case.plant.assumptions()).unwrap();
     let x0 = case.x0();
     let cs = law.initial_state(0.0, &x0).unwrap();
     let ev = law.evaluate(0.0, &x0, &cs).unwrap();

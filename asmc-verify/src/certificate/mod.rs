@@ -19,7 +19,10 @@
 //! `asmc_core::BarrierLaw<f64, ..>`).
 
 use asmc_core::real::to_f64;
-use asmc_core::{ConstraintMap, Controller, Evaluation, Real, SlidingSurface};
+use asmc_core::{
+    validate, ConstraintMap, Controller, ControllerParams, Evaluation, InputMap, InputScaling,
+    ParamError, Real, SlidingSurface,
+};
 use nalgebra::{DMatrix, SMatrix, SVector};
 
 mod claim;
@@ -166,4 +169,51 @@ impl<M: PerturbationScale + ?Sized> PerturbationScale for &M {
     fn perturbation_scale(&self) -> f64 {
         (**self).perturbation_scale()
     }
+}
+
+/// What both theorems assume of a composition and of the stated [`Assumptions`], checked by
+/// their constructors: the command `u = beta_lo^{-1} Phi^{-1} J v` (scaling
+/// [`InputScaling::InverseBetaLo`], input map [`InputMap::Jacobian`]: the proofs' `zeta`
+/// dynamics), `alpha_bar >= 0`, `0 < beta_lo <= beta_hi`, and `beta_lo` no smaller than the
+/// model's (the controller divides by the model's `beta_lo`, so `beta/beta_lo_model >= 1`
+/// needs every admissible `beta` above it).
+///
+/// [`Assumptions`]: crate::plant::Assumptions
+pub(crate) fn check_composition<T: Real, const N: usize>(
+    params: &ControllerParams<T, N>,
+    model_beta_lo: f64,
+    a: &crate::plant::Assumptions,
+) -> Result<(), ParamError> {
+    if params.scaling != InputScaling::InverseBetaLo {
+        return Err(ParamError::new(
+            "scaling",
+            format_args!("{:?}", params.scaling),
+            "InverseBetaLo (the theorems' u = beta_lo^-1 Phi^-1 J v)",
+        ));
+    }
+    if params.input_map != InputMap::Jacobian {
+        return Err(ParamError::new(
+            "input_map",
+            format_args!("{:?}", params.input_map),
+            "Jacobian (the theorems' J v)",
+        ));
+    }
+    validate::non_negative("alpha_bar", a.alpha_bar)?;
+    validate::positive("beta_lo", a.beta_lo)?;
+    validate::finite("beta_hi", a.beta_hi)?;
+    if !(a.beta_hi >= a.beta_lo) {
+        return Err(ParamError::new(
+            "beta_hi",
+            a.beta_hi,
+            format_args!(">= beta_lo = {}", a.beta_lo),
+        ));
+    }
+    if !(a.beta_lo >= model_beta_lo) {
+        return Err(ParamError::new(
+            "beta_lo",
+            a.beta_lo,
+            format_args!(">= the model's beta_lo = {model_beta_lo}"),
+        ));
+    }
+    Ok(())
 }

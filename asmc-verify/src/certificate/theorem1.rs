@@ -6,13 +6,13 @@
 //! ultimate bound, as printed and with the boundary-layer term of reading 4.
 
 use super::{
-    controller_sigma_rate, lambda_min, Certificate, ClaimSink, ClaimSpec, FlowPoint,
-    PerturbationScale,
+    check_composition, controller_sigma_rate, lambda_min, Certificate, ClaimSink, ClaimSpec,
+    FlowPoint, PerturbationScale,
 };
 use asmc_core::real::to_f64;
 use asmc_core::{
-    gain::LeakageGain, ConstraintMap, Controller, ControllerParams, ControllerState, Model,
-    PiSurface, Real, Saturation, SlidingSurface, ZeroReference,
+    gain::LeakageGain, validate, ConstraintMap, Controller, ControllerParams, ControllerState,
+    Model, ParamError, PiSurface, Real, Saturation, SlidingSurface, ZeroReference,
 };
 use serde::{Deserialize, Serialize};
 
@@ -88,7 +88,8 @@ impl Theorem1Constants {
 /// `S`, no reference (`kappa = 0`), the leakage gain (9), the saturation `sat(sigma/eps)`, in
 /// the scalar `T`.
 ///
-/// Theorem 1's assumptions on the parts, which the certificate relies on and does not check:
+/// Theorem 1's assumptions on the parts, which the certificate relies on and does not check
+/// (what it does check is listed at [`Theorem1::new`]):
 /// the model satisfies Assumption 1 for the plant (`||alpha|| <= h alpha_bar`,
 /// `beta_lo <= beta <= beta_hi`); the map meets the [`ConstraintMap`] contract with a constant
 /// origin and its [`PerturbationScale`] (`crate::conformance::check_map` checks both); the
@@ -138,7 +139,7 @@ pub type LeakageComposition<T, const N: usize, Mo, Ma, S> =
 ///
 /// [`ClaimReport::a_posteriori`]: super::ClaimReport::a_posteriori
 #[derive(Debug, Clone, Copy)]
-pub struct Theorem1<'a, const N: usize, Mo, Ma, S = PiSurface<f64, N>, T: Real = f64> {
+pub struct Theorem1<'a, const N: usize, Mo, Ma, T: Real = f64, S = PiSurface<T, N>> {
     law: &'a LeakageComposition<T, N, Mo, Ma, S>,
     /// The constants.
     pub k: Theorem1Constants,
@@ -192,7 +193,7 @@ pub const THEOREM1_CLAIMS: [ClaimSpec; 8] = [
     .conditional(0),
 ];
 
-impl<'a, const N: usize, Mo, Ma, S, T> Theorem1<'a, N, Mo, Ma, S, T>
+impl<'a, const N: usize, Mo, Ma, T, S> Theorem1<'a, N, Mo, Ma, T, S>
 where
     T: Real,
     Mo: Model<T, N>,
@@ -200,18 +201,39 @@ where
     S: SlidingSurface<T, N>,
 {
     /// The certificate for `law` under the stated assumptions, with `omega2 = omega1/2`.
+    ///
+    /// Refused ([`ParamError`] naming the parameter) when the composition or the assumptions
+    /// break what Theorem 1 assumes: `Gamma` not positive definite (`omega1 > 0` needs
+    /// `lambda_min(Gamma) > 0`), a scaling other than `InverseBetaLo` or an input map other
+    /// than `Jacobian`, `beta_hi < beta_lo`, or `beta_lo` below the model's.
+    ///
+    /// ```
+    /// use asmc_verify::{case::*, plant::Assumptions, strategy::*, Theorem1};
+    /// use proptest::{strategy::{Strategy, ValueTree}, test_runner::TestRunner};
+    /// let gains = leakage_gains::<2>(&LeakageGainSpace::informative());
+    /// let mut runner = TestRunner::deterministic();
+    /// let case = cases::<2, _>(&CaseSpace::standard(), gains).new_tree(&mut runner).unwrap().current();
+    /// let law = law9(&case).unwrap();
+    /// let a = case.plant.assumptions();
+    /// assert!(Theorem1::new(&law, &a).is_ok());
+    /// let wrong = Assumptions { beta_hi: 0.5 * a.beta_lo, ..a };
+    /// assert_eq!(Theorem1::new(&law, &wrong).unwrap_err().name(), "beta_hi");
+    /// ```
     pub fn new(
         law: &'a LeakageComposition<T, N, Mo, Ma, S>,
         a: &crate::plant::Assumptions,
-    ) -> Self {
+    ) -> Result<Self, ParamError> {
         Self::with_omega2(law, a, 0.5)
     }
-    /// The same with `omega2 = fraction * omega1`, `0 < fraction < 1`.
+    /// The same with `omega2 = fraction * omega1`, `0 < fraction < 1` (refused otherwise).
     pub fn with_omega2(
         law: &'a LeakageComposition<T, N, Mo, Ma, S>,
         a: &crate::plant::Assumptions,
         fraction: f64,
-    ) -> Self {
+    ) -> Result<Self, ParamError> {
+        validate::spd("Gamma", &law.params().gamma)?;
+        check_composition(law.params(), to_f64(law.model().beta_lo()), a)?;
+        validate::in_open("omega2_fraction", fraction, 0.0, 1.0)?;
         let q = a.q_star(law.map().perturbation_scale());
         let k = Theorem1Constants::new(
             lambda_min(&law.params().gamma),
@@ -221,7 +243,7 @@ where
             q,
             fraction,
         );
-        Self { law, k }
+        Ok(Self { law, k })
     }
 }
 
@@ -238,7 +260,7 @@ pub struct Theorem1Memory {
     pub layer_gain_sup: f64,
 }
 
-impl<const N: usize, Mo, Ma, S, T> Certificate<N, T> for Theorem1<'_, N, Mo, Ma, S, T>
+impl<const N: usize, Mo, Ma, T, S> Certificate<N, T> for Theorem1<'_, N, Mo, Ma, T, S>
 where
     T: Real,
     Mo: Model<T, N>,

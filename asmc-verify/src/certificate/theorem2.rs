@@ -5,13 +5,14 @@
 //! as printed and with reading 2's correction, `T2.27.reading2`).
 
 use super::{
-    controller_sigma_rate, Certificate, ClaimSink, ClaimSpec, FlowPoint, PerturbationScale,
+    check_composition, controller_sigma_rate, Certificate, ClaimSink, ClaimSpec, FlowPoint,
+    PerturbationScale,
 };
 use asmc_core::real::{c, to_f64};
 use asmc_core::{
     generator::{GeneratorState, TimeBaseGenerator},
-    BarrierGain, ConstraintMap, Controller, ControllerParams, ControllerState, Model, PiSurface,
-    Real, Reference, SlidingSurface, UnitVector,
+    validate, BarrierGain, ConstraintMap, Controller, ControllerParams, ControllerState, Model,
+    ParamError, PiSurface, Real, Reference, SlidingSurface, UnitVector,
 };
 use serde::{Deserialize, Serialize};
 
@@ -55,7 +56,7 @@ pub struct Theorem2Constants {
 /// holds strictly, `||e||` stays below (26)'s threshold and (26) is never evaluated; its pass
 /// is then vacuous, and reported as [`ClaimOutcome::NotEvaluated`](super::ClaimOutcome).
 #[derive(Debug, Clone, Copy)]
-pub struct Theorem2<'a, const N: usize, Mo, Ma, S = PiSurface<f64, N>, T: Real = f64> {
+pub struct Theorem2<'a, const N: usize, Mo, Ma, T: Real = f64, S = PiSurface<T, N>> {
     law: &'a BarrierComposition<T, N, Mo, Ma, S>,
     /// The constants.
     pub k: Theorem2Constants,
@@ -90,7 +91,7 @@ pub const THEOREM2_CLAIMS: [ClaimSpec; 5] = [
     ClaimSpec::new("T2.26", "Wdot <= 0 where ||e|| >= eps_t q~/(varrho + q~)").conditional(0),
 ];
 
-impl<'a, const N: usize, Mo, Ma, S, T> Theorem2<'a, N, Mo, Ma, S, T>
+impl<'a, const N: usize, Mo, Ma, T, S> Theorem2<'a, N, Mo, Ma, T, S>
 where
     T: Real,
     Mo: Model<T, N>,
@@ -98,10 +99,31 @@ where
     S: SlidingSurface<T, N>,
 {
     /// The certificate for `law` under the stated assumptions.
+    ///
+    /// Refused ([`ParamError`] naming the parameter) when the composition or the assumptions
+    /// break what Theorem 2 assumes: `Gamma` not symmetric positive semi-definite (law (21)
+    /// has `Gamma = 0`; the proof's `Wdot` only drops `-e^T Gamma e <= 0`), a scaling other
+    /// than `InverseBetaLo` or an input map other than `Jacobian`, `beta_hi < beta_lo`, or
+    /// `beta_lo` below the model's.
+    ///
+    /// ```
+    /// use asmc_verify::{case::*, plant::Assumptions, strategy::*, Theorem2};
+    /// use proptest::{strategy::{Strategy, ValueTree}, test_runner::TestRunner};
+    /// let gains = barrier_gains::<2>(&BarrierGainSpace::moderate());
+    /// let mut runner = TestRunner::deterministic();
+    /// let case = cases::<2, _>(&CaseSpace::standard(), gains).new_tree(&mut runner).unwrap().current();
+    /// let law = law21(&case).unwrap();
+    /// let a = case.plant.assumptions();
+    /// assert!(Theorem2::new(&law, &a).is_ok());
+    /// let low = Assumptions { beta_lo: 0.5 * a.beta_lo, ..a };
+    /// assert_eq!(Theorem2::new(&law, &low).unwrap_err().name(), "beta_lo");
+    /// ```
     pub fn new(
         law: &'a BarrierComposition<T, N, Mo, Ma, S>,
         a: &crate::plant::Assumptions,
-    ) -> Self {
+    ) -> Result<Self, ParamError> {
+        validate::spsd("Gamma", &law.params().gamma)?;
+        check_composition(law.params(), to_f64(law.model().beta_lo()), a)?;
         let k = Theorem2Constants {
             eps_t: to_f64(law.gain().eps_t()),
             varrho: to_f64(law.gain().varrho()),
@@ -109,7 +131,7 @@ where
             tc: to_f64(law.reference().tc()),
             q_star: a.q_star(law.map().perturbation_scale()),
         };
-        Self { law, k }
+        Ok(Self { law, k })
     }
 
     /// `p* = sup_t p(t) ||kappa(t)||` for `kappa(0) = kappa0`, by integrating the scalar
@@ -146,7 +168,7 @@ pub struct Theorem2Memory {
     pub q_tilde: f64,
 }
 
-impl<const N: usize, Mo, Ma, S, T> Certificate<N, T> for Theorem2<'_, N, Mo, Ma, S, T>
+impl<const N: usize, Mo, Ma, T, S> Certificate<N, T> for Theorem2<'_, N, Mo, Ma, T, S>
 where
     T: Real,
     Mo: Model<T, N>,
