@@ -18,7 +18,7 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 /// The check settings: claims every 20 ms over each case's horizon (as the Rust tests).
-fn check_config<const N: usize>() -> CheckConfig<N> {
+fn check_config<const N: usize>() -> CheckConfig<f64, N> {
     CheckConfig::new(20.0, 0.02)
 }
 

@@ -25,7 +25,7 @@ fn bench(c: &mut Criterion) {
         ("law9_theorem1_20s_x16_rtol1e-5", 1e-5, 1e-7),
         ("law9_theorem1_20s_x16_rtol1e-7", 1e-7, 1e-9),
     ] {
-        let cfg = CheckConfig::<2>::new(20.0, 0.1).with_integrator(Integrator::Dopri5 {
+        let cfg = CheckConfig::<f64, 2>::new(20.0, 0.1).with_integrator(Integrator::Dopri5 {
             rtol,
             atol,
             max_step: 0.1,

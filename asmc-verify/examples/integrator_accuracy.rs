@@ -69,7 +69,7 @@ fn main() {
         ),
         n,
     );
-    let base = CheckConfig::<2>::new(20.0, record_dt);
+    let base = CheckConfig::<f64, 2>::new(20.0, record_dt);
     let tight = base.with_integrator(Integrator::Dopri5 {
         rtol: 1e-11,
         atol: 1e-13,
@@ -99,7 +99,7 @@ fn main() {
     ];
     println!("{n} cases per law, 20 s, claims every {record_dt} s");
     for (law, run) in [("law (9)", 9), ("law (21)", 21)] {
-        let go = |cfg: &CheckConfig<2>| -> (Vec<TrajectoryReport>, f64) {
+        let go = |cfg: &CheckConfig<f64, 2>| -> (Vec<TrajectoryReport>, f64) {
             let t0 = Instant::now();
             let r = if run == 9 {
                 c9.iter()

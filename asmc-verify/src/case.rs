@@ -149,7 +149,7 @@ pub fn law21<const N: usize>(
     barrier_law(c.plant.model(), bx, &c.gains)
 }
 
-fn config<const N: usize, G>(c: &Case<N, G>, base: &CheckConfig<N>) -> CheckConfig<N> {
+fn config<const N: usize, G>(c: &Case<N, G>, base: &CheckConfig<f64, N>) -> CheckConfig<f64, N> {
     let mut cfg = *base;
     cfg.t_end = c.t_end;
     cfg.constraint = Some(c.bx);
@@ -160,7 +160,7 @@ fn config<const N: usize, G>(c: &Case<N, G>, base: &CheckConfig<N>) -> CheckConf
 /// files the result under the law's name: the common tail of every `verify_law*`.
 fn report<const N: usize, G, C, K>(
     c: &Case<N, G>,
-    base: &CheckConfig<N>,
+    base: &CheckConfig<f64, N>,
     name: &str,
     law: &C,
     cert: &K,
@@ -182,7 +182,7 @@ where
 /// Verifies Theorem 1's claims (and invariance of the box) for law (9) on a case.
 pub fn verify_law9<const N: usize>(
     c: &Case<N, LeakageLawParams<f64, N>>,
-    base: &CheckConfig<N>,
+    base: &CheckConfig<f64, N>,
 ) -> Result<Report<N, LeakageLawParams<f64, N>>, CheckError> {
     let law = law9(c)?;
     let cert = Theorem1::new(&law, &c.plant.assumptions())?;
@@ -193,7 +193,7 @@ pub fn verify_law9<const N: usize>(
 /// case's box, which law (19) does not claim.
 pub fn verify_law19<const N: usize>(
     c: &Case<N, LeakageLawParams<f64, N>>,
-    base: &CheckConfig<N>,
+    base: &CheckConfig<f64, N>,
 ) -> Result<Report<N, LeakageLawParams<f64, N>>, CheckError> {
     let law = law19(c)?;
     let cert = Theorem1::new(&law, &c.plant.assumptions())?;
@@ -203,7 +203,7 @@ pub fn verify_law19<const N: usize>(
 /// Verifies Theorem 2's claims (and invariance of the box) for law (21) on a case.
 pub fn verify_law21<const N: usize>(
     c: &Case<N, BarrierLawParams<f64, N>>,
-    base: &CheckConfig<N>,
+    base: &CheckConfig<f64, N>,
 ) -> Result<Report<N, BarrierLawParams<f64, N>>, CheckError> {
     let law = law21(c)?;
     let cert = Theorem2::new(&law, &c.plant.assumptions())?;

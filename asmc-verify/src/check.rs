@@ -1,5 +1,5 @@
 //! Checks over continuous-time trajectories, in the controller's scalar (`f64`, or `f32`:
-//! `CheckConfig<N, f32>`; claims are evaluated in `f64` from the `f32` signals).
+//! `CheckConfig<f32, N>`; claims are evaluated in `f64` from the `f32` signals).
 //!
 //! [`check_trajectory`] runs `asmc_core::sim::run_continuous` with an observer that, at every
 //! record instant, forms the [`FlowPoint`](crate::certificate::FlowPoint) (with `xdot` from the plant's vector field under the
@@ -107,7 +107,7 @@ impl std::error::Error for Verdict {}
     serialize = "T: Real + Serialize",
     deserialize = "T: Real + Deserialize<'de>"
 ))]
-pub struct CheckConfig<const N: usize, T: Real = f64> {
+pub struct CheckConfig<T: Real, const N: usize> {
     /// Horizon.
     pub t_end: f64,
     /// Spacing of the points at which claims are checked.
@@ -123,9 +123,10 @@ pub struct CheckConfig<const N: usize, T: Real = f64> {
     /// Relative tolerance of every inequality.
     pub rtol: f64,
     /// Whether an exit from the box is confirmed by re-running with a tightened integrator
-    /// (Dopri5, `rtol = 1e-10`, `atol = 1e-12`; for `f32` `100 eps` and `10 eps`) before it is
-    /// reported: a stiff approach to a wall can fool the step-size control at loose tolerances
-    /// into an exit the exact flow does not make.
+    /// (Dopri5, `rtol = 1e-10`, `atol = 1e-12`, `max_step = record_dt`; for `f32`, whose
+    /// tolerances cannot go below the defaults `100 eps` and `10 eps`, the step is tightened
+    /// instead: `max_step = record_dt/8`) before it is reported: a stiff approach to a wall can
+    /// fool the step-size control at loose tolerances into an exit the exact flow does not make.
     pub confirm_exits: bool,
 }
 
@@ -134,17 +135,36 @@ fn tolerance<T: Real>(v: f64, k: f64) -> T {
     c::<T>(v.max(k * to_f64(T::default_epsilon())))
 }
 
-impl<const N: usize, T: Real> CheckConfig<N, T> {
+/// Whether `T` is `f32`-like (its `eps` above `1e-10`).
+fn is_single<T: Real>() -> bool {
+    to_f64(T::default_epsilon()) > 1e-10
+}
+
+/// The inequality tolerances `(atol, rtol)` for claims on signals in the scalar `T`:
+/// `(1e-9, 1e-6)` for `f64`, `(1e-5, 1e-4)` for `f32` (about `80 eps` and `800 eps`: the `f32`
+/// signals carry about `1e-7` relative rounding, amplified by the claims' arithmetic).
+pub(crate) fn claim_tolerances<T: Real>() -> (f64, f64) {
+    if is_single::<T>() {
+        (1e-5, 1e-4)
+    } else {
+        (1e-9, 1e-6)
+    }
+}
+
+impl<T: Real, const N: usize> CheckConfig<T, N> {
     /// `t_end`, claims every `record_dt`, Dopri5 (`rtol = 1e-7`, `atol = 1e-9`; for `f32`
-    /// `100 eps` and `10 eps`), inequality tolerances `atol = 1e-9`, `rtol = 1e-6`.
+    /// `100 eps` and `10 eps`), inequality tolerances by scalar: `atol = 1e-9`, `rtol = 1e-6`
+    /// for `f64`, `1e-5` and `1e-4` for `f32`.
     ///
     /// ```
     /// use asmc_verify::check::CheckConfig;
-    /// let cfg: CheckConfig<2> = CheckConfig::new(20.0, 0.02); // f64
-    /// let cfg32 = CheckConfig::<2, f32>::new(20.0, 0.02);
+    /// let cfg: CheckConfig<f64, 2> = CheckConfig::new(20.0, 0.02); // f64
+    /// let cfg32 = CheckConfig::<f32, 2>::new(20.0, 0.02);
     /// assert!(cfg.confirm_exits && cfg32.confirm_exits);
+    /// assert_eq!((cfg.atol, cfg.rtol, cfg32.atol, cfg32.rtol), (1e-9, 1e-6, 1e-5, 1e-4));
     /// ```
     pub fn new(t_end: f64, record_dt: f64) -> Self {
+        let (atol, rtol) = claim_tolerances::<T>();
         Self {
             t_end,
             record_dt,
@@ -155,8 +175,8 @@ impl<const N: usize, T: Real> CheckConfig<N, T> {
             },
             constraint: None,
             u_max: None,
-            atol: 1e-9,
-            rtol: 1e-6,
+            atol,
+            rtol,
             confirm_exits: true,
         }
     }
@@ -275,7 +295,7 @@ pub fn check_trajectory<const N: usize, T, P, C, K>(
     ctrl: &C,
     cert: &K,
     x0: P::State,
-    cfg: &CheckConfig<N, T>,
+    cfg: &CheckConfig<T, N>,
 ) -> Result<TrajectoryReport, CheckError>
 where
     T: Real,
@@ -290,10 +310,17 @@ where
     );
     if exited && cfg.confirm_exits {
         let mut tight = *cfg;
+        // In f32 the tolerances are at their floor already (the re-run would repeat the first
+        // run): the step is tightened instead.
+        let max_step = if is_single::<T>() {
+            cfg.record_dt / 8.0
+        } else {
+            cfg.record_dt
+        };
         tight.integrator = Integrator::Dopri5 {
             rtol: tolerance(1e-10, 100.0),
             atol: tolerance(1e-12, 10.0),
-            max_step: c::<T>(cfg.record_dt),
+            max_step: c::<T>(max_step),
         };
         let mut r2 = check_once(plant, ctrl, cert, x0, &tight)?;
         r2.refined = true;
@@ -307,7 +334,7 @@ fn check_once<const N: usize, T, P, C, K>(
     ctrl: &C,
     cert: &K,
     x0: P::State,
-    cfg: &CheckConfig<N, T>,
+    cfg: &CheckConfig<T, N>,
 ) -> Result<TrajectoryReport, CheckError>
 where
     T: Real,

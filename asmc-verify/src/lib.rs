@@ -27,9 +27,10 @@
 //!   fails on it).
 //! - [`sampled`]: the loop as deployed: [`check_sampled`] runs the sampled-data loop
 //!   (zero-order hold at `fs`, forward-Euler controller states) in the controller's scalar
-//!   (`f32` or `f64`) on any plant, with the claims at every sample and the box also between
-//!   samples; [`sampled_band`] measures the quasi-sliding band, and `fit_power` its log-log
-//!   slope.
+//!   (`f32` or `f64`) on any plant, with the certificate's claims at the samples (pointwise
+//!   ones at every sample, envelopes after the first, conditional ones where their condition
+//!   holds) and, between samples, only the box, at the integrator's sub-step ends;
+//!   [`sampled_band`] measures the quasi-sliding band, and `fit_power` its log-log slope.
 //! - [`conformance`]: the `ConstraintMap` contract as a test a user runs on their own map
 //!   ([`conformance::check_map`]).
 //! - [`case`]: serializable cases and the paper's laws verified on them ([`verify_law9`],
@@ -109,7 +110,7 @@
 //! let mut runner = TestRunner::new(ProptestConfig::with_cases(4));
 //! runner.run(&cases::<2, _>(&space, leakage_gains::<2>(&LeakageGainSpace::informative())), |case| {
 //!     let law = law9(&case).unwrap();
-//!     let cert = SigmaEnergy(&law, case.plant.assumptions().q_star(case.bx.lambda_inv_norm()));
+//!     let cert = SigmaEnergy(&law, case.plant.assumptions().q_star(case.bx.perturbation_scale()));
 //!     let plant = case.plant.plant();
 //!     let r = check_trajectory(&plant, &law, &cert, plant.state(case.x0()), &CheckConfig::new(case.t_end, 0.05)).unwrap();
 //!     prop_assert!(r.holds(), "{:?}", r.failed());

@@ -3,14 +3,24 @@
 //! with `ControllerUpdate::ForwardEuler`), in the controller's own scalar (`f32` or `f64`), on
 //! any plant.
 //!
-//! - [`check_sampled`]: a certificate's claims at every sample (with `xdot` from the plant's
-//!   vector field under the command just latched, [`Plant::output_rate`]), and the generic
-//!   claims of [`crate::check`]: invariance of the box at every sample *and on the continuous
-//!   plant between samples* (the box is monitored after every integrator step of each hold: an
-//!   exit between two samples stops the run there and fails `invariance`), the horizon, and a
-//!   control bound. The certificate is not evaluated between samples: the deployed controller
-//!   computes nothing there (its command and state are held), so a claim about its signals
-//!   has no value between samples to check.
+//! - [`check_sampled`]: what is evaluated, and where:
+//!   - at every sample `t_k` (with `xdot` from the plant's vector field under the command just
+//!     latched, [`Plant::output_rate`]): the certificate's pointwise claims (for [`Theorem1`],
+//!     the `Vdot` inequalities (17)), the box (`invariance`) and the control bound;
+//!     the envelope claims at every sample after the first (at `t0` they are identities), and
+//!     the conditional claims only at the samples where their condition holds (the ultimate
+//!     bounds from their ultimate time on, `T1.17.outside_layer` outside the layer): a run may
+//!     evaluate them at few samples or none, which their coverage allows;
+//!   - between samples, **only the box**: at the end of every integrator sub-step of each hold
+//!     (RK4, 8 per hold by default), not continuously: an exit and return within one sub-step
+//!     is not seen. An exit stops the run there and fails `invariance`;
+//!   - at the end, the horizon (the run completed).
+//!
+//!   Nothing of the certificate is evaluated between samples, so a pass says the claims held
+//!   at the samples, not along the continuous plant between them (the deployed controller
+//!   computes nothing there; its command and state are held).
+//!
+//! [`Theorem1`]: crate::Theorem1
 //! - [`sampled_band`]: the quasi-sliding band `sup_{t >= t_settle} ||sigma(t_k)||` of a run,
 //!   which shrinks with the sampling period, and [`fit_power`] for its log-log slope.
 
@@ -50,15 +60,16 @@ pub struct SampledCheckConfig<T: Real, const N: usize> {
 
 impl<T: Real, const N: usize> SampledCheckConfig<T, N> {
     /// `t_end` at `fs` Hz, forward-Euler controller states, RK4 with 8 steps per hold, no box,
-    /// inequality tolerances `atol = 1e-9`, `rtol = 1e-6` (an `f32` controller needs looser
-    /// ones: its signals carry about `1e-7` relative rounding).
+    /// inequality tolerances by scalar: `atol = 1e-9`, `rtol = 1e-6` for `f64`, `1e-5` and
+    /// `1e-4` for `f32` (its signals carry about `1e-7` relative rounding).
     ///
     /// ```
     /// use asmc_verify::sampled::SampledCheckConfig;
     /// let cfg = SampledCheckConfig::<f32, 3>::new(20.0, 100.0);
-    /// assert_eq!(cfg.fs, 100.0);
+    /// assert_eq!((cfg.fs, cfg.atol, cfg.rtol), (100.0, 1e-5, 1e-4));
     /// ```
     pub fn new(t_end: f64, fs: f64) -> Self {
+        let (atol, rtol) = crate::check::claim_tolerances::<T>();
         Self {
             t_end,
             fs,
@@ -68,8 +79,8 @@ impl<T: Real, const N: usize> SampledCheckConfig<T, N> {
             update: ControllerUpdate::ForwardEuler,
             constraint: None,
             u_max: None,
-            atol: 1e-9,
-            rtol: 1e-6,
+            atol,
+            rtol,
         }
     }
     /// Checks invariance of `b` at every sample and between samples.
@@ -95,8 +106,9 @@ fn monitor<T: Real, const N: usize>(b: &BoxParams<N>) -> Result<BoxMonitor<T, N>
 }
 
 /// Runs the deployed sampled loop (`plant` from state `x0`, `ctrl` at `cfg.fs` with a perfect
-/// sensor) and checks `cert`'s claims at every sample, and the generic claims at every sample
-/// and (invariance) between samples; see the [module docs](self). Any scalar, any plant that
+/// sensor) and checks `cert`'s claims at the samples (each where it applies), the generic
+/// claims at every sample, and the box alone at the integrator's sub-steps between samples;
+/// see the [module docs](self). Any scalar, any plant that
 /// implements [`Plant::output_rate`]. The report's `points` are the samples taken.
 pub fn check_sampled<T, const N: usize, P, C, K>(
     plant: &P,

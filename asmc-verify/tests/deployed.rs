@@ -162,9 +162,7 @@ fn an_f32_law9_at_100_hz_on_a_user_plant_is_certified() {
     let law = law9_for!(f32);
     let plant = body::<f32>();
     let cert = Theorem1::new(&law, &assumptions()).unwrap();
-    let cfg = SampledCheckConfig::<f32, 3>::new(20.0, 100.0)
-        .with_constraint(bx())
-        .with_tolerances(1e-5, 1e-4);
+    let cfg = SampledCheckConfig::<f32, 3>::new(20.0, 100.0).with_constraint(bx());
     for w0 in STARTS {
         let x0 = Vector3::from(w0).map(|v| v as f32);
         let r = check_sampled(&plant, &law, &cert, (x0, Vector3::zeros()), &cfg).unwrap();
@@ -215,8 +213,7 @@ fn an_f32_law9_in_continuous_time_is_certified() {
     let law = law9_for!(f32);
     let plant = body::<f32>();
     let cert = Theorem1::new(&law, &assumptions()).unwrap();
-    let mut cfg = CheckConfig::<3, f32>::new(20.0, 0.02).with_constraint(bx());
-    (cfg.atol, cfg.rtol) = (1e-5, 1e-4);
+    let cfg = CheckConfig::<f32, 3>::new(20.0, 0.02).with_constraint(bx());
     let x0 = Vector3::from(STARTS[1]).map(|v| v as f32);
     let r = check_trajectory(&plant, &law, &cert, (x0, Vector3::zeros()), &cfg).unwrap();
     println!(
@@ -237,9 +234,7 @@ fn an_exit_between_samples_fails_invariance() {
     let law = law9_for!(f32);
     let plant = body::<f32>();
     let cert = Theorem1::new(&law, &assumptions()).unwrap();
-    let mut cfg = SampledCheckConfig::<f32, 3>::new(2.0, 10.0)
-        .with_constraint(bx())
-        .with_tolerances(1e-5, 1e-4);
+    let mut cfg = SampledCheckConfig::<f32, 3>::new(2.0, 10.0).with_constraint(bx());
     cfg.integrator = Integrator::Rk4 { max_step: 1e-3 };
     let x0 = Vector3::new(0.0f32, 0.0, 0.45);
     let r = check_sampled(&plant, &law, &cert, (x0, Vector3::zeros()), &cfg).unwrap();

@@ -65,7 +65,7 @@ fn assumptions(p: &Formation, sc: Scenario) -> Assumptions {
     }
 }
 
-fn config(p: &Formation) -> CheckConfig<2> {
+fn config(p: &Formation) -> CheckConfig<f64, 2> {
     CheckConfig::new(T_END, RECORD_DT).with_constraint(bx(p))
 }
 

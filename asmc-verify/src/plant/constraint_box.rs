@@ -19,8 +19,10 @@ impl<const N: usize> BoxParams<N> {
     pub fn lambda(&self) -> SVector<f64, N> {
         self.delta2 - self.delta1
     }
-    /// `||Lambda^{-1}|| = 1 / min_k (delta2_k - delta1_k)` (induced 2-norm of a diagonal).
-    pub fn lambda_inv_norm(&self) -> f64 {
+    /// The logistic box's [`PerturbationScale`](crate::certificate::PerturbationScale)
+    /// `||Lambda^{-1}|| = 1 / min_k (delta2_k - delta1_k)` (induced 2-norm of a diagonal), the
+    /// same value `LogisticBox::perturbation_scale` gives.
+    pub fn perturbation_scale(&self) -> f64 {
         1.0 / self.lambda().min()
     }
     /// The state with "signed fractions" `s_k in (-1, 1)`: `s_k |delta1_k|` for `s_k < 0`,

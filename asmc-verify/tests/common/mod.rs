@@ -27,7 +27,7 @@ pub fn config(default_cases: u32, name: &'static str) -> Config {
 }
 
 /// The check settings used by the tests: claims every 20 ms, Dopri5 at rtol 1e-7.
-pub fn check_config() -> CheckConfig<2> {
+pub fn check_config() -> CheckConfig<f64, 2> {
     CheckConfig::new(20.0, 0.02)
 }
 
