@@ -25,9 +25,15 @@
 //! `min_evaluations = 0` ([`ClaimSpec::conditional`]).
 //!
 //! A trajectory on which the integrator **forced** a step (Dopri5 at its smallest step took a
-//! step that failed its error test, `StepStats::forced`) is not known to its tolerance: its
-//! [`Verdict`] is [`Verdict::Inconclusive`], never held, whatever its claims showed, and the
-//! strict check [`TrajectoryReport::strict`] fails on it.
+//! step that failed its error test, `StepStats::forced`) is not known to its tolerance after
+//! the first forced step (`StepStats::first_forced_at`): it is never held. A counterexample
+//! that does not rest on the inexact part still counts: a claim violated at or before the
+//! first forced step, or a pointwise claim ([`ClaimSpec::is_pointwise`]: an inequality at the
+//! evaluated state, such as the `Vdot` inequalities) violated anywhere, makes the verdict
+//! [`Verdict::Failed`]; otherwise it is [`Verdict::Inconclusive`], and the strict check
+//! [`TrajectoryReport::strict`] fails on it. The fixed-step RK4 has no error control and
+//! never forces a step, so a run with it (as [`crate::sampled::check_sampled`]'s default) is
+//! never inconclusive: its accuracy is the user's choice of `max_step`.
 
 use crate::certificate::{Certificate, ClaimIndexError, ClaimReport, ClaimSpec};
 use crate::claim_run::ClaimRun;
@@ -64,7 +70,10 @@ pub enum Verdict {
     /// Every claim established, on a trajectory integrated within its tolerance.
     Held,
     /// Some claims not established (violated, or evaluated fewer times than their coverage
-    /// demands), on a trajectory integrated within its tolerance.
+    /// demands), on a trajectory integrated within its tolerance; or, on a trajectory with
+    /// forced steps, claims violated where the violation does not rest on the inexact part
+    /// (at or before the first forced step, or a pointwise claim anywhere): only those are
+    /// listed then.
     Failed {
         /// Their names.
         claims: Vec<String>,
@@ -233,9 +242,13 @@ pub struct TrajectoryReport {
     /// Whether this is the re-run with a tightened integrator that confirmed (or refuted) an exit.
     pub refined: bool,
     /// Integrator steps taken although they failed the error test (`StepStats::forced`):
-    /// non-zero makes the verdict [`Verdict::Inconclusive`].
+    /// non-zero makes the verdict [`Verdict::Inconclusive`] unless a counterexample does not
+    /// rest on them (then [`Verdict::Failed`]).
     #[serde(default)]
     pub forced_steps: usize,
+    /// The time at which the first forced step started (`StepStats::first_forced_at`).
+    #[serde(default)]
+    pub first_forced_at: Option<f64>,
 }
 
 impl TrajectoryReport {
@@ -246,14 +259,31 @@ impl TrajectoryReport {
     pub fn holds(&self) -> bool {
         self.verdict() == Verdict::Held
     }
-    /// Held, failed (with the claims), or inconclusive (forced integrator steps; takes
-    /// precedence: claims observed on an inexact trajectory establish nothing).
+    /// Held, failed (with the claims), or inconclusive (forced integrator steps: a pass or a
+    /// failure observed after the first forced step establishes nothing, but a violation at
+    /// or before it, or of a pointwise claim, is a counterexample all the same: failed).
     pub fn verdict(&self) -> Verdict {
         let failed: Vec<String> = self.failed().into_iter().map(String::from).collect();
         if self.forced_steps > 0 {
-            Verdict::Inconclusive {
-                forced_steps: self.forced_steps,
-                failed,
+            let exact_until = self.first_forced_at.unwrap_or(f64::NEG_INFINITY);
+            let established: Vec<String> = self
+                .claims
+                .iter()
+                .filter(|c| {
+                    c.first_violation_t
+                        .is_some_and(|t| c.pointwise || t <= exact_until)
+                })
+                .map(|c| c.name.clone())
+                .collect();
+            if established.is_empty() {
+                Verdict::Inconclusive {
+                    forced_steps: self.forced_steps,
+                    failed,
+                }
+            } else {
+                Verdict::Failed {
+                    claims: established,
+                }
             }
         } else if failed.is_empty() {
             Verdict::Held

@@ -164,6 +164,7 @@ impl<'b, const N: usize, M> ClaimRun<'b, N, M> {
             u_sup: self.u_sup,
             refined: false,
             forced_steps: out.steps.forced,
+            first_forced_at: out.steps.first_forced_at,
         })
     }
 }

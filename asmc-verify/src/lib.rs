@@ -23,8 +23,8 @@
 //!   samples), plus box invariance, existence on the horizon and (optionally) a control bound.
 //!   Each claim's report has its worst margin, where and when, and, for bounds, the tightness
 //!   (observed worst over guaranteed). The [`Verdict`] is held, failed, or **inconclusive** when
-//!   the integrator forced a step that failed its tolerance ([`TrajectoryReport::strict`]
-//!   fails on it).
+//!   the integrator forced a step that failed its tolerance and no counterexample stands
+//!   without it ([`TrajectoryReport::strict`] fails on it).
 //! - [`sampled`]: the loop as deployed: [`check_sampled`] runs the sampled-data loop
 //!   (zero-order hold at `fs`, forward-Euler controller states) in the controller's scalar
 //!   (`f32` or `f64`) on any plant, with the certificate's claims at the samples (pointwise
@@ -67,8 +67,11 @@
 //! Theorem 1's (17) outside the layer and its ultimate bounds (`conditional(0)`), Theorem 2's
 //! (27) after `Tc` (`conditional(1)`) and (26) above the proof's threshold (`conditional(0)`:
 //! the proof's bound keeps `||e||` below it, and the tests assert that it is not evaluated).
-//! And no verdict rests on an inexact trajectory: a run on which the integrator forced a step
-//! that failed its tolerance is [`Verdict::Inconclusive`], whatever its claims showed.
+//! And no pass rests on an inexact trajectory: a run on which the integrator forced a step
+//! that failed its tolerance is never held; it is [`Verdict::Inconclusive`] unless a
+//! counterexample does not depend on the inexact part (a violation at or before the first
+//! forced step, or of a pointwise claim such as the `Vdot` inequalities), which makes it
+//! [`Verdict::Failed`]. The fixed-step RK4 has no error control and is never inconclusive.
 //!
 //! ## Verifying your own controller
 //!

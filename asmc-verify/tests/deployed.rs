@@ -14,11 +14,13 @@ mod common;
 use asmc_constraints::LogisticBox;
 use asmc_core::sim::Integrator;
 use asmc_core::{
-    barrier_law, leakage_law, BarrierLawParams, ConstraintMap, ControlError, FnModel,
-    LeakageLawParams, OutputLost, OutputRateError, Plant, Real,
+    barrier_law, leakage_law, BarrierLawParams, ConstraintMap, ControlError, ControllerState,
+    FnModel, LeakageLawParams, OutputLost, OutputRateError, Plant, Real,
 };
 use asmc_verify::case::{law9, Case};
-use asmc_verify::certificate::{PaperClaim, PerturbationScale, Theorem1, Theorem2};
+use asmc_verify::certificate::{
+    Certificate, ClaimSink, ClaimSpec, FlowPoint, PaperClaim, PerturbationScale, Theorem1, Theorem2,
+};
 use asmc_verify::check::{check_trajectory, CheckConfig, CheckError, Verdict};
 use asmc_verify::plant::{Assumptions, BoxParams};
 use asmc_verify::sampled::{check_sampled, sampled_band, SampledCheckConfig};
@@ -242,7 +244,9 @@ fn an_exit_between_samples_fails_invariance() {
     assert_eq!(r.stop, "constraint_violated", "{}", r.stop_detail);
     let inv = r.claim("invariance").unwrap();
     assert!(inv.outcome.is_violated(), "{inv:?}");
-    assert!(inv.worst_margin < 0.0);
+    // The exit is located onto the wall (event location): margin 0, a strict violation.
+    assert!(inv.worst_margin <= 0.0, "{inv:?}");
+    assert!(inv.worst_x.iter().any(|v| v.abs() >= HALF_WIDTH), "{inv:?}");
     // Between samples: the exit time is not a sample instant (samples are 0.1 s apart).
     let k = (inv.worst_t * 10.0).round();
     assert!(
@@ -422,8 +426,9 @@ fn theorems_1_and_2_certify_compositions_over_a_user_map() {
 
 /// A drift that jumps at `t = 0.5013` (between records), on the user's body: at tolerances
 /// below what the jump allows at Dopri5's smallest step (`1e-12` of the record interval: the
-/// error of a step across the jump is about `h 0.4 |e_i|`, above `1e-20` for every
-/// admissible `h`), the integrator forces steps, and the
+/// error of a step across the jump is about `h 0.4 |e_i|`, above the smallest admissible
+/// tolerances, `rtol = 100 eps`, `atol = 1e-20`, for every admissible `h`), the integrator
+/// forces steps, and the
 /// trajectory is inconclusive (never held; the strict check fails with the count); at the
 /// default tolerances the same run has no forced step.
 #[derive(Debug, Clone, Copy)]
@@ -463,7 +468,7 @@ fn forced_steps_make_a_trajectory_inconclusive() {
     assert_eq!(ok.forced_steps, 0);
     assert!(!matches!(ok.verdict(), Verdict::Inconclusive { .. }));
     let tight = base.with_integrator(Integrator::Dopri5 {
-        rtol: 1e-20,
+        rtol: 100.0 * f64::EPSILON,
         atol: 1e-20,
         max_step: 0.05,
     });
@@ -482,4 +487,91 @@ fn forced_steps_make_a_trajectory_inconclusive() {
     // Every claim may still be recorded as held: the verdict is not, and the JSON says why.
     let json = serde_json::to_value(&r).unwrap();
     assert_eq!(json["forced_steps"], r.forced_steps);
+}
+
+/// Claims on time alone, violated from their deadline on: "early" before the jump's forced
+/// step, "late" and "late_pointwise" after it (the last declared pointwise).
+const TIMED: [(ClaimSpec, f64); 3] = [
+    (ClaimSpec::new("early", "t <= 0.1"), 0.1),
+    (ClaimSpec::new("late", "t <= 1.0"), 1.0),
+    (
+        ClaimSpec::new("late_pointwise", "t <= 1.0 (declared pointwise)").pointwise(),
+        1.0,
+    ),
+];
+
+/// A certificate checking the claims of `TIMED` it is given.
+struct Timed {
+    specs: Vec<ClaimSpec>,
+    deadlines: Vec<f64>,
+}
+
+impl Timed {
+    fn of(which: &[usize]) -> Self {
+        Self {
+            specs: which.iter().map(|&i| TIMED[i].0).collect(),
+            deadlines: which.iter().map(|&i| TIMED[i].1).collect(),
+        }
+    }
+}
+
+impl Certificate<3> for Timed {
+    type State = ControllerState<Vector3<f64>, (), f64>;
+    type Memory = ();
+    fn claims(&self) -> &[ClaimSpec] {
+        &self.specs
+    }
+    fn lyapunov(&self, _: &FlowPoint<'_, 3, Self::State>) -> f64 {
+        0.0
+    }
+    fn lyapunov_rate(&self, _: &FlowPoint<'_, 3, Self::State>) -> f64 {
+        0.0
+    }
+    fn start(&self, _: &FlowPoint<'_, 3, Self::State>) {}
+    fn check(&self, p: &FlowPoint<'_, 3, Self::State>, _: &mut (), sink: &mut ClaimSink) {
+        for (i, d) in self.deadlines.iter().enumerate() {
+            sink.check(i, p.t, *d);
+        }
+    }
+}
+
+/// On a trajectory with forced steps, a violation at or before the first forced step, or of a
+/// pointwise claim, is still a counterexample (failed); one after it is inconclusive.
+#[test]
+fn counterexamples_before_the_forced_step_or_pointwise_stay_failed() {
+    let law = law9_for!(f64);
+    let p = Jump(body());
+    let s0 = (Vector3::new(0.1, -0.1, 0.2), Vector3::zeros());
+    let cfg = CheckConfig::new(2.0, 0.05)
+        .with_constraint(bx())
+        .with_integrator(Integrator::Dopri5 {
+            rtol: 100.0 * f64::EPSILON,
+            atol: 1e-20,
+            max_step: 0.05,
+        });
+    let run = |which: &[usize]| check_trajectory(&p, &law, &Timed::of(which), s0, &cfg).unwrap();
+    let r = run(&[1]);
+    let at = r.first_forced_at.expect("a forced step");
+    assert!(r.forced_steps > 0 && at > 0.1 && at < 1.0, "{at}");
+    let late = r.claim("late").unwrap();
+    assert!(late.first_violation_t.unwrap() > at);
+    assert!(
+        matches!(r.verdict(), Verdict::Inconclusive { .. }),
+        "{}",
+        r.verdict()
+    );
+    for which in [&[0, 1][..], &[2], &[0, 1, 2]] {
+        let r = run(which);
+        let expected: Vec<String> = which
+            .iter()
+            .filter(|&&i| i != 1)
+            .map(|&i| TIMED[i].0.name.to_string())
+            .collect();
+        assert_eq!(
+            r.verdict(),
+            Verdict::Failed { claims: expected },
+            "{which:?}"
+        );
+        assert!(r.strict().is_err());
+    }
 }

@@ -277,6 +277,9 @@ where
             // Cannot meet the tolerance: take the step anyway and let the caller's checks
             // (finiteness, constraints) judge the result.
             stats.forced += 1;
+            stats
+                .first_forced_at
+                .get_or_insert_with(|| crate::real::to_f64(t));
         }
         stats.accepted += 1;
         let mut y_next = tr.y_new;

@@ -38,7 +38,7 @@ pub enum Integrator<T: Real> {
 }
 
 /// Counters of one integration.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct StepStats {
     /// Accepted steps.
@@ -49,6 +49,13 @@ pub struct StepStats {
     /// Steps taken although they failed the error test at the smallest step (adaptive method
     /// only; counted in `accepted` too). Non-zero means the tolerance was not met somewhere.
     pub forced: usize,
+    /// The time at which the first forced step started (`None` when `forced == 0`): the
+    /// integration is within its tolerance up to there.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub first_forced_at: Option<f64>,
 }
 
 impl StepStats {

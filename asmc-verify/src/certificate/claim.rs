@@ -144,8 +144,8 @@ impl ClaimOutcome {
 /// A named claim.
 ///
 /// Build one with [`ClaimSpec::new`] and the flags [`ClaimSpec::bound`], [`ClaimSpec::strict`],
-/// [`ClaimSpec::a_posteriori`] and [`ClaimSpec::conditional`] (all `const`, so a certificate's
-/// claims can be a `const` array).
+/// [`ClaimSpec::a_posteriori`], [`ClaimSpec::pointwise`] and [`ClaimSpec::conditional`] (all
+/// `const`, so a certificate's claims can be a `const` array).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ClaimSpec {
     /// Short identifier.
@@ -163,6 +163,12 @@ pub struct ClaimSpec {
     /// case's parameters. Such a claim is weaker than a theorem's a priori bound: it is
     /// reported as such ([`ClaimReport::a_posteriori`]).
     pub is_a_posteriori: bool,
+    /// Whether the claim is an inequality on the vector field at the evaluated state (such as
+    /// `Vdot <= -omega1 V + c` at `(x, Kbar)`), not on the trajectory's history: a violation
+    /// is a counterexample at that state however accurately the trajectory reached it, so it
+    /// fails the verdict even on an inconclusive trajectory ([`crate::check::Verdict`]).
+    #[serde(default)]
+    pub is_pointwise: bool,
     /// How often a trajectory must evaluate the claim for a pass to count.
     #[serde(default)]
     pub coverage: Coverage,
@@ -183,8 +189,15 @@ impl ClaimSpec {
             is_bound: false,
             is_strict: false,
             is_a_posteriori: false,
+            is_pointwise: false,
             coverage: Coverage::Unconditional,
         }
+    }
+    /// Marks it pointwise: an inequality at the evaluated state, whose violation does not
+    /// depend on the trajectory's accuracy ([`ClaimSpec::is_pointwise`]).
+    pub const fn pointwise(mut self) -> Self {
+        self.is_pointwise = true;
+        self
     }
     /// Marks it a bound (tightness reported).
     pub const fn bound(mut self) -> Self {
@@ -234,6 +247,10 @@ pub struct ClaimReport {
     pub a_posteriori: bool,
     /// The coverage the claim's spec demands.
     pub coverage: Coverage,
+    /// Whether the claim is pointwise ([`ClaimSpec::is_pointwise`]).
+    pub pointwise: bool,
+    /// The time of its first violation (`None` unless violated).
+    pub first_violation_t: Option<f64>,
     /// Held (with the number of evaluations), violated (with the counts) or not evaluated.
     pub outcome: ClaimOutcome,
     /// The smallest `rhs - lhs` (negative: violated; `+inf` when not evaluated).
@@ -284,6 +301,10 @@ struct ClaimReportWire {
     #[serde(default)]
     a_posteriori: bool,
     coverage: Coverage,
+    #[serde(default)]
+    pointwise: bool,
+    #[serde(default)]
+    first_violation_t: Option<f64>,
     outcome: ClaimOutcome,
     #[serde(with = "nullable")]
     worst_margin: f64,
@@ -306,6 +327,8 @@ impl From<ClaimReport> for ClaimReportWire {
             strict: r.strict,
             a_posteriori: r.a_posteriori,
             coverage: r.coverage,
+            pointwise: r.pointwise,
+            first_violation_t: r.first_violation_t,
             outcome: r.outcome,
             worst_margin: r.worst_margin,
             worst_t: r.worst_t,
@@ -326,6 +349,8 @@ impl TryFrom<ClaimReportWire> for ClaimReport {
             strict: w.strict,
             a_posteriori: w.a_posteriori,
             coverage: w.coverage,
+            pointwise: w.pointwise,
+            first_violation_t: w.first_violation_t,
             outcome: w.outcome,
             worst_margin: w.worst_margin,
             worst_t: w.worst_t,

@@ -181,7 +181,7 @@ impl<M: PerturbationScale + ?Sized> PerturbationScale for &M {
 /// [`Assumptions`]: crate::plant::Assumptions
 pub(crate) fn check_composition<T: Real, const N: usize>(
     params: &ControllerParams<T, N>,
-    model_beta_lo: f64,
+    model_beta_lo: T,
     a: &crate::plant::Assumptions,
 ) -> Result<(), ParamError> {
     if params.scaling != InputScaling::InverseBetaLo {
@@ -208,11 +208,12 @@ pub(crate) fn check_composition<T: Real, const N: usize>(
             format_args!(">= beta_lo = {}", a.beta_lo),
         ));
     }
-    if !(a.beta_lo >= model_beta_lo) {
+    // Compared in the controller's scalar: an f32 model's 0.6 is the f32 rounding of 0.6.
+    if !(asmc_core::real::c::<T>(a.beta_lo) >= model_beta_lo) {
         return Err(ParamError::new(
             "beta_lo",
             a.beta_lo,
-            format_args!(">= the model's beta_lo = {model_beta_lo}"),
+            format_args!(">= the model's beta_lo = {}", to_f64(model_beta_lo)),
         ));
     }
     Ok(())

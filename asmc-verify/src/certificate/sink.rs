@@ -81,6 +81,8 @@ impl ClaimSink {
                     strict: s.is_strict,
                     a_posteriori: s.is_a_posteriori,
                     coverage: s.coverage,
+                    pointwise: s.is_pointwise,
+                    first_violation_t: None,
                     outcome: ClaimOutcome::NotEvaluated,
                     worst_margin: f64::INFINITY,
                     worst_t: f64::NAN,
@@ -163,10 +165,11 @@ impl ClaimSink {
     fn record(&mut self, i: usize, ok: bool, lhs: f64, rhs: f64) {
         let counts = &mut self.counts[i];
         counts.0 += 1;
+        let r = &mut self.reports[i];
         if !ok {
             counts.1 += 1;
+            r.first_violation_t.get_or_insert(self.t);
         }
-        let r = &mut self.reports[i];
         let margin = rhs - lhs;
         if self.bound[i] && rhs > 0.0 && lhs >= 0.0 {
             let q = lhs / rhs;

@@ -151,20 +151,21 @@ pub const THEOREM1_CLAIMS: [ClaimSpec; 8] = [
     ClaimSpec::new(
         "T1.17.printed",
         "Vdot <= -omega1 V + rho q*^2/2 (eq. 17, everywhere)",
-    ),
+    ).pointwise(),
     ClaimSpec::new(
         "T1.17.outside_layer",
         "Vdot <= -omega1 V + rho q*^2/2 where ||sigma|| >= eps",
     )
+    .pointwise()
     .conditional(0),
     ClaimSpec::new(
         "T1.17.layer_exact",
         "Vdot <= -omega1 V + rho q*^2/2 + Kbar h||f|| max(0, ||sigma|| - ||sigma||^2/eps)",
-    ),
+    ).pointwise(),
     ClaimSpec::new(
         "T1.17.layer_quarter",
         "Vdot <= -omega1 V + rho q*^2/2 + [||sigma|| < eps] Kbar h||f|| eps/4",
-    ),
+    ).pointwise(),
     ClaimSpec::new(
         "T1.envelope.printed",
         "V(t) <= V0 exp(-omega1 t) + rho q*^2 (1 - exp(-omega1 t))/(2 omega1)",
@@ -232,7 +233,7 @@ where
         fraction: f64,
     ) -> Result<Self, ParamError> {
         validate::spd("Gamma", &law.params().gamma)?;
-        check_composition(law.params(), to_f64(law.model().beta_lo()), a)?;
+        check_composition(law.params(), law.model().beta_lo(), a)?;
         validate::in_open("omega2_fraction", fraction, 0.0, 1.0)?;
         let q = a.q_star(law.map().perturbation_scale());
         let k = Theorem1Constants::new(

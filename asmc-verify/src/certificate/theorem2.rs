@@ -88,7 +88,9 @@ pub const THEOREM2_CLAIMS: [ClaimSpec; 5] = [
     )
     .bound()
     .conditional(1),
-    ClaimSpec::new("T2.26", "Wdot <= 0 where ||e|| >= eps_t q~/(varrho + q~)").conditional(0),
+    ClaimSpec::new("T2.26", "Wdot <= 0 where ||e|| >= eps_t q~/(varrho + q~)")
+        .pointwise()
+        .conditional(0),
 ];
 
 impl<'a, const N: usize, Mo, Ma, T, S> Theorem2<'a, N, Mo, Ma, T, S>
@@ -123,7 +125,7 @@ where
         a: &crate::plant::Assumptions,
     ) -> Result<Self, ParamError> {
         validate::spsd("Gamma", &law.params().gamma)?;
-        check_composition(law.params(), to_f64(law.model().beta_lo()), a)?;
+        check_composition(law.params(), law.model().beta_lo(), a)?;
         let k = Theorem2Constants {
             eps_t: to_f64(law.gain().eps_t()),
             varrho: to_f64(law.gain().varrho()),
