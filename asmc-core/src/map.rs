@@ -18,7 +18,8 @@ use nalgebra::SVector;
 /// The controller and the verification library (`asmc-verify`) rely on the following; a map
 /// that breaks a rule is not refused by the controller, it makes its certificates' claims
 /// false. `asmc_verify::conformance::check_map` checks every rule on a grid of points and times
-/// (and `check_point` at one point, for a proptest of one's own); run it on a new map.
+/// (a grid without points is refused), including points on and beyond the walls for rule 1,
+/// and `check_point` at one point, for a proptest of one's own; run it on a new map.
 ///
 /// 1. **Inverse pair.** For every `zeta` and `t`, `x = to_constrained(zeta, t)` is finite,
 ///    strictly inside the set ([`contains`](Self::contains), and strictly inside
