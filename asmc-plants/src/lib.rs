@@ -35,6 +35,7 @@
 
 pub mod formation;
 pub mod generic;
+pub mod ibvs;
 pub mod sensor;
 
 pub use formation::{
