@@ -374,6 +374,86 @@ pub struct AsmcCli {
     pub command: AsmcCommand,
 }
 
+/// The law of `asmc ibvs --law`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum IbvsLawArg {
+    /// Law (9).
+    #[value(name = "9")]
+    Law9,
+    /// Law (21).
+    #[value(name = "21")]
+    Law21,
+}
+
+/// The depth model of `asmc ibvs --depth`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DepthArg {
+    /// The true depths at every sample (a depth sensor).
+    Known,
+    /// The desired depths `Z = Z*` (outside Theorems 1 and 2).
+    Desired,
+}
+
+/// The output of `asmc ibvs`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum IbvsFormat {
+    /// A Markdown table.
+    #[default]
+    Markdown,
+    /// One JSON object.
+    Json,
+}
+
+fn floats<const K: usize>(s: &str) -> Result<[f64; K], String> {
+    let bad = || format!("expected {K} comma-separated finite numbers, got `{s}`");
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>().map_err(|_| bad()))
+        .collect::<Result<_, _>>()?;
+    let a: [f64; K] = v.try_into().map_err(|_| bad())?;
+    if a.iter().all(|x| x.is_finite()) {
+        Ok(a)
+    } else {
+        Err(bad())
+    }
+}
+
+/// Image-based visual servoing of a 6-DOF camera on three points: `asmc ibvs [OPTIONS]`.
+#[derive(Debug, Clone, Parser)]
+#[command(name = "ibvs", version, about = "Visual servoing of a 6-DOF camera on three points", long_about = None)]
+pub struct IbvsArgs {
+    /// Controller.
+    #[arg(long, value_enum, default_value = "9")]
+    pub law: IbvsLawArg,
+    /// How the controller's interaction matrix gets the depths.
+    #[arg(long, value_enum, default_value = "known")]
+    pub depth: DepthArg,
+    /// The target's velocity VX,VY,VZ in the world frame (m/s), unknown to the controller.
+    #[arg(long, value_parser = floats::<3>, default_value = "0,0,0", allow_hyphen_values = true)]
+    pub target_velocity: [f64; 3],
+    /// Initial offset from the desired pose in its frame: DX,DY,DZ (m),RX,RY,RZ (rotation vector, rad).
+    #[arg(long, value_parser = floats::<6>, default_value = "0.03,-0.02,-0.1,0.04,-0.03,0.2", allow_hyphen_values = true)]
+    pub initial: [f64; 6],
+    /// Camera noise (half a pixel at 800 px focal length).
+    #[arg(long, value_enum, default_value = "on")]
+    pub noise: OnOff,
+    /// Noise seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Run length (s).
+    #[arg(long, default_value_t = 10.0)]
+    pub t_end: f64,
+    /// Sampling rate (Hz).
+    #[arg(long, default_value_t = 30.0)]
+    pub fs: f64,
+    /// Write the figure (SVG) into this directory.
+    #[arg(long, value_parser = non_empty_path)]
+    pub plots: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: IbvsFormat,
+}
+
 /// The subcommands of `asmc`.
 #[derive(Debug, Clone, Subcommand)]
 pub enum AsmcCommand {
@@ -381,6 +461,8 @@ pub enum AsmcCommand {
     Run(FormationArgs),
     /// The Table 1 reproduction (the `table1` example).
     Table1(Table1Args),
+    /// Visual servoing of a 6-DOF camera on three points (a second application).
+    Ibvs(IbvsArgs),
 }
 
 #[cfg(test)]

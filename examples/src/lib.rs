@@ -7,6 +7,8 @@ pub mod cli;
 pub mod designs;
 pub mod file_error;
 mod gains;
+pub mod ibvs;
+pub mod ibvs_plots;
 pub mod link;
 pub mod output;
 pub mod plots;

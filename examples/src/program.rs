@@ -2,7 +2,7 @@
 //! Table 1 reproduction ([`table1`]), shared by the cargo examples and the `asmc` binary.
 //! Each returns a [`ProgramError`] that says how to exit ([`ProgramError::report`]).
 
-use crate::cli::{FormationArgs, FormationFormat, Table1Args, TableFormat};
+use crate::cli::{FormationArgs, FormationFormat, IbvsArgs, Table1Args, TableFormat};
 use crate::designs::run_design;
 use crate::output::{formation_json, formation_text, write_trace_csv};
 use crate::scenario::{figure_stem, GainsFile, ScenarioFile};
@@ -127,6 +127,45 @@ pub fn formation(a: &FormationArgs) -> Result<(), ProgramError> {
     match a.format {
         FormationFormat::Json => println!("{}", formation_json(&r, &o.scenario.name, &o.spec)),
         FormationFormat::Text => print!("{}", formation_text(&r, &o.scenario.name, &o.spec)),
+    }
+    Ok(())
+}
+
+/// The `asmc ibvs` program: one visual-servoing run, its report on stdout (Markdown or
+/// JSON) and, with `--plots DIR`, its figure.
+pub fn ibvs(a: &IbvsArgs) -> Result<(), ProgramError> {
+    use crate::cli::{DepthArg, IbvsFormat, IbvsLawArg, OnOff};
+    use crate::ibvs::{report_markdown, simulate_ibvs, DepthChoice, IbvsLaw, IbvsSpec};
+    let spec = IbvsSpec {
+        law: match a.law {
+            IbvsLawArg::Law9 => IbvsLaw::Law9,
+            IbvsLawArg::Law21 => IbvsLaw::Law21,
+        },
+        depth: match a.depth {
+            DepthArg::Known => DepthChoice::Known,
+            DepthArg::Desired => DepthChoice::Desired,
+        },
+        target_velocity: a.target_velocity,
+        initial_offset: a.initial,
+        noise: a.noise == OnOff::On,
+        seed: a.seed,
+        t_end: a.t_end,
+        fs: a.fs,
+    };
+    let run = simulate_ibvs(&spec).map_err(usage)?;
+    if let Some(dir) = &a.plots {
+        let path = crate::ibvs_plots::write_ibvs_figure(&run, dir).map_err(|e| {
+            let dir = dir.display();
+            ProgramError::Output(format!("cannot write figures into {dir}: {e}"))
+        })?;
+        eprintln!("wrote {}", path.display());
+    }
+    match a.format {
+        IbvsFormat::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&run.report).expect("a report serialises")
+        ),
+        IbvsFormat::Markdown => print!("{}", report_markdown(&run.report)),
     }
     Ok(())
 }

@@ -21,6 +21,16 @@ pub const RCOND_MIN: f64 = 1e-4;
 /// units squared) below which they count as collinear.
 pub const COLLINEAR_AREA_MIN: f64 = 1e-6;
 
+/// `a > b`; false when either is NaN.
+pub(crate) fn exceeds<T: PartialOrd>(a: T, b: T) -> bool {
+    a > b
+}
+
+/// `a >= b`; false when either is NaN.
+pub(crate) fn reaches<T: PartialOrd>(a: T, b: T) -> bool {
+    a >= b
+}
+
 /// Why a configuration of the camera and its three points cannot be servoed on.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum IbvsError {
@@ -75,7 +85,7 @@ pub enum IbvsError {
 /// ```
 pub fn project<T: Real>(index: usize, point_camera: &Vector3<T>) -> Result<Vector2<T>, IbvsError> {
     let z = point_camera[2];
-    if !(z > c(MIN_DEPTH)) {
+    if !exceeds(z, c(MIN_DEPTH)) {
         return Err(IbvsError::BehindCamera {
             point: index,
             depth: to_f64(z),
@@ -138,7 +148,7 @@ pub fn stacked_interaction<T: Real>(
 ) -> Result<Matrix6<T>, IbvsError> {
     let mut l = Matrix6::zeros();
     for i in 0..POINTS {
-        if !(z[i] > c(MIN_DEPTH)) {
+        if !exceeds(z[i], c(MIN_DEPTH)) {
             return Err(IbvsError::BehindCamera {
                 point: i,
                 depth: to_f64(z[i]),
@@ -190,11 +200,11 @@ pub fn check_interaction<T: Real>(
 ) -> Result<Matrix6<T>, IbvsError> {
     let l = stacked_interaction(s, z)?;
     let area = to_f64(image_triangle_area(s));
-    if !(area >= area_min) {
+    if !reaches(area, area_min) {
         return Err(IbvsError::Collinear { area, area_min });
     }
     let rcond = to_f64(reciprocal_condition(&l));
-    if !(rcond >= rcond_min) {
+    if !reaches(rcond, rcond_min) {
         return Err(IbvsError::Singular { rcond, rcond_min });
     }
     Ok(l)

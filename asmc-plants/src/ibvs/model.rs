@@ -100,8 +100,10 @@ impl<T: Real> Model<T, 6> for IbvsModel<T> {
 /// use asmc_plants::ibvs::input_gain_margin;
 /// use nalgebra::{Vector3, Vector6};
 /// let s = Vector6::new(-0.15, -0.1, 0.15, -0.1, 0.0, 0.15);
-/// let z = Vector3::new(1.0, 1.0, 1.0);
+/// let z = Vector3::new(1.0f64, 1.0, 1.0);
 /// assert!((input_gain_margin(&s, &z, &z).unwrap() - 1.0).abs() < 1e-12);
+/// // Z = Z* with every true depth doubled: G = L(Z) L(Z*)^-1 is not a multiple of I.
+/// assert!(input_gain_margin(&s, &(z * 2.0), &z).unwrap() < 1.0);
 /// ```
 pub fn input_gain_margin<T: Real>(
     s: &Vector6<T>,
@@ -110,7 +112,7 @@ pub fn input_gain_margin<T: Real>(
 ) -> Option<T> {
     let l_true = stacked_interaction(s, z_true).ok()?;
     let l_model = stacked_interaction(s, z_model).ok()?;
-    if !(reciprocal_condition(&l_model) > T::zero()) {
+    if !super::geometry::exceeds(reciprocal_condition(&l_model), T::zero()) {
         return None;
     }
     let g = l_true * l_model.try_inverse()?;

@@ -65,11 +65,11 @@ pub struct IbvsParams<T: Real> {
 }
 
 impl<T: Real> IbvsParams<T> {
-    /// The standard set-up: three points `(-0.15, -0.1)`, `(0.15, -0.1)`, `(0, 0.15)` in the
+    /// The standard set-up: three points `(-0.25, -0.2)`, `(0.25, -0.2)`, `(0, 0.25)` in the
     /// plane `Z_w = 0`; desired camera 1 m in front of it looking along `+Z_w` (so
-    /// `s* = [-0.15, -0.1, 0.15, -0.1, 0, 0.15]`, `Z* = 1`); image box `|x| < 0.4`,
-    /// `|y| < 0.3` (a 77 x 62 degree field of view); static target; initial pose displaced by
-    /// `(0.08, -0.06, -0.3)` m and rotated by the rotation vector `(0.1, -0.08, 0.3)` rad in
+    /// `s* = [-0.25, -0.2, 0.25, -0.2, 0, 0.25]`, `Z* = 1`); image box `|x| < 0.5`,
+    /// `|y| < 0.4` (a 90 x 77 degree field of view); static target; initial pose displaced by
+    /// `(0.03, -0.02, -0.1)` m and rotated by the rotation vector `(0.04, -0.03, 0.2)` rad in
     /// the desired camera's frame ([`IbvsParams::with_initial_offset`]).
     ///
     /// ```
@@ -79,22 +79,22 @@ impl<T: Real> IbvsParams<T> {
     pub fn standard() -> Self {
         let p = Self {
             target: [
-                Vector3::new(c(-0.15), c(-0.1), T::zero()),
-                Vector3::new(c(0.15), c(-0.1), T::zero()),
-                Vector3::new(T::zero(), c(0.15), T::zero()),
+                Vector3::new(c(-0.25), c(-0.2), T::zero()),
+                Vector3::new(c(0.25), c(-0.2), T::zero()),
+                Vector3::new(T::zero(), c(0.25), T::zero()),
             ],
             target_velocity: Vector3::zeros(),
             desired_position: Vector3::new(T::zero(), T::zero(), -T::one()),
             desired_rotation: UnitQuaternion::identity(),
             initial_position: Vector3::new(T::zero(), T::zero(), -T::one()),
             initial_rotation: UnitQuaternion::identity(),
-            image_lower: Vector2::new(c(-0.4), c(-0.3)),
-            image_upper: Vector2::new(c(0.4), c(0.3)),
+            image_lower: Vector2::new(c(-0.5), c(-0.4)),
+            image_upper: Vector2::new(c(0.5), c(0.4)),
             lose_outside_box: true,
         };
         p.with_initial_offset(
-            Vector3::new(c(0.08), c(-0.06), c(-0.3)),
-            Vector3::new(c(0.1), c(-0.08), c(0.3)),
+            Vector3::new(c(0.03), c(-0.02), c(-0.1)),
+            Vector3::new(c(0.04), c(-0.03), c(0.2)),
         )
     }
 
@@ -184,7 +184,7 @@ impl<T: Real> IbvsPlant<T> {
         for k in 0..2 {
             asmc_core::validate::finite(&format!("image_lower[{k}]"), p.image_lower[k])?;
             asmc_core::validate::finite(&format!("image_upper[{k}]"), p.image_upper[k])?;
-            if !(p.image_lower[k] < p.image_upper[k]) {
+            if !super::geometry::exceeds(p.image_upper[k], p.image_lower[k]) {
                 return Err(ParamError::new(
                     format!("image_upper[{k}]"),
                     asmc_core::real::to_f64(p.image_upper[k]),
@@ -416,7 +416,7 @@ mod tests {
         assert_eq!(IbvsPlant::new(p).unwrap_err().name, "target_velocity[2]");
         // Three collinear target points: a singular interaction matrix at every pose.
         let mut p = IbvsParams::<f64>::standard();
-        p.target[2] = Vector3::new(0.0, -0.1, 0.0);
+        p.target[2] = Vector3::new(0.0, -0.2, 0.0);
         assert_eq!(IbvsPlant::new(p).unwrap_err().name, "desired pose");
         // Behind the camera.
         let p = IbvsParams::<f64>::standard()

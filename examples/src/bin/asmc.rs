@@ -2,7 +2,7 @@
 //! example) and `asmc table1 [OPTIONS]` (the Table 1 reproduction); `asmc help` lists them.
 
 use asmc_examples::cli::{AsmcCli, AsmcCommand};
-use asmc_examples::program::{exit_code, formation, table1};
+use asmc_examples::program::{exit_code, formation, ibvs, table1};
 use clap::{CommandFactory, Parser};
 use std::process::ExitCode;
 
@@ -11,6 +11,7 @@ fn main() -> ExitCode {
     let (name, result) = match &cli.command {
         AsmcCommand::Run(a) => ("run", formation(a)),
         AsmcCommand::Table1(a) => ("table1", table1(a)),
+        AsmcCommand::Ibvs(a) => ("ibvs", ibvs(a)),
     };
     let mut cmd = AsmcCli::command();
     let mut sub = cmd
