@@ -422,11 +422,11 @@ pub fn report_markdown(r: &IbvsReport) -> String {
     let rows = [
         ("stop", r.stop_reason.clone()),
         (
-            "convergence time (max |s - s*| <= 0.005)",
+            "convergence time (max_k abs(s_k - s*_k) <= 0.005)",
             opt(r.convergence_time_s, " s"),
         ),
         (
-            "final feature error max |s - s*|",
+            "final feature error max_k abs(s_k - s*_k)",
             format!("{:.2e}", r.final_feature_error),
         ),
         (
