@@ -101,21 +101,34 @@ pub fn rmse<T: Real, const N: usize>(
     (n > 0).then(|| (sum / c::<T>(n as f64)).sqrt())
 }
 
-/// Mean absolute percentage error over the samples in the window,
-/// `100 sum_k (||e_k|| / scale) / n` with `scale > 0` the magnitude the error is relative to
-/// (the desired value's norm); `None` without a sample.
+/// Mean absolute percentage error **relative to one fixed scale** over the samples in the
+/// window, `100 sum_k (||e_k|| / scale) / n`: every error is divided by the same `scale` (the
+/// desired value's norm, say), not by the desired value at its own sample, so this is the
+/// mean error as a percentage of `scale`. `Ok(None)` without a sample; `scale` must be finite
+/// and `> 0` (a typed error naming `scale` otherwise). A NaN error gives a NaN result.
+///
+/// ```
+/// use asmc_core::metrics::{mape_pct, Window};
+/// use nalgebra::Vector2;
+/// let w = Window::new(0.0, 1.0)?;
+/// let s = [(0.0, Vector2::new(0.3, 0.4)), (1.0, Vector2::new(0.0, 0.1))];
+/// assert_eq!(mape_pct(&w, s, 2.0)?, Some(100.0 * (0.25 + 0.05) / 2.0));
+/// assert_eq!(mape_pct(&w, s, 0.0).unwrap_err().name(), "scale");
+/// # Ok::<(), asmc_core::ParamError>(())
+/// ```
 pub fn mape_pct<T: Real, const N: usize>(
     window: &Window<T>,
     errors: impl IntoIterator<Item = (T, SVector<T, N>)>,
     scale: T,
-) -> Option<T> {
+) -> Result<Option<T>, ParamError> {
+    validate::positive("scale", scale)?;
     let (sum, n) = errors
         .into_iter()
         .filter(|(t, _)| window.contains(*t))
         .fold((T::zero(), 0usize), |(s, n), (_, e)| {
             (s + squared_norm(&e).sqrt() / scale, n + 1)
         });
-    (n > 0).then(|| c::<T>(100.0) * sum / c::<T>(n as f64))
+    Ok((n > 0).then(|| c::<T>(100.0) * sum / c::<T>(n as f64)))
 }
 
 /// The effort per channel: the Euclidean norm of the sequence of commands **actually held**
@@ -149,7 +162,9 @@ pub struct Margin<T: Real> {
 
 /// The constraint margin over the samples in the window: the smallest
 /// `min(x_i - lower_i, upper_i - x_i)` over samples and channels, with the box of each sample
-/// (a funnel moves: pass its bounds at that time). `None` without a sample.
+/// (a funnel moves: pass its bounds at that time). `None` without a sample. A NaN distance
+/// (a NaN state or bound) is the answer wherever it occurs: the first one is returned, with
+/// its time and channel, since no margin is known then.
 pub fn constraint_margin<T: Real, const N: usize>(
     window: &Window<T>,
     samples: impl IntoIterator<Item = (T, SVector<T, N>, SVector<T, N>, SVector<T, N>)>,
@@ -160,7 +175,20 @@ pub fn constraint_margin<T: Real, const N: usize>(
             continue;
         }
         for i in 0..N {
-            let d = (x[i] - lower[i]).min(upper[i] - x[i]);
+            let (below, above) = (x[i] - lower[i], upper[i] - x[i]);
+            // `min` of nalgebra's scalars would drop a NaN: keep it explicitly.
+            let d = if !(below == below) || !(above == above) {
+                below + above
+            } else {
+                below.min(above)
+            };
+            if !(d == d) {
+                return Some(Margin {
+                    t,
+                    channel: i,
+                    distance: d,
+                });
+            }
             if best.is_none_or(|b| d < b.distance) {
                 best = Some(Margin {
                     t,
@@ -173,27 +201,83 @@ pub fn constraint_margin<T: Real, const N: usize>(
     best
 }
 
-/// The time the error's norm spent within `band` in the window, reading the samples as held
-/// (zero-order hold: sample `k` stands for `[t_k, t_{k+1})`, the last one until the window's
-/// end). Samples in time order. `None` without a sample.
+/// The time the error's norm spent within `band` (finite, `>= 0`) in the window, reading the
+/// samples as held (zero-order hold: sample `k` stands for `[t_k, t_{k+1})`, the last one
+/// until the window's end). The last sample before the window is held into it: it stands for
+/// `[start, t_first)` (for the whole window if no sample falls in it). Sample times must be
+/// finite and non-decreasing (a typed error naming `t` otherwise); samples after the window
+/// are not read. `Ok(None)` without a sample in or before the window. A NaN error norm in a
+/// sample that is held in the window makes the result NaN.
+///
+/// ```
+/// use asmc_core::metrics::{time_in_band, Window};
+/// use nalgebra::Vector1;
+/// let w = Window::new(1.0, 3.0)?;
+/// // Held from t = 0 into the window: [1, 2) is inside the band, [2, 3] is not.
+/// let s = [(0.0, Vector1::new(0.1)), (2.0, Vector1::new(5.0))];
+/// assert_eq!(time_in_band(&w, s, 1.0)?, Some(1.0));
+/// assert_eq!(time_in_band(&w, s, -1.0).unwrap_err().name(), "band");
+/// let unsorted = [(2.0, Vector1::new(0.1)), (1.5, Vector1::new(0.1))];
+/// assert_eq!(time_in_band(&w, unsorted, 1.0).unwrap_err().name(), "t");
+/// # Ok::<(), asmc_core::ParamError>(())
+/// ```
 pub fn time_in_band<T: Real, const N: usize>(
     window: &Window<T>,
     errors: impl IntoIterator<Item = (T, SVector<T, N>)>,
     band: T,
-) -> Option<T> {
+) -> Result<Option<T>, ParamError> {
+    validate::non_negative("band", band)?;
+    // NaN when the norm is NaN: `inside` is then unknown.
+    let status = |e: &SVector<T, N>| {
+        let norm = squared_norm(e).sqrt();
+        if !(norm == norm) {
+            None
+        } else {
+            Some(norm <= band)
+        }
+    };
+    let span = |inside: Option<bool>, from: T, to: T| match inside {
+        Some(true) => to - from,
+        Some(false) => T::zero(),
+        None => c::<T>(f64::NAN),
+    };
     let mut total = T::zero();
-    let mut previous: Option<(T, bool)> = None;
-    for (t, e) in errors.into_iter().filter(|(t, _)| window.contains(*t)) {
-        if let Some((t0, inside)) = previous {
-            if inside {
-                total += t - t0;
+    let mut last_t: Option<T> = None;
+    // The sample held at the latest time read: (its start in the window, its status).
+    let mut held: Option<(T, Option<bool>)> = None;
+    for (t, e) in errors {
+        validate::finite("t", t)?;
+        if let Some(before) = last_t {
+            if !(t >= before) {
+                return Err(ParamError::new(
+                    "t",
+                    crate::real::to_f64(t),
+                    format_args!(
+                        "non-decreasing sample times (after {})",
+                        crate::real::to_f64(before)
+                    ),
+                ));
             }
         }
-        previous = Some((t, squared_norm(&e).sqrt() <= band));
+        last_t = Some(t);
+        if t > window.end() + window.tolerance {
+            break;
+        }
+        if window.contains(t) {
+            if let Some((from, inside)) = held {
+                total += span(inside, from, t);
+            }
+            held = Some((t, status(&e)));
+        } else {
+            // Before the window: held into it from its start.
+            held = Some((window.start(), status(&e)));
+        }
     }
-    let (t_last, inside) = previous?;
-    if inside && window.end() > t_last {
-        total += window.end() - t_last;
+    let Some((from, inside)) = held else {
+        return Ok(None);
+    };
+    if window.end() > from {
+        total += span(inside, from, window.end());
     }
-    Some(total)
+    Ok(Some(total))
 }

@@ -286,7 +286,11 @@ pub fn metrics(trace: &[TraceRow], t_from: f64, t_end: f64, r_d_norm: f64) -> Me
         .unwrap_or(Vector2::repeat(f64::NAN));
     Metrics {
         rmse_mm: 1000.0 * metrics::rmse(&window, errors()).unwrap_or(f64::NAN),
-        mape_pct: metrics::mape_pct(&window, errors(), r_d_norm).unwrap_or(f64::NAN),
+        // A scale that is not positive gives no percentage: NaN, as without a sample.
+        mape_pct: metrics::mape_pct(&window, errors(), r_d_norm)
+            .ok()
+            .flatten()
+            .unwrap_or(f64::NAN),
         effort_b: effort[0],
         effort_w: effort[1],
         samples: trace.iter().filter(|r| window.contains(r.t)).count(),
