@@ -2,8 +2,9 @@
 //! sigma-modification) with its own typed error, written without copying any library body.
 use asmc_constraints::{IdentityMap, LogisticBox};
 use asmc_core::{
-    leakage_law, ControlError, Controller, FeedbackController, FnModel, Gain, GainContext, GainLaw,
-    LeakageGain, LeakageLawParams, Model, PiSurface, Saturation,
+    barrier_law, leakage_law, BarrierLawParams, ControlError, Controller, ControllerParams,
+    FeedbackController, FnModel, Gain, GainContext, GainLaw, InputScaling, LeakageGain,
+    LeakageLawParams, Model, PiSurface, Saturation,
 };
 use nalgebra::{Matrix2, Vector2};
 
@@ -156,4 +157,104 @@ fn a_user_gain_law_composes_and_reports_its_own_error() {
         other => panic!("expected the law's own error, got {other:?}"),
     }
     assert!(err.to_string().contains("sigma-modification"));
+}
+
+/// A model without an input bound (`beta_lo = 0`).
+#[derive(Debug, Clone, Copy)]
+struct NoInputBound;
+
+impl Model<f64, 2> for NoInputBound {
+    fn regressor(&self, _x: &Vector2<f64>) -> Matrix2<f64> {
+        Matrix2::identity()
+    }
+    fn alpha0(&self, _x: &Vector2<f64>) -> f64 {
+        0.0
+    }
+    fn beta_lo(&self) -> f64 {
+        0.0
+    }
+}
+
+/// Law (9)'s own rules (`Gamma` positive definite, `beta_lo > 0`) survive every swap: new
+/// parameters or a new model are checked against them, also after another part was swapped;
+/// the same parts from the builder carry no such rule.
+#[test]
+fn a_laws_rules_survive_the_swaps() {
+    let p = LeakageLawParams::<f64, 2>::paper();
+    let law9 = leakage_law(model(), boxed(), &p).unwrap();
+    assert!(law9.law_rules().gamma_definite() && law9.law_rules().beta_lo_positive());
+    // Gamma = 0 is semi-definite (Controller::new accepts it) but not law (9)'s Gamma.
+    let zero = ControllerParams::new();
+    assert_eq!(law9.with_params(zero).unwrap_err().name(), "Gamma");
+    let singular = zero.with_gamma(Matrix2::new(1.0, 0.0, 0.0, 0.0));
+    assert_eq!(law9.with_params(singular).unwrap_err().name(), "Gamma");
+    assert_eq!(
+        law9.with_map(IdentityMap)
+            .with_switching(Saturation::new(0.2).unwrap())
+            .with_params(zero)
+            .unwrap_err()
+            .name(),
+        "Gamma"
+    );
+    // beta_lo > 0 stays required even without the beta_lo normalisation.
+    let unit = law9
+        .with_params(law9.params().with_scaling(InputScaling::Unit))
+        .unwrap();
+    assert_eq!(unit.with_model(NoInputBound).unwrap_err().name(), "beta_lo");
+    // A positive definite Gamma is accepted, and the rules stay.
+    let faster = law9
+        .with_params(zero.with_gamma(Matrix2::identity() * 0.01))
+        .unwrap();
+    assert_eq!(faster.params().gamma, Matrix2::identity() * 0.01);
+    assert_eq!(faster.law_rules(), law9.law_rules());
+    // The builder imposes only Controller::new's rules: Gamma = 0 and beta_lo = 0 (unit
+    // scaling) are a valid composition there.
+    let built = Controller::builder(model(), boxed())
+        .surface(*law9.surface())
+        .gain(*law9.gain())
+        .switching(*law9.switching())
+        .build()
+        .unwrap();
+    assert!(!built.law_rules().gamma_definite());
+    assert!(built
+        .with_params(zero.with_scaling(InputScaling::Unit))
+        .unwrap()
+        .with_model(NoInputBound)
+        .is_ok());
+    // Law (21) keeps beta_lo > 0 whatever the scaling.
+    let law21 = barrier_law(model(), boxed(), &BarrierLawParams::paper()).unwrap();
+    assert!(!law21.law_rules().gamma_definite() && law21.law_rules().beta_lo_positive());
+    let law21_unit = law21
+        .with_params(ControllerParams::new().with_scaling(InputScaling::Unit))
+        .unwrap();
+    assert_eq!(
+        law21_unit.with_model(NoInputBound).unwrap_err().name(),
+        "beta_lo"
+    );
+}
+
+/// `.gamma()` and `.params()` commute: the `Gamma` given by `.gamma()` is built in either order.
+#[test]
+fn builder_gamma_and_params_commute() {
+    let b = Controller::builder(model(), boxed())
+        .surface(PiSurface::new(Vector2::repeat(0.2), 1.0).unwrap())
+        .gain(LeakageGain::new(0.025, 500.0, 0.01).unwrap())
+        .switching(Saturation::new(0.1).unwrap());
+    let gamma = Matrix2::identity() * 0.0005;
+    let params = ControllerParams::new()
+        .with_gamma(Matrix2::identity() * 3.0)
+        .with_scaling(InputScaling::Unit);
+    let first = b.gamma(gamma).params(params).build().unwrap();
+    let last = b.params(params).gamma(gamma).build().unwrap();
+    assert_eq!(first.params(), last.params());
+    assert_eq!(first.params().gamma, gamma);
+    assert_eq!(first.params().scaling, InputScaling::Unit);
+    // Without .gamma(), the parameters' own Gamma is built.
+    assert_eq!(
+        b.params(params).build().unwrap().params().gamma,
+        Matrix2::identity() * 3.0
+    );
+    // A user's test builds a gain context through its constructor.
+    let ctx = GainContext::new(0.0, Vector2::zeros()).with_e(Vector2::new(0.3, 0.4));
+    assert_eq!((ctx.e, ctx.h, ctx.dt), (Vector2::new(0.3, 0.4), 1.0, 0.0));
 }

@@ -14,13 +14,13 @@ use crate::switching::Switching;
 use crate::validate;
 use nalgebra::SVector;
 
-mod builder;
 mod feedback;
 mod params;
 pub mod preflight;
 mod state;
 
-pub use builder::{ControllerBuilder, Missing};
+pub mod builder;
+pub use builder::ControllerBuilder;
 pub use feedback::{Evaluation, FeedbackController, Signals, Step};
 pub use params::{BarrierPolicy, ControllerParams, InputMap, InputScaling};
 pub use preflight::{Preflight, PreflightConfig, PreflightError, PreflightWarning};
@@ -45,7 +45,12 @@ pub use state::{ControllerState, StateOf};
 /// `with_switching` or `with_params`, which keep every check: the parts are validated types,
 /// so swapping a map, surface, reference, gain or switching cannot break the composition's
 /// rules and returns the new controller; a new model or new parameters are checked again as
-/// [`Controller::new`] checks them.
+/// [`Controller::new`] checks them **and** against the rules of the law function that built
+/// the controller, which stay with it through every swap: a controller from
+/// [`leakage_law`](crate::leakage_law) keeps `Gamma` positive definite and `beta_lo > 0`
+/// (so `leakage_law(..)?.with_params(ControllerParams::new())` is refused: `Gamma = 0`), one
+/// from [`barrier_law`](crate::barrier_law) or [`ptpb_law`](crate::ptpb_law) keeps
+/// `beta_lo > 0` whatever the input scaling ([`Controller::law_rules`]).
 ///
 /// ```
 /// use asmc_constraints::IdentityMap;
@@ -68,6 +73,39 @@ pub struct Controller<Mo, Ma, S, R, G, W, P> {
     gain: G,
     switching: W,
     params: P,
+    rules: LawRules,
+}
+
+/// The requirements a law function adds to those of [`Controller::new`], kept by the
+/// controller through every `with_*` swap and checked again whenever the model or the
+/// structural parameters change. [`Controller::new`] and the builder impose none; read them
+/// with [`Controller::law_rules`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LawRules {
+    gamma_definite: bool,
+    beta_lo_positive: bool,
+}
+
+impl LawRules {
+    /// Whether `Gamma` must be positive definite (not only semi-definite): law (9)/(19).
+    pub fn gamma_definite(&self) -> bool {
+        self.gamma_definite
+    }
+    /// Whether the model's `beta_lo` must be positive whatever the input scaling: laws (9),
+    /// (19), (21) and \[13\].
+    pub fn beta_lo_positive(&self) -> bool {
+        self.beta_lo_positive
+    }
+    /// Law (9)/(19)'s rules: `Gamma` positive definite, `beta_lo > 0`.
+    pub(crate) const LEAKAGE: Self = Self {
+        gamma_definite: true,
+        beta_lo_positive: true,
+    };
+    /// Laws (21) and \[13\]: `beta_lo > 0`.
+    pub(crate) const BETA_LO: Self = Self {
+        gamma_definite: false,
+        beta_lo_positive: true,
+    };
 }
 
 impl<Mo, Ma, S, R, G, W, P> Controller<Mo, Ma, S, R, G, W, P> {
@@ -98,6 +136,23 @@ impl<Mo, Ma, S, R, G, W, P> Controller<Mo, Ma, S, R, G, W, P> {
     /// The structural parameters.
     pub fn params(&self) -> &P {
         &self.params
+    }
+    /// The rules the law function that built this controller added to [`Controller::new`]'s
+    /// (none for [`Controller::new`] and the builder).
+    ///
+    /// ```
+    /// use asmc_constraints::IdentityMap;
+    /// use asmc_core::{leakage_law, ControllerParams, FnModel, LeakageLawParams};
+    /// use nalgebra::{Matrix2, Vector2};
+    /// let model = FnModel::new(|_x: &Vector2<f64>| Matrix2::identity(), |x: &Vector2<f64>| x.norm(), 0.5)?;
+    /// let law19 = leakage_law(model, IdentityMap, &LeakageLawParams::paper())?;
+    /// assert!(law19.law_rules().gamma_definite());
+    /// // Law (19) needs Gamma > 0: new parameters without one are refused.
+    /// assert_eq!(law19.with_params(ControllerParams::new()).unwrap_err().name(), "Gamma");
+    /// # Ok::<(), asmc_core::ParamError>(())
+    /// ```
+    pub fn law_rules(&self) -> LawRules {
+        self.rules
     }
 }
 
@@ -227,9 +282,37 @@ where
         switching: W,
         params: ControllerParams<T, N>,
     ) -> Result<Self, ParamError> {
-        validate::spsd("Gamma", &params.gamma)?;
+        Self::checked(
+            model,
+            map,
+            surface,
+            reference,
+            gain,
+            switching,
+            params,
+            LawRules::default(),
+        )
+    }
+
+    /// [`Controller::new`]'s checks and those of `rules`.
+    #[allow(clippy::too_many_arguments)] // the parts of `new` and the rules, checked together
+    fn checked(
+        model: Mo,
+        map: Ma,
+        surface: S,
+        reference: R,
+        gain: G,
+        switching: W,
+        params: ControllerParams<T, N>,
+        rules: LawRules,
+    ) -> Result<Self, ParamError> {
+        if rules.gamma_definite {
+            validate::spd("Gamma", &params.gamma)?;
+        } else {
+            validate::spsd("Gamma", &params.gamma)?;
+        }
         validate::in_open("rcond_min", params.rcond_min, 0.0, 1.0)?;
-        if params.scaling == InputScaling::InverseBetaLo {
+        if rules.beta_lo_positive || params.scaling == InputScaling::InverseBetaLo {
             validate::positive("beta_lo", model.beta_lo())?;
         }
         Ok(Self {
@@ -240,16 +323,32 @@ where
             gain,
             switching,
             params,
+            rules,
         })
     }
 
-    /// The same controller over another model, checked as [`Controller::new`] checks one.
+    /// The same controller under a law function's rules, checked against them.
+    pub(crate) fn with_law_rules(self, rules: LawRules) -> Result<Self, ParamError> {
+        Self::checked(
+            self.model,
+            self.map,
+            self.surface,
+            self.reference,
+            self.gain,
+            self.switching,
+            self.params,
+            rules,
+        )
+    }
+
+    /// The same controller over another model, checked as [`Controller::new`] checks one and
+    /// against the controller's [`law_rules`](Controller::law_rules).
     #[allow(clippy::type_complexity)] // the composed type with one part replaced, spelled once
     pub fn with_model<Mo2: Model<T, N>>(
         self,
         model: Mo2,
     ) -> Result<Controller<Mo2, Ma, S, R, G, W, ControllerParams<T, N>>, ParamError> {
-        Controller::new(
+        Controller::checked(
             model,
             self.map,
             self.surface,
@@ -257,12 +356,13 @@ where
             self.gain,
             self.switching,
             self.params,
+            self.rules,
         )
     }
     /// The same controller with other structural parameters, checked as [`Controller::new`]
-    /// checks them.
+    /// checks them and against the controller's [`law_rules`](Controller::law_rules).
     pub fn with_params(self, params: ControllerParams<T, N>) -> Result<Self, ParamError> {
-        Controller::new(
+        Controller::checked(
             self.model,
             self.map,
             self.surface,
@@ -270,6 +370,7 @@ where
             self.gain,
             self.switching,
             params,
+            self.rules,
         )
     }
     /// The same controller over another constraint map.
@@ -285,6 +386,7 @@ where
             gain: self.gain,
             switching: self.switching,
             params: self.params,
+            rules: self.rules,
         }
     }
     /// The same controller with another sliding surface.
@@ -300,6 +402,7 @@ where
             gain: self.gain,
             switching: self.switching,
             params: self.params,
+            rules: self.rules,
         }
     }
     /// The same controller with another reference.
@@ -315,6 +418,7 @@ where
             gain: self.gain,
             switching: self.switching,
             params: self.params,
+            rules: self.rules,
         }
     }
     /// The same controller with another gain law.
@@ -330,6 +434,7 @@ where
             gain,
             switching: self.switching,
             params: self.params,
+            rules: self.rules,
         }
     }
     /// The same controller with another switching function.
@@ -345,6 +450,7 @@ where
             gain: self.gain,
             switching,
             params: self.params,
+            rules: self.rules,
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Law (21): the barrier-function composition with the time-base generator (20), (22).
 
-use crate::controller::{BarrierPolicy, Controller, ControllerParams};
+use crate::controller::{BarrierPolicy, Controller, ControllerParams, LawRules};
 use crate::error::ParamError;
 use crate::gain::BarrierGain;
 use crate::generator::{PForm, TimeBaseGenerator};
@@ -107,5 +107,6 @@ pub fn barrier_law<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T
         BarrierGain::new(p.varrho, p.eps_t)?,
         UnitVector,
         ControllerParams::new().with_barrier(p.policy),
-    )
+    )?
+    .with_law_rules(LawRules::BETA_LO)
 }

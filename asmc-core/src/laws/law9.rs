@@ -1,6 +1,6 @@
 //! Law (9) and, over the identity map, law (19): the leakage composition.
 
-use crate::controller::{Controller, ControllerParams};
+use crate::controller::{Controller, ControllerParams, LawRules};
 use crate::error::ParamError;
 use crate::gain::LeakageGain;
 use crate::map::ConstraintMap;
@@ -74,7 +74,9 @@ pub type LeakageLaw<T, const N: usize, Mo, Ma> = Controller<
 >;
 
 /// Composes the leakage law: PI surface (7) + leakage gain + saturation (10) + `Gamma`, over
-/// the given map. Every gain is validated; `Gamma` must be positive definite.
+/// the given map. Every gain is validated; `Gamma` must be positive definite and `beta_lo`
+/// positive, and stay so: the controller keeps these rules through `with_params` and
+/// `with_model` ([`Controller::law_rules`]).
 ///
 /// `v = -Gamma sigma - Kbar h ||f|| sat(sigma/eps) - Omega [chi]^mu`,
 /// `u = beta_lo^{-1} Phi^{-1} Lambda Psi_zeta v` (law (9)).
@@ -94,5 +96,6 @@ pub fn leakage_law<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T
         .gain(LeakageGain::new(p.eta, p.rho, p.kbar0)?)
         .switching(Saturation::new(p.eps)?)
         .params(ControllerParams::new().with_gamma(p.gamma))
-        .build()
+        .build()?
+        .with_law_rules(LawRules::LEAKAGE)
 }

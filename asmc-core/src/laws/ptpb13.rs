@@ -1,6 +1,6 @@
 //! The prescribed-time prescribed-bound design \[13\] as a composition (reconstruction).
 
-use crate::controller::{BarrierPolicy, Controller, ControllerParams};
+use crate::controller::{BarrierPolicy, Controller, ControllerParams, LawRules};
 use crate::error::ParamError;
 use crate::gain::BarrierGain;
 use crate::generator::{PForm, TimeBaseGenerator};
@@ -98,5 +98,6 @@ pub fn ptpb_law<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N
         BarrierGain::without_state_dependence(theta * alpha, eps)?,
         UnitVector,
         ControllerParams::new().with_barrier(p.policy),
-    )
+    )?
+    .with_law_rules(LawRules::BETA_LO)
 }
