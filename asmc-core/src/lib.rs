@@ -55,7 +55,7 @@ pub use nalgebra;
 
 pub use controller::{
     BarrierPolicy, Controller, ControllerBuilder, ControllerParams, ControllerState, Evaluation,
-    FeedbackController, InputMap, InputScaling, Missing, Signals, Step,
+    FeedbackController, InputMap, InputScaling, LawRules, Signals, Step,
 };
 pub use error::{ControlError, ParamError};
 pub use gain::{

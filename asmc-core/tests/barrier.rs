@@ -77,16 +77,12 @@ impl Plant<f64, 2> for PerturbedPlant {
 }
 
 fn ctx(e: V2, h: f64, f_norm: f64) -> GainContext<f64, 2> {
-    GainContext {
-        t: 1.0,
-        dt: 0.0,
-        x: V2::zeros(),
-        chi: e,
-        sigma: e,
-        e,
-        h,
-        f_norm,
-    }
+    GainContext::new(1.0, V2::zeros())
+        .with_chi(e)
+        .with_sigma(e)
+        .with_e(e)
+        .with_h(h)
+        .with_f_norm(f_norm)
 }
 
 // ---------------------------------------------------------------- K [e]^0 at and near e = 0
@@ -119,25 +115,18 @@ fn robust_term_of_21_at_zero_and_tiny_e_f64() {
 fn robust_term_of_21_tiny_e_f32() {
     let g = BarrierGain::<f32>::new(0.015, 1.0).unwrap();
     let e = Vector2::<f32>::new(1e-30, -2e-30);
-    let c = GainContext {
-        t: 0.0f32,
-        dt: 0.0,
-        x: Vector2::zeros(),
-        chi: e,
-        sigma: e,
-        e,
-        h: 1.0,
-        f_norm: 6.0,
-    };
+    let c = GainContext::new(0.0f32, Vector2::zeros())
+        .with_chi(e)
+        .with_sigma(e)
+        .with_e(e)
+        .with_h(1.0)
+        .with_f_norm(6.0);
     let k = GainLaw::<f32, 2>::gain(&g, &c, &()).unwrap();
     let term = UnitVector.apply(&k, &e);
     let expect = e * (0.015f32 * 6.0 / 1.0);
     assert!(term.iter().all(|v| v.is_finite() && *v != 0.0));
     assert!((term - expect).amax() <= 1e-6 * expect.amax());
-    let z = GainContext {
-        e: Vector2::zeros(),
-        ..c
-    };
+    let z = c.with_e(Vector2::zeros());
     let k = GainLaw::<f32, 2>::gain(&g, &z, &()).unwrap();
     assert_eq!(UnitVector.apply(&k, &Vector2::zeros()), Vector2::zeros());
 }

@@ -393,16 +393,11 @@ fn linear_switching_forms_k_times_e() {
 #[test]
 fn constant_gain_is_a_gain_law() {
     let g = ConstantGain::new(Vector2::new(0.1, 0.16)).unwrap();
-    let ctx = GainContext {
-        t: 0.0,
-        dt: 0.0,
-        x: Vector2::zeros(),
-        chi: Vector2::new(1.0, 1.0),
-        sigma: Vector2::new(1.0, 1.0),
-        e: Vector2::new(1.0, 1.0),
-        h: 1.0,
-        f_norm: 1.0,
-    };
+    let ctx = GainContext::new(0.0, Vector2::zeros())
+        .with_chi(Vector2::new(1.0, 1.0))
+        .with_sigma(Vector2::new(1.0, 1.0))
+        .with_e(Vector2::new(1.0, 1.0))
+        .with_f_norm(1.0);
     assert_eq!(
         GainLaw::<f64, 2>::gain(&g, &ctx, &()).unwrap(),
         Gain::PerChannel(Vector2::new(0.1, 0.16))

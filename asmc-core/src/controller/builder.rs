@@ -12,7 +12,8 @@ use crate::surface::SlidingSurface;
 use crate::switching::Switching;
 use nalgebra::SMatrix;
 
-/// A part of a [`ControllerBuilder`] not given yet. It implements none of the parts' traits,
+/// A part of a [`ControllerBuilder`] not given yet (the type parameter of a builder's missing
+/// part; never named by a user, who starts with [`Controller::builder`]). It implements none of the parts' traits,
 /// so [`ControllerBuilder::build`] does not exist (a compile error) until the sliding surface,
 /// the gain law and the switching function are given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -47,6 +48,7 @@ pub struct ControllerBuilder<T: Real, const N: usize, Mo, Ma, S, R, G, W> {
     gain: G,
     switching: W,
     params: ControllerParams<T, N>,
+    gamma: Option<SMatrix<T, N, N>>,
 }
 
 impl<Mo, Ma> Controller<Mo, Ma, Missing, Missing, Missing, Missing, Missing> {
@@ -93,6 +95,7 @@ impl<Mo, Ma> Controller<Mo, Ma, Missing, Missing, Missing, Missing, Missing> {
             gain: Missing,
             switching: Missing,
             params: ControllerParams::new(),
+            gamma: None,
         }
     }
 }
@@ -111,6 +114,7 @@ impl<T: Real, const N: usize, Mo, Ma, S, R, G, W> ControllerBuilder<T, N, Mo, Ma
             gain: self.gain,
             switching: self.switching,
             params: self.params,
+            gamma: self.gamma,
         }
     }
     /// The reference `sigma` tracks (default [`ZeroReference`]).
@@ -126,6 +130,7 @@ impl<T: Real, const N: usize, Mo, Ma, S, R, G, W> ControllerBuilder<T, N, Mo, Ma
             gain: self.gain,
             switching: self.switching,
             params: self.params,
+            gamma: self.gamma,
         }
     }
     /// The gain law.
@@ -138,6 +143,7 @@ impl<T: Real, const N: usize, Mo, Ma, S, R, G, W> ControllerBuilder<T, N, Mo, Ma
             gain,
             switching: self.switching,
             params: self.params,
+            gamma: self.gamma,
         }
     }
     /// The switching function.
@@ -153,17 +159,38 @@ impl<T: Real, const N: usize, Mo, Ma, S, R, G, W> ControllerBuilder<T, N, Mo, Ma
             gain: self.gain,
             switching,
             params: self.params,
+            gamma: self.gamma,
         }
     }
     /// The structural parameters (default [`ControllerParams::new`]); checked at
-    /// [`build`](Self::build).
+    /// [`build`](Self::build). A `Gamma` given by [`gamma`](Self::gamma) replaces theirs,
+    /// whichever of the two is called first.
     pub fn params(mut self, params: ControllerParams<T, N>) -> Self {
         self.params = params;
         self
     }
-    /// Sets only `Gamma` of the structural parameters; checked at [`build`](Self::build).
+    /// Sets `Gamma` of the structural parameters, before or after [`params`](Self::params)
+    /// (the order does not matter: this `Gamma` is the one built); checked at
+    /// [`build`](Self::build).
+    ///
+    /// ```
+    /// use asmc_constraints::IdentityMap;
+    /// use asmc_core::{Controller, ControllerParams, FnModel, LeakageGain, PiSurface, Saturation};
+    /// use nalgebra::{Matrix2, Vector2};
+    /// let model = FnModel::new(|_x: &Vector2<f64>| Matrix2::identity(), |x: &Vector2<f64>| x.norm(), 0.5)?;
+    /// let parts = Controller::builder(model, IdentityMap)
+    ///     .surface(PiSurface::new(Vector2::repeat(0.2), 1.0)?)
+    ///     .gain(LeakageGain::new(0.025, 500.0, 0.01)?)
+    ///     .switching(Saturation::new(0.1)?);
+    /// let gamma = Matrix2::identity() * 0.0005;
+    /// let a = parts.clone().gamma(gamma).params(ControllerParams::new()).build()?;
+    /// let b = parts.params(ControllerParams::new()).gamma(gamma).build()?;
+    /// assert_eq!(a.params().gamma, gamma);
+    /// assert_eq!(a, b);
+    /// # Ok::<(), asmc_core::ParamError>(())
+    /// ```
     pub fn gamma(mut self, gamma: SMatrix<T, N, N>) -> Self {
-        self.params.gamma = gamma;
+        self.gamma = Some(gamma);
         self
     }
 }
@@ -184,6 +211,10 @@ where
     pub fn build(
         self,
     ) -> Result<Controller<Mo, Ma, S, R, G, W, ControllerParams<T, N>>, ParamError> {
+        let params = match self.gamma {
+            Some(gamma) => self.params.with_gamma(gamma),
+            None => self.params,
+        };
         Controller::new(
             self.model,
             self.map,
@@ -191,7 +222,7 @@ where
             self.reference,
             self.gain,
             self.switching,
-            self.params,
+            params,
         )
     }
 }

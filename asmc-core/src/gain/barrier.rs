@@ -24,13 +24,12 @@ use serde::{Deserialize, Serialize};
 /// use asmc_core::{BarrierGain, GainContext, GainLaw, Gain};
 /// use nalgebra::Vector2;
 /// let g = BarrierGain::new(0.015, 1.0).unwrap();
-/// let ctx = GainContext {
-///     t: 0.0, dt: 0.0, x: Vector2::zeros(), chi: Vector2::zeros(),
-///     sigma: Vector2::zeros(), e: Vector2::new(0.3, 0.4), h: 1.0, f_norm: 2.0,
-/// };
+/// let ctx = GainContext::new(0.0, Vector2::zeros())
+///     .with_e(Vector2::new(0.3, 0.4))
+///     .with_f_norm(2.0);
 /// let k = GainLaw::<f64, 2>::gain(&g, &ctx, &()).unwrap();
 /// assert_eq!(k, Gain::NormProportional(0.015 * 2.0 / 0.5));
-/// let far = GainContext { e: Vector2::new(0.6, 0.8), ..ctx };
+/// let far = ctx.with_e(Vector2::new(0.6, 0.8));
 /// assert!(GainLaw::<f64, 2>::gain(&g, &far, &()).is_err());
 /// ```
 ///

@@ -37,8 +37,11 @@ pub use obeid::{ObeidGain, ObeidGainSpec, ObeidState};
 /// What a gain law sees at one evaluation.
 ///
 /// The controller fills every field at each evaluation; a test or a hand-written design builds
-/// one as a struct literal.
+/// one with [`GainContext::new`] and the `with_*` setters (the fields are public to read and
+/// write, but the struct is `#[non_exhaustive]`: a later field does not break a literal
+/// outside this crate, because there is none).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct GainContext<T: Real, const N: usize> {
     /// Time.
     pub t: T,
@@ -63,6 +66,65 @@ pub struct GainContext<T: Real, const N: usize> {
     pub h: T,
     /// `||f||` with `f = [g, -drift]`, in the Frobenius norm (reading 6 of `docs/readings.md`).
     pub f_norm: T,
+}
+
+impl<T: Real, const N: usize> GainContext<T, N> {
+    /// A context at time `t` and state `x`, in continuous time (`dt = 0`), with `chi`,
+    /// `sigma` and `e` zero, `h = 1` and `||f|| = 0`; set the others with the `with_*`
+    /// setters.
+    ///
+    /// ```
+    /// use asmc_core::GainContext;
+    /// use nalgebra::Vector2;
+    /// let ctx = GainContext::new(0.5, Vector2::new(0.1, 0.2))
+    ///     .with_e(Vector2::new(0.3, 0.4))
+    ///     .with_h(2.0)
+    ///     .with_f_norm(1.5);
+    /// assert_eq!((ctx.t, ctx.dt, ctx.h, ctx.f_norm), (0.5, 0.0, 2.0, 1.5));
+    /// assert_eq!(ctx.sigma, Vector2::zeros());
+    /// ```
+    pub fn new(t: T, x: SVector<T, N>) -> Self {
+        Self {
+            t,
+            dt: T::zero(),
+            x,
+            chi: SVector::zeros(),
+            sigma: SVector::zeros(),
+            e: SVector::zeros(),
+            h: T::one(),
+            f_norm: T::zero(),
+        }
+    }
+    /// The same with the step `dt` (the sample period of a sampled loop).
+    pub fn with_dt(mut self, dt: T) -> Self {
+        self.dt = dt;
+        self
+    }
+    /// The same with the unconstrained error `chi`.
+    pub fn with_chi(mut self, chi: SVector<T, N>) -> Self {
+        self.chi = chi;
+        self
+    }
+    /// The same with the sliding variable `sigma`.
+    pub fn with_sigma(mut self, sigma: SVector<T, N>) -> Self {
+        self.sigma = sigma;
+        self
+    }
+    /// The same with the error `e` the robust term acts on.
+    pub fn with_e(mut self, e: SVector<T, N>) -> Self {
+        self.e = e;
+        self
+    }
+    /// The same with `h = max(alpha0(x), 1)`.
+    pub fn with_h(mut self, h: T) -> Self {
+        self.h = h;
+        self
+    }
+    /// The same with `||f||`.
+    pub fn with_f_norm(mut self, f_norm: T) -> Self {
+        self.f_norm = f_norm;
+        self
+    }
 }
 
 /// An adaptive (or state-dependent) gain with its own state.
