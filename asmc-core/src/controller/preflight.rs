@@ -16,18 +16,27 @@
 //! 3. **the state's one-step move**: over the hold the state moves at most
 //!    `m_i = dt (max(alpha0(x_k), 1) alpha_bar + beta_hi |(Phi(x_k) u_k)_i|)` on channel `i`,
 //!    held against the distance to the walls `d_i = min(x_i - lower_i, upper_i - x_i)` in the
-//!    map's coordinates: `m_i >= d_i` (the hold can leave the box) is a refusal
-//!    ([`PreflightError::LeavesBox`]), `m_i > warn_fraction d_i` a warning;
-//! 4. **the gain's one-step jump**: `|K_{k+1}| / |K_k|` above `max_gain_ratio` is a warning
-//!    ([`PreflightWarning::GainJump`]);
-//! 5. the next sample is predicted on the worst side: `x_{k+1} = x_k + dt beta_hi Phi u_k`,
-//!    then moved by the perturbation's bound toward the nearer wall on every channel.
+//!    map's coordinates, with the box of the whole hold: on every wall the tighter of
+//!    `bounds(t_k)` and `bounds(t_k + dt)` (a funnel's box moves). `m_i >= d_i` (the hold can
+//!    leave the box) is a refusal ([`PreflightError::LeavesBox`]), `m_i > warn_fraction d_i` a
+//!    warning;
+//! 4. **the gain's one-step jump**: `|K_{k+1}|` above `max_gain_ratio max(|K_k|, gain_floor)`
+//!    is a warning ([`PreflightWarning::GainJump`]), for every `k < steps`: the gain
+//!    `K_steps` at the sample after the last hold is formed too (an error there is a refusal
+//!    at step `steps`). With `K_k = 0` and the default `gain_floor = 0`, any growth warns;
+//! 5. the next sample is predicted on the worst side, channel by channel: the hold takes
+//!    channel `i` anywhere in `x_i + dt [min, max](beta_lo d_i, beta_hi d_i) -+ dt
+//!    max(alpha0(x_k), 1) alpha_bar` (`d = Phi(x_k) u_k`), and `x_{k+1, i}` is the end of that
+//!    interval nearer its wall (so `beta_lo` where the drive points away from the nearer wall,
+//!    `beta_hi` where it points toward it, the perturbation always toward it). The channels
+//!    choose independently (a worse point than any one `beta` gives).
 //!
 //! # Limits
 //!
 //! Step 0 is a bound, not a prediction: with `Phi` and `alpha0` constant over the hold (or
-//! bounded there by their values at `x_0`), a plant that meets the bounds cannot leave the box
-//! during the first hold when the pre-flight passes (a proptest checks it). Later steps follow
+//! bounded there by their values at `x_0`), and for a moving box walls that move monotonically
+//! over the hold, a plant that meets the bounds cannot leave the box during the first hold
+//! when the pre-flight passes (a proptest checks it). That is the only guarantee. Later steps follow
 //! one predicted worst-side point, not the set of reachable states: a plant that moves
 //! elsewhere meets a different command, so for `k >= 1` the pre-flight is a strong hint, not
 //! a guarantee. It knows nothing of the plant's actuator dynamics (a lag or a delay between
@@ -59,6 +68,7 @@ pub struct PreflightConfig<T: Real> {
     steps: usize,
     warn_fraction: T,
     max_gain_ratio: T,
+    gain_floor: T,
 }
 
 impl<T: Real> PreflightConfig<T> {
@@ -80,6 +90,7 @@ impl<T: Real> PreflightConfig<T> {
             steps: 3,
             warn_fraction: c(0.5),
             max_gain_ratio: c(10.0),
+            gain_floor: T::zero(),
         })
     }
     /// The same, following `steps` samples (`1 ..= 10_000`).
@@ -113,6 +124,13 @@ impl<T: Real> PreflightConfig<T> {
         self.max_gain_ratio = ratio;
         Ok(self)
     }
+    /// The same, measuring a gain jump against `max(|K_k|, floor)` (`floor >= 0`, finite;
+    /// default 0): with a gain that starts at zero, `floor` is the absolute size below which
+    /// a growth does not warn (with the default 0, any growth from zero warns).
+    pub fn with_gain_floor(mut self, floor: T) -> Result<Self, ParamError> {
+        self.gain_floor = validate::non_negative("gain_floor", floor)?;
+        Ok(self)
+    }
     /// The sampling rate `fs` (Hz).
     pub fn fs(&self) -> T {
         self.fs
@@ -136,6 +154,10 @@ impl<T: Real> PreflightConfig<T> {
     /// The one-step growth factor of the gain above which the pre-flight warns.
     pub fn max_gain_ratio(&self) -> T {
         self.max_gain_ratio
+    }
+    /// The gain magnitude a jump is measured against at least.
+    pub fn gain_floor(&self) -> T {
+        self.gain_floor
     }
 }
 
@@ -256,29 +278,40 @@ where
             warning: None,
         };
         let mut previous_gain: Option<T> = None;
-        for step in 0..cfg.steps {
+        // Sample `steps` is evaluated only for the gain it forms (rule 4 on the last hold).
+        for step in 0..=cfg.steps {
             let (ev, next) = self.step(t, &x, &state, dt).map_err(|e| fail(step, e))?;
             let gain = ev.signals.gain.magnitude(&ev.signals.e);
             if let Some(before) = previous_gain {
-                if before > T::zero() {
-                    let ratio = to_f64(gain / before);
-                    report.worst_gain_ratio = report.worst_gain_ratio.max(ratio);
-                    if gain > cfg.max_gain_ratio * before && report.warning.is_none() {
-                        report.warning = Some(PreflightWarning::GainJump {
-                            step,
-                            t: to_f64(t),
-                            from: to_f64(before),
-                            to: to_f64(gain),
-                        });
-                    }
+                // A jump is measured against max(|K_k|, gain_floor): from K_k = 0 the floor
+                // is the absolute threshold.
+                let base = before.max(cfg.gain_floor);
+                let (ratio, jumped) = if base > T::zero() {
+                    (to_f64(gain / base), gain > cfg.max_gain_ratio * base)
+                } else if gain > T::zero() {
+                    (f64::INFINITY, true)
+                } else {
+                    (1.0, false)
+                };
+                report.worst_gain_ratio = report.worst_gain_ratio.max(ratio);
+                if jumped && report.warning.is_none() {
+                    report.warning = Some(PreflightWarning::GainJump {
+                        step,
+                        t: to_f64(t),
+                        from: to_f64(before),
+                        to: to_f64(gain),
+                    });
                 }
+            }
+            if step == cfg.steps {
+                break;
             }
             previous_gain = Some(gain);
             let drive = self.model().regressor(&x) * ev.u;
             let perturbation = max_one(self.model().alpha0(&x)) * cfg.alpha_bar;
             let move_bound = drive.map(|v| dt * (perturbation + cfg.beta_hi * v.abs()));
-            let mut predicted = x + drive * (dt * cfg.beta_hi);
-            if let Some((lower, upper)) = self.map().bounds(t) {
+            let mut predicted = x;
+            if let Some((lower, upper)) = self.tightest_box(t, dt) {
                 for i in 0..N {
                     let distance = (x[i] - lower[i]).min(upper[i] - x[i]);
                     let ratio = to_f64(move_bound[i] / distance);
@@ -303,19 +336,38 @@ where
                             distance: to_f64(distance),
                         });
                     }
-                    // The perturbation pushes toward the nearer wall of the predicted point.
-                    let push = dt * perturbation;
-                    if upper[i] - predicted[i] < predicted[i] - lower[i] {
-                        predicted[i] += push;
+                    // The worst side: the end of the reachable interval
+                    // x_i + dt [min, max](beta drive_i) -+ dt perturbation nearer its wall.
+                    let (slow, fast) = (self.model().beta_lo() * drive[i], cfg.beta_hi * drive[i]);
+                    let low_end = x[i] + dt * (slow.min(fast) - perturbation);
+                    let high_end = x[i] + dt * (slow.max(fast) + perturbation);
+                    predicted[i] = if upper[i] - high_end < low_end - lower[i] {
+                        high_end
                     } else {
-                        predicted[i] -= push;
-                    }
+                        low_end
+                    };
                 }
+            } else {
+                predicted += drive * (dt * cfg.beta_hi);
             }
             t += dt;
             x = predicted;
             state = next;
         }
         Ok(report)
+    }
+
+    /// The map's box over the hold `[t, t + dt]`: the tighter of its bounds at both ends on
+    /// every wall (exact for walls that move monotonically over a hold).
+    #[allow(clippy::type_complexity)] // a pair of bounds, as `ConstraintMap::bounds` gives
+    fn tightest_box(&self, t: T, dt: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        let (lower, upper) = self.map().bounds(t)?;
+        Some(match self.map().bounds(t + dt) {
+            Some((lower_end, upper_end)) => (
+                lower.zip_map(&lower_end, |a, b| a.max(b)),
+                upper.zip_map(&upper_end, |a, b| a.min(b)),
+            ),
+            None => (lower, upper),
+        })
     }
 }
