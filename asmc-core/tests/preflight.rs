@@ -1,6 +1,6 @@
 //! The sampling pre-flight: the case (a 3-state rigid-body velocity loop under law (9)
 //! with eta 2, rho 1, eps 0.05 at 100 Hz, which left its box within the first samples) is
-//! refused with its numbers; the paper's gains at 30 Hz pass on the formation's box; and
+//! refused with its numbers; and
 //! whenever the pre-flight passes, the first hold of a sampled run stays inside the box (the
 //! only hold it guarantees). The worst-side prediction, a moving box and the gain jump on the
 //! last hold are checked against hand computations.
