@@ -82,6 +82,12 @@ impl<T: Real> Window<T> {
     }
 }
 
+/// Whether `v` is NaN (the only value unequal to itself).
+#[allow(clippy::eq_op)]
+fn is_nan<T: Real>(v: T) -> bool {
+    v != v
+}
+
 fn squared_norm<T: Real, const N: usize>(v: &SVector<T, N>) -> T {
     v.iter().fold(T::zero(), |a, x| a + *x * *x)
 }
@@ -177,12 +183,12 @@ pub fn constraint_margin<T: Real, const N: usize>(
         for i in 0..N {
             let (below, above) = (x[i] - lower[i], upper[i] - x[i]);
             // `min` of nalgebra's scalars would drop a NaN: keep it explicitly.
-            let d = if !(below == below) || !(above == above) {
+            let d = if is_nan(below) || is_nan(above) {
                 below + above
             } else {
                 below.min(above)
             };
-            if !(d == d) {
+            if is_nan(d) {
                 return Some(Margin {
                     t,
                     channel: i,
@@ -230,7 +236,7 @@ pub fn time_in_band<T: Real, const N: usize>(
     // NaN when the norm is NaN: `inside` is then unknown.
     let status = |e: &SVector<T, N>| {
         let norm = squared_norm(e).sqrt();
-        if !(norm == norm) {
+        if is_nan(norm) {
             None
         } else {
             Some(norm <= band)

@@ -123,10 +123,7 @@ fn time_in_band_checks_its_input_and_holds_the_sample_before_the_window() {
     // Unsorted or non-finite times are refused, not summed into a negative time.
     let mut unsorted = samples();
     unsorted.swap(5, 6);
-    assert_eq!(
-        time_in_band(&w, unsorted, 2.0).unwrap_err().name(),
-        "t"
-    );
+    assert_eq!(time_in_band(&w, unsorted, 2.0).unwrap_err().name(), "t");
     let mut nan_t = samples();
     nan_t[4].0 = f64::NAN;
     assert_eq!(time_in_band(&w, nan_t, 2.0).unwrap_err().name(), "t");

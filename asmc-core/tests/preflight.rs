@@ -304,7 +304,10 @@ fn the_next_sample_is_predicted_on_the_worst_side() {
     let s0 = law.initial_state(0.0, &x0).unwrap();
     let (ev0, s1) = law.step(0.0, &x0, &s0, dt).unwrap();
     let d = ev0.u; // Phi = I
-    assert!(d[0] < 0.0, "the law drives channel 0 away from its upper wall: {d}");
+    assert!(
+        d[0] < 0.0,
+        "the law drives channel 0 away from its upper wall: {d}"
+    );
     let mut x1 = x0;
     for i in 0..2 {
         let (slow, fast) = (beta_lo * d[i], beta_hi * d[i]);
@@ -327,7 +330,10 @@ fn the_next_sample_is_predicted_on_the_worst_side() {
             distance,
             ..
         }) => {
-            assert!((distance - (1.0 - x1[0])).abs() < 1e-12, "{distance} vs {x1}");
+            assert!(
+                (distance - (1.0 - x1[0])).abs() < 1e-12,
+                "{distance} vs {x1}"
+            );
             assert!((move_bound - move_at(ev1.u[0])).abs() < 1e-12);
         }
         other => panic!("expected a refusal at step 1, got {other:?}"),
@@ -397,9 +403,13 @@ fn the_gain_jump_of_the_last_hold_warns() {
         .unwrap()
         .with_warn_fraction(1.0)
         .unwrap();
-    let report = law.preflight(0.0, &Vector3::new(0.9, -0.7, 0.5), &cfg).unwrap();
+    let report = law
+        .preflight(0.0, &Vector3::new(0.9, -0.7, 0.5), &cfg)
+        .unwrap();
     match report.warning {
-        Some(PreflightWarning::GainJump { step: 1, from, to, .. }) => {
+        Some(PreflightWarning::GainJump {
+            step: 1, from, to, ..
+        }) => {
             assert!(to > 1000.0 * from, "{from} -> {to}");
         }
         other => panic!("expected a gain jump at step 1, got {other:?}"),
