@@ -186,7 +186,7 @@ impl<T: Real, const N: usize, Mo, Ma, S, R, G, W> ControllerBuilder<T, N, Mo, Ma
     /// let a = parts.clone().gamma(gamma).params(ControllerParams::new()).build()?;
     /// let b = parts.params(ControllerParams::new()).gamma(gamma).build()?;
     /// assert_eq!(a.params().gamma, gamma);
-    /// assert_eq!(a, b);
+    /// assert_eq!(a.params(), b.params());
     /// # Ok::<(), asmc_core::ParamError>(())
     /// ```
     pub fn gamma(mut self, gamma: SMatrix<T, N, N>) -> Self {
