@@ -6,7 +6,10 @@
 //! cube onto the initial state and the perturbation of a base case, so that every point the
 //! search visits is an admissible case (Assumption 1 holds by construction). The optimiser is
 //! Nelder-Mead with projection onto the cube and random restarts (a splitmix64 generator seeded
-//! by the caller): the same seed and budget give the same result.
+//! by the caller): the same seed and budget give the same result. [`random_search`] samples
+//! the same cube uniformly (the baseline the falsification literature measures a falsifier
+//! against) and [`FirstViolation`] counts the evaluations to a search's first violation;
+//! `examples/falsify_bench` measures both on planted failures (`scripts/falsify-bench.sh`).
 
 use crate::case::Case;
 use serde::{Deserialize, Serialize};
@@ -22,6 +25,10 @@ pub struct SearchConfig {
     pub step: f64,
     /// Stop early once the objective is below this (a counterexample is found).
     pub target: f64,
+    /// Uniform random points evaluated after the start and before the first simplex, which is
+    /// built around the best of them (0: the first simplex is built around the start).
+    #[serde(default)]
+    pub initial_design: usize,
 }
 
 impl SearchConfig {
@@ -32,7 +39,15 @@ impl SearchConfig {
             seed,
             step: 0.25,
             target: f64::NEG_INFINITY,
+            initial_design: 0,
         }
+    }
+    /// Evaluates `points` uniform random points of the cube (drawn from a stream of their own,
+    /// seeded by `seed`) after the start, and builds the first simplex around the best point
+    /// seen; the restarts are unchanged.
+    pub fn with_initial_design(mut self, points: usize) -> Self {
+        self.initial_design = points;
+        self
     }
     /// Stops as soon as the objective is `< target`.
     pub fn until_below(mut self, target: f64) -> Self {
@@ -85,6 +100,12 @@ fn clamp01(z: &mut [f64]) {
     }
 }
 
+/// Mixed into the seed of the initial design's stream, so that it differs from the restarts'.
+const DESIGN_STREAM: u64 = 0xD1B5_4A32_D192_ED03;
+
+/// Mixed into the seed of [`random_search`]'s stream.
+const RANDOM_STREAM: u64 = 0x8CB9_2BA7_2F3D_8DD7;
+
 /// Minimises `f` over `[0, 1]^d` from `z0` with Nelder-Mead (projected) and random restarts,
 /// within `cfg.budget` evaluations. NaN objectives count as `+inf`.
 pub fn minimize(z0: &[f64], mut f: impl FnMut(&[f64]) -> f64, cfg: &SearchConfig) -> SearchResult {
@@ -105,6 +126,19 @@ pub fn minimize(z0: &[f64], mut f: impl FnMut(&[f64]) -> f64, cfg: &SearchConfig
     let mut best_z = start.clone();
     let mut best = eval(&start, &mut evals);
     let start_value = best;
+    let mut design_rng = SplitMix64::new(cfg.seed ^ DESIGN_STREAM);
+    for _ in 0..cfg.initial_design {
+        if evals >= cfg.budget || best < cfg.target {
+            break;
+        }
+        let z: Vec<f64> = (0..d).map(|_| design_rng.next_f64()).collect();
+        let v = eval(&z, &mut evals);
+        if v < best {
+            best = v;
+            best_z = z;
+        }
+    }
+    let start = best_z.clone();
     let mut restarts = 0usize;
     let mut first = true;
     while evals < cfg.budget && best >= cfg.target {
@@ -305,4 +339,87 @@ pub fn perturbation_point<const N: usize, G>(base: &Case<N, G>, max_fraction: f6
     }
     clamp01(&mut z);
     z
+}
+
+/// Uniform random search over `[0, 1]^d`: `cfg.budget` points drawn independently (splitmix64
+/// seeded by `cfg.seed`), stopping once the objective is `< cfg.target`; the baseline the
+/// falsification literature measures a falsifier against. NaN objectives count as `+inf`.
+/// `start_value` is the first point's objective and `restarts` is 0.
+///
+/// ```
+/// use asmc_verify::falsify::{random_search, SearchConfig};
+/// let cfg = SearchConfig::new(1000, 1).until_below(0.0);
+/// let r = random_search(2, |z| z[0] + z[1] - 0.1, &cfg);
+/// assert!(r.best_value < 0.0 && r.evaluations <= 1000);
+/// ```
+pub fn random_search(
+    d: usize,
+    mut f: impl FnMut(&[f64]) -> f64,
+    cfg: &SearchConfig,
+) -> SearchResult {
+    let mut rng = SplitMix64::new(cfg.seed ^ RANDOM_STREAM);
+    let mut best_z = vec![0.5; d];
+    let mut best = f64::INFINITY;
+    let mut start_value = f64::INFINITY;
+    let mut evals = 0usize;
+    while evals < cfg.budget && best >= cfg.target {
+        let z: Vec<f64> = (0..d).map(|_| rng.next_f64()).collect();
+        let v = f(&z);
+        let v = if v.is_nan() { f64::INFINITY } else { v };
+        if evals == 0 {
+            start_value = v;
+        }
+        evals += 1;
+        if v < best {
+            best = v;
+            best_z = z;
+        }
+    }
+    SearchResult {
+        best_z,
+        best_value: best,
+        start_value,
+        evaluations: evals,
+        restarts: 0,
+    }
+}
+
+/// Counts a search's evaluations and remembers the first that falsified (objective `< 0`):
+/// wrap the objective with [`FirstViolation::observe`], and read the count afterwards.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FirstViolation {
+    /// Evaluations observed.
+    pub evaluations: usize,
+    /// The 1-based index of the first evaluation with a negative objective, if any.
+    pub index: Option<usize>,
+    /// Its point of the cube.
+    pub z: Option<Vec<f64>>,
+    /// Its objective.
+    pub value: Option<f64>,
+}
+
+impl FirstViolation {
+    /// Nothing observed yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Records one evaluation of the objective (`value` at `z`) and returns `value`.
+    ///
+    /// ```
+    /// use asmc_verify::falsify::FirstViolation;
+    /// let mut seen = FirstViolation::new();
+    /// for v in [1.0, 0.5, -0.1, -2.0] {
+    ///     seen.observe(&[v], v);
+    /// }
+    /// assert_eq!((seen.evaluations, seen.index, seen.value), (4, Some(3), Some(-0.1)));
+    /// ```
+    pub fn observe(&mut self, z: &[f64], value: f64) -> f64 {
+        self.evaluations += 1;
+        if self.index.is_none() && value < 0.0 {
+            self.index = Some(self.evaluations);
+            self.z = Some(z.to_vec());
+            self.value = Some(value);
+        }
+        value
+    }
 }

@@ -35,8 +35,10 @@
 //!   ([`conformance::check_map`]).
 //! - [`case`]: serializable cases and the paper's laws verified on them ([`verify_law9`],
 //!   [`verify_law19`], [`verify_law21`]); a [`Report`] carries its case, which replays it.
-//! - [`falsify`]: a deterministic budgeted Nelder-Mead search with restarts that minimises a
-//!   claim's margin over the perturbation and the initial state.
+//! - [`falsify`]: a deterministic budgeted Nelder-Mead search with restarts (optionally after a
+//!   uniform initial design) that minimises a claim's margin over the perturbation and the
+//!   initial state; uniform [`random_search`] over the same cube as its baseline, and
+//!   [`FirstViolation`] to count the simulations to a search's first violation.
 //! - [`guide`]: "verify your own controller", step by step (doctested).
 //!
 //! "Reading N" in these docs is section N of the repository's `docs/readings.md` (what the
@@ -147,6 +149,8 @@ pub use certificate::{
     Coverage, FlowPoint, PaperClaim, PerturbationScale, Theorem1, Theorem2,
 };
 pub use check::{check_trajectory, CheckConfig, CheckError, TrajectoryReport, Verdict};
-pub use falsify::{minimize, perturbation_search, SearchConfig, SearchResult};
+pub use falsify::{
+    minimize, perturbation_search, random_search, FirstViolation, SearchConfig, SearchResult,
+};
 pub use plant::{Assumptions, PlantParams, RandomPlant};
 pub use sampled::{check_sampled, sampled_band, SampledCheckConfig};
