@@ -272,7 +272,8 @@ fn print_markdown(b: &Bench) {
         for (k, m) in f.methods.iter().enumerate() {
             let (name, rate, base) = if k == 0 {
                 (
-                    format!("{}: {}", f.name, f.cause),
+                    // `|` inside a cell (`||e||`) would end it.
+                    format!("{}: {}", f.name, f.cause).replace('|', "\\|"),
                     format!(
                         "{:.2} % ({}/{})",
                         100.0 * f.uniform_violation_rate,
