@@ -279,6 +279,9 @@ pub struct FormationArgs {
     /// Output
     #[arg(long, value_enum, default_value_t)]
     pub format: FormationFormat,
+    /// Print nothing on stderr but errors (no size, progress or `wrote` lines)
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
 }
 
 impl FormationArgs {
@@ -362,6 +365,9 @@ pub struct Table1Args {
           conflicts_with_all = ["seeds", "jobs", "actuator", "scenario", "scenario_file",
                                 "gains_file", "limits", "plots"])]
     pub merge: Vec<PathBuf>,
+    /// Print nothing on stderr but errors (no size, progress or `wrote` lines)
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
 }
 
 fn shard_value(s: &str) -> Result<ShardSpec, String> {
@@ -455,6 +461,9 @@ pub struct IbvsArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
     pub format: IbvsFormat,
+    /// Print nothing on stderr but errors (no size, progress or `wrote` lines)
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
 }
 
 /// The subcommands of `asmc`.

@@ -14,6 +14,7 @@ pub mod link;
 pub mod output;
 pub mod plots;
 pub mod program;
+pub mod progress;
 pub mod run;
 pub mod scenario;
 mod scenario_text;

@@ -6,6 +6,7 @@ use crate::atomic::{check_output_dir, check_output_file};
 use crate::cli::{FormationArgs, FormationFormat, IbvsArgs, Table1Args, TableFormat};
 use crate::designs::run_design;
 use crate::output::{formation_json, formation_text, write_trace_csv};
+use crate::progress::{CampaignSize, Progress, StderrPolicy};
 use crate::scenario::{figure_stem, GainsFile, ScenarioFile};
 use crate::shard::{merge_files, ShardLine, ShardSpec};
 use crate::table::{markdown, write_table_figures, Campaign};
@@ -133,8 +134,10 @@ pub fn formation(a: &FormationArgs) -> Result<(), ProgramError> {
             let dir = dir.display();
             ProgramError::Output(format!("cannot write figures into {dir}: {e}"))
         })?;
-        for p in paths {
-            eprintln!("wrote {}", p.display());
+        if StderrPolicy::detect(a.quiet).shows_notes() {
+            for p in paths {
+                eprintln!("wrote {}", p.display());
+            }
         }
     }
     match a.format {
@@ -174,7 +177,9 @@ pub fn ibvs(a: &IbvsArgs) -> Result<(), ProgramError> {
             let dir = dir.display();
             ProgramError::Output(format!("cannot write figures into {dir}: {e}"))
         })?;
-        eprintln!("wrote {}", path.display());
+        if StderrPolicy::detect(a.quiet).shows_notes() {
+            eprintln!("wrote {}", path.display());
+        }
     }
     match a.format {
         IbvsFormat::Json => println!(
@@ -277,8 +282,22 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
     let shard = a.shard.unwrap_or(ShardSpec { index: 0, count: 1 });
     let selected = (0..campaign.len()).filter(|&i| shard.holds(i)).count();
     let jobs = requested.min(selected).max(1);
+    let size = CampaignSize {
+        designs: designs.len(),
+        scenarios: scenarios.len(),
+        seeds: seeds.len(),
+        jobs,
+        shard: a.shard.map(|s| (s, selected)),
+    };
+    let policy = StderrPolicy::detect(a.quiet);
+    if policy.shows_progress() {
+        eprintln!("{size}");
+    }
+    let progress = Progress::on_stderr(selected, policy);
     let started = Instant::now();
-    let runs = campaign.run(|i| shard.holds(i), jobs).map_err(usage)?;
+    let runs = campaign.run_observed(|i| shard.holds(i), jobs, || progress.inc());
+    progress.finish();
+    let runs = runs.map_err(usage)?;
     let wall = started.elapsed().as_secs_f64();
     if a.shard.is_some() {
         let id = campaign.fingerprint();
@@ -302,17 +321,21 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
             out.push('\n');
         }
         print!("{out}");
-        eprintln!(
-            "shard {shard}: {selected} of {} runs in {wall:.2} s on {jobs} jobs",
-            campaign.len()
-        );
+        if policy.shows_notes() {
+            eprintln!(
+                "shard {shard}: {selected} of {} runs in {wall:.2} s on {jobs} jobs",
+                campaign.len()
+            );
+        }
         return Ok(());
     }
     let rows = campaign.rows(runs.into_iter().map(|(_, r)| r));
     if let Some(dir) = &a.plots {
         let written = write_table_figures(&rows, 1, dir)
             .map_err(|e| usage(format!("--plots {}: {e}", dir.display())))?;
-        eprintln!("wrote {} figures into {}", written.len(), dir.display());
+        if policy.shows_notes() {
+            eprintln!("wrote {} figures into {}", written.len(), dir.display());
+        }
     }
     match a.format {
         TableFormat::Json => println!("{}", serde_json::to_string_pretty(&rows).map_err(usage)?),

@@ -203,6 +203,19 @@ impl<'a> Campaign<'a> {
         select: impl Fn(usize) -> bool,
         jobs: usize,
     ) -> Result<Vec<(usize, RunResult)>, RunError> {
+        self.run_observed(select, jobs, || ())
+    }
+
+    /// [`Campaign::run`], calling `run_done` from the worker thread after each run (in
+    /// whatever order the threads finish them): a progress bar's hook
+    /// ([`crate::progress::Progress::inc`]). It sees no result, so it cannot change them or
+    /// their order.
+    pub fn run_observed(
+        &self,
+        select: impl Fn(usize) -> bool,
+        jobs: usize,
+        run_done: impl Fn() + Sync,
+    ) -> Result<Vec<(usize, RunResult)>, RunError> {
         let work: Vec<usize> = (0..self.len()).filter(|&i| select(i)).collect();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs.clamp(1, work.len().max(1)))
@@ -223,7 +236,9 @@ impl<'a> Campaign<'a> {
                     let (d, s, k) = self.parts(i);
                     let spec = self.scenarios[s].spec(self.seeds[k]);
                     let design = &self.designs[d];
-                    run_design::<f64>(design, &self.gains.overrides(design), &spec)
+                    let result = run_design::<f64>(design, &self.gains.overrides(design), &spec);
+                    run_done();
+                    result
                 })
                 .collect()
         });

@@ -24,6 +24,7 @@ const FORMATION_OPTIONS: &[&str] = &[
     "--csv",
     "--plots",
     "--format",
+    "--quiet",
 ];
 
 const TABLE1_OPTIONS: &[&str] = &[
@@ -38,6 +39,7 @@ const TABLE1_OPTIONS: &[&str] = &[
     "--format",
     "--shard",
     "--merge",
+    "--quiet",
 ];
 
 /// A program and the arguments that select it.
