@@ -19,6 +19,7 @@
 
 use asmc_examples::ibvs::{simulate_ibvs, DepthChoice, IbvsLaw, IbvsSpec, CONVERGENCE_BOUND};
 use asmc_examples::ibvs_plots::{ibvs_figure_svg, write_ibvs_figure, IBVS_PANEL_TITLES};
+use asmc_plants::ibvs::IbvsPlant;
 use proptest::prelude::*;
 use std::process::Command;
 
@@ -46,9 +47,15 @@ fn positive(v: f64) -> bool {
 }
 
 /// Runs `law` from `offset`; `None` when the plant refuses the initial pose (a feature outside
-/// the image box or a singular configuration at `t = 0`).
+/// the image box or a singular configuration at `t = 0`: `IbvsPlant::new`'s typed error). Any
+/// other error of the run is a failure, not a skipped case.
 fn check(law: IbvsLaw, offset: [f64; 6], seed: u64) -> Option<Result<(), String>> {
-    let run = simulate_ibvs(&spec(law, offset, seed)).ok()?;
+    let spec = spec(law, offset, seed);
+    IbvsPlant::new(spec.params()).ok()?;
+    let run = match simulate_ibvs(&spec) {
+        Ok(run) => run,
+        Err(e) => return Some(Err(format!("law ({}) from {offset:?}: {e}", law.name()))),
+    };
     let r = &run.report;
     let fail = |what: &str| {
         Err(format!(

@@ -1,5 +1,6 @@
-//! Both programs in one binary: `asmc run [OPTIONS]` (one formation run, the `formation`
-//! example) and `asmc table1 [OPTIONS]` (the Table 1 reproduction); `asmc help` lists them.
+//! The programs in one binary: `asmc run [OPTIONS]` (one formation run, the `formation`
+//! example), `asmc table1 [OPTIONS]` (the Table 1 reproduction) and `asmc ibvs [OPTIONS]` (one
+//! visual-servoing run); `asmc help` lists them.
 
 use asmc_examples::cli::{AsmcCli, AsmcCommand};
 use asmc_examples::program::{exit_code, formation, ibvs, table1};
