@@ -156,7 +156,7 @@ pub fn formation_json(r: &RunResult, scenario: &str, spec: &RunSpec) -> serde_js
         "feature_lost_at": r.feature_lost_at,
         "stop_reason": r.stop_reason,
         "stop_detail": r.stop_detail,
-        "feasibility_ratios": r.feasibility_ratios,
+        "feasibility_ratios": crate::run::ratios_json::value(&r.feasibility_ratios),
     })
 }
 

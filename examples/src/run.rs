@@ -200,6 +200,9 @@ pub struct RunResult {
     /// Why the run ended (in words).
     pub stop_detail: String,
     /// `|w_i x_d / b_i|` per leader phase: a steady state exists only where it is `<= 1`.
+    /// Infinite for a leader turning on the spot (`b_i = 0`, `w_i != 0`), written `"inf"` in
+    /// JSON (a JSON number cannot be infinite, and `null` would read as missing).
+    #[serde(with = "ratios_json")]
     pub feasibility_ratios: Vec<f64>,
     /// The recorded samples.
     #[serde(skip)]
@@ -335,5 +338,81 @@ pub fn metrics(trace: &[TraceRow], t_from: f64, t_end: f64, r_d_norm: f64) -> Me
         effort_b: effort[0],
         effort_w: effort[1],
         samples: trace.iter().filter(|r| window.contains(r.t)).count(),
+    }
+}
+
+/// JSON for the feasibility ratios: finite ratios as numbers, infinite ones as `"inf"` /
+/// `"-inf"`, so that a report says what the ratio is and reads back to the same value.
+pub mod ratios_json {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    #[serde(untagged)]
+    enum Ratio {
+        Finite(f64),
+        Named(String),
+    }
+
+    fn to_json(x: f64) -> Ratio {
+        if x.is_finite() {
+            Ratio::Finite(x)
+        } else if x == f64::INFINITY {
+            Ratio::Named("inf".into())
+        } else if x == f64::NEG_INFINITY {
+            Ratio::Named("-inf".into())
+        } else {
+            Ratio::Named("nan".into())
+        }
+    }
+
+    /// The ratios as a JSON value (the `formation --format json` report).
+    pub fn value(ratios: &[f64]) -> serde_json::Value {
+        serde_json::to_value(ratios.iter().map(|&x| to_json(x)).collect::<Vec<_>>())
+            .expect("numbers and strings serialise")
+    }
+
+    /// Serialises the ratios (serde `with`).
+    pub fn serialize<S: Serializer>(ratios: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(ratios.iter().map(|&x| to_json(x)))
+    }
+
+    /// Reads them back: numbers, `"inf"`, `"-inf"` or `"nan"`.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        Vec::<Ratio>::deserialize(d)?
+            .into_iter()
+            .map(|r| match r {
+                Ratio::Finite(x) => Ok(x),
+                Ratio::Named(n) => match n.as_str() {
+                    "inf" => Ok(f64::INFINITY),
+                    "-inf" => Ok(f64::NEG_INFINITY),
+                    "nan" => Ok(f64::NAN),
+                    other => Err(serde::de::Error::custom(format!(
+                        "feasibility ratio {other:?}: expected a number, \"inf\", \"-inf\" or \"nan\""
+                    ))),
+                },
+            })
+            .collect()
+    }
+
+    #[cfg(test)]
+    mod tests {
+        /// An infinite ratio is written `"inf"` and reads back; finite ones stay numbers.
+        #[test]
+        fn infinite_ratios_round_trip() {
+            #[derive(serde::Serialize, serde::Deserialize)]
+            struct R {
+                #[serde(with = "super")]
+                r: Vec<f64>,
+            }
+            let v = R {
+                r: vec![0.5, f64::INFINITY, 1.25],
+            };
+            let json = serde_json::to_string(&v).unwrap();
+            assert_eq!(json, r#"{"r":[0.5,"inf",1.25]}"#);
+            let back: R = serde_json::from_str(&json).unwrap();
+            assert_eq!(back.r, v.r);
+            assert_eq!(super::value(&v.r).to_string(), r#"[0.5,"inf",1.25]"#);
+            assert!(serde_json::from_str::<R>(r#"{"r":["big"]}"#).is_err());
+        }
     }
 }
