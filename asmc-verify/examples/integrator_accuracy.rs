@@ -51,10 +51,24 @@ fn compare(name: &str, reference: &[TrajectoryReport], got: &[TrajectoryReport],
     );
 }
 
+/// Claim margins under candidate integrators against a tight reference (see the file's
+/// documentation).
+#[derive(clap::Parser)]
+#[command(version)]
+struct Args {
+    /// Random cases per law.
+    #[arg(default_value_t = 64)]
+    cases: usize,
+    /// Record period of the checks, seconds.
+    #[arg(default_value_t = 0.1)]
+    record_dt: f64,
+}
+
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let n: usize = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(64);
-    let record_dt: f64 = args.get(2).and_then(|v| v.parse().ok()).unwrap_or(0.1);
+    let Args {
+        cases: n,
+        record_dt,
+    } = <Args as clap::Parser>::parse();
     let c9 = draw(
         &cases::<2, _>(
             &CaseSpace::standard(),

@@ -13,7 +13,6 @@ use asmc_examples::{Design, GainOverrides, RunSpec};
 use asmc_plants::formation::{ActuatorMode, Scenario};
 use nalgebra::{Matrix2, Vector2};
 use std::hint::black_box;
-use std::process::ExitCode;
 
 fn phi(x: &Vector2<f64>) -> Matrix2<f64> {
     let (u, v, z) = (x[0] - 0.016, x[1] + 0.17, 0.25);
@@ -58,19 +57,37 @@ fn runs(k: u64, steps_per_hold: Option<u32>) -> f64 {
     acc
 }
 
-fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let k = args.get(1).and_then(|k| k.parse::<u64>().ok());
-    let out = match (args.first().map(String::as_str), k) {
-        (Some("step"), Some(k)) => steps(k, 1.0),
-        (Some("step075"), Some(k)) => steps(k, 0.75),
-        (Some("run"), Some(k)) => runs(k, None),
-        (Some("run1"), Some(k)) => runs(k, Some(1)),
-        _ => {
-            eprintln!("usage: instructions step|step075|run|run1 K");
-            return ExitCode::from(2);
-        }
+/// The workload to count.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Work {
+    /// K control steps of law (9) at mu = 1.
+    Step,
+    /// K control steps at mu = 0.75.
+    Step075,
+    /// K 120 s formation runs, 4 RK4 steps per hold.
+    Run,
+    /// K 120 s formation runs, 1 RK4 step per hold.
+    Run1,
+}
+
+/// The workload of scripts/callgrind.sh (see the file's documentation).
+#[derive(clap::Parser)]
+#[command(version)]
+struct Args {
+    /// What to run.
+    #[arg(value_enum)]
+    work: Work,
+    /// How many times (0 measures the start-up alone).
+    k: u64,
+}
+
+fn main() {
+    let a = <Args as clap::Parser>::parse();
+    let out = match a.work {
+        Work::Step => steps(a.k, 1.0),
+        Work::Step075 => steps(a.k, 0.75),
+        Work::Run => runs(a.k, None),
+        Work::Run1 => runs(a.k, Some(1)),
     };
     println!("{out}");
-    ExitCode::SUCCESS
 }

@@ -26,7 +26,13 @@ fn served<R>(design: &Design, spec: &RunSpec, f: impl FnOnce(SocketAddr) -> R) -
     })
 }
 
+/// The link measurements of the README (see the file's documentation); takes no options.
+#[derive(clap::Parser)]
+#[command(version)]
+struct Args {}
+
 fn main() {
+    let Args {} = <Args as clap::Parser>::parse();
     let law9 = Design::Law9 { mu: 1.0 };
     println!("## Loop latency, real clock (law (9), constant scenario, gain actuator, noise on)\n");
     println!("| rate | samples | held (reply later than 0.9 period) | round trip p50 | p99 | max | send lateness p50 | p99 | max |");

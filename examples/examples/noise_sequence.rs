@@ -11,15 +11,18 @@ use nalgebra::Vector2;
 use std::io::Write;
 use std::process::ExitCode;
 
+/// The camera noise sequence of a seed (see the file's documentation).
+#[derive(clap::Parser)]
+#[command(version)]
+struct Args {
+    /// The noise seed.
+    seed: u64,
+    /// How many samples.
+    k: usize,
+}
+
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (Some(seed), Some(k)) = (
-        args.first().and_then(|s| s.parse::<u64>().ok()),
-        args.get(1).and_then(|k| k.parse::<usize>().ok()),
-    ) else {
-        eprintln!("usage: noise_sequence SEED K");
-        return ExitCode::from(2);
-    };
+    let Args { seed, k } = <Args as clap::Parser>::parse();
     let mut sensor = GaussianSensor::<f64, 2>::isotropic(NOISE_STD, seed)
         .expect("the default noise std is valid");
     let out = std::io::stdout();

@@ -227,3 +227,19 @@ fn bad_values_reach_the_validators_with_their_names() {
         refused(&p, &["--t-end", "-5"], &["t_end", "-5"]);
     }
 }
+
+/// The measurement programs (`instructions`, `link_measure`, `noise_sequence`) answer `--help`
+/// and `-h` with their usage and exit 0, and refuse a bad argument with exit 2.
+#[test]
+fn measurement_programs_answer_help() {
+    for name in ["instructions", "link_measure", "noise_sequence"] {
+        let Some(exe) = example(name) else { continue };
+        for flag in ["--help", "-h"] {
+            let out = Command::new(&exe).arg(flag).output().unwrap();
+            assert!(out.status.success(), "{name} {flag}: {out:?}");
+            assert!(text(&out.stdout).contains("Usage:"), "{name} {flag}");
+        }
+        let out = Command::new(&exe).arg("--bogus").output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{name} --bogus: {out:?}");
+    }
+}
