@@ -42,7 +42,10 @@ pub use controller::{
 pub use crc::crc32;
 pub use frame::{DecodeError, EncodeError, Frame, Kind, MAX_FRAME_LEN, MAX_VALUES, VERSION};
 pub use plant::{send_raw, Clock, PlantLinkConfig, PlantLinkReport, RemoteController, SafeStop};
-pub use wire::{decode_control_error, encode_control_error, NON_FINITE_WHAT};
+pub use wire::{
+    decode_control_error, encode_control_error, GAIN_LAW_UNNAMED, INADMISSIBLE_RULE,
+    INADMISSIBLE_WHAT, NON_FINITE_WHAT, STEP_RULE,
+};
 
 /// A failure of the link itself (not a fault it tolerates).
 #[derive(Debug, thiserror::Error)]

@@ -4,7 +4,12 @@
 //!
 //! Payload: `[code, t, a, b, c, d]` with code 0 `OutsideConstraint {t, component, value, lower,
 //! upper}`, 1 `SingularRegressor {t, det, rcond, rcond_min}`, 2 `NonFinite {t, what}` (`what`
-//! as an index into [`NON_FINITE_WHAT`]), 3 `BarrierExceeded {t, channel, norm_e, limit}`.
+//! as an index into [`NON_FINITE_WHAT`]), 3 `BarrierExceeded {t, channel, norm_e, limit}`,
+//! 4 `GainLaw {t, value, limit}` (the law's name and condition are a user's texts, which a
+//! frame cannot carry: they arrive as [`GAIN_LAW_UNNAMED`]), 5 `StepRefused {t, dt, rule}` and
+//! 6 `InadmissibleState {t, what, value, rule}` (`what` and `rule` as indices into
+//! [`INADMISSIBLE_WHAT`], [`INADMISSIBLE_RULE`] and [`STEP_RULE`]; a text the tables do not
+//! hold travels as their last entry).
 
 use asmc_core::ControlError;
 
@@ -20,6 +25,43 @@ pub const NON_FINITE_WHAT: [&str; 8] = [
     "scenario",
     "controller signal",
 ];
+
+/// The states and gains an `InadmissibleState` error can name across the link (asmc-core's
+/// adaptive gains; an unknown one travels as the last, `"controller state"`).
+pub const INADMISSIBLE_WHAT: [&str; 5] = [
+    "adaptive gain Kbar",
+    "adaptive gain Khat",
+    "adaptive gain gamma_a",
+    "gain K",
+    "controller state",
+];
+
+/// The rules an `InadmissibleState` error can carry (an unknown one travels as the last).
+pub const INADMISSIBLE_RULE: [&str; 2] = [">= 0", "in the law's admissible set"];
+
+/// The rules a `StepRefused` error can carry: asmc-core's two (a non-positive or non-finite
+/// `dt`, and a step longer than the controller's `check_step` allows); an unknown one travels
+/// as the last.
+pub const STEP_RULE: [&str; 3] = [
+    "finite and > 0",
+    "short enough that a forward-Euler step keeps the adaptive states \
+     admissible (see the controller's check_step, which names the bound)",
+    "what the controller's step allows",
+];
+
+/// The law and condition a `GainLaw` error arrives with: a user's law names itself and its
+/// condition with texts of its own, which a frame of numbers cannot carry (its value and limit
+/// do travel).
+pub const GAIN_LAW_UNNAMED: (&str, &str) =
+    ("(a gain law)", "(its condition, not carried by the link)");
+
+/// `text`'s index in `table`, or the table's last index (its fallback entry).
+fn index_of(table: &[&str], text: &str) -> f64 {
+    table
+        .iter()
+        .position(|w| *w == text)
+        .unwrap_or(table.len() - 1) as f64
+}
 
 /// The error as a frame payload (six values). Non-finite fields (the value of a NaN
 /// measurement outside the box, say) travel as `NonFinite {t, "controller signal"}`, and a
@@ -40,11 +82,7 @@ pub fn encode_control_error(e: &ControlError) -> [f64; 6] {
             rcond_min,
         } => [1.0, t, det, rcond, rcond_min, 0.0],
         ControlError::NonFinite { t, what } => {
-            let i = NON_FINITE_WHAT
-                .iter()
-                .position(|w| *w == what)
-                .unwrap_or(NON_FINITE_WHAT.len() - 1);
-            [2.0, t, i as f64, 0.0, 0.0, 0.0]
+            [2.0, t, index_of(&NON_FINITE_WHAT, what), 0.0, 0.0, 0.0]
         }
         ControlError::BarrierExceeded {
             t,
@@ -52,6 +90,26 @@ pub fn encode_control_error(e: &ControlError) -> [f64; 6] {
             norm_e,
             limit,
         } => [3.0, t, channel as f64, norm_e, limit, 0.0],
+        ControlError::GainLaw {
+            t, value, limit, ..
+        } => [4.0, t, value, limit, 0.0, 0.0],
+        ControlError::StepRefused { t, dt, rule } => {
+            [5.0, t, dt, index_of(&STEP_RULE, rule), 0.0, 0.0]
+        }
+        ControlError::InadmissibleState {
+            t,
+            what,
+            value,
+            rule,
+        } => [
+            6.0,
+            t,
+            index_of(&INADMISSIBLE_WHAT, what),
+            value,
+            index_of(&INADMISSIBLE_RULE, rule),
+            0.0,
+        ],
+        // A variant a later asmc-core adds: the time and the fact of an error still travel.
         _ => [2.0, e.time(), 7.0, 0.0, 0.0, 0.0],
     };
     if p.iter().all(|v| v.is_finite()) {
@@ -91,6 +149,24 @@ pub fn decode_control_error(p: &[f64]) -> Option<ControlError> {
             channel: index(p[2])?,
             norm_e: p[3],
             limit: p[4],
+        },
+        4 => ControlError::GainLaw {
+            t: p[1],
+            law: GAIN_LAW_UNNAMED.0,
+            condition: GAIN_LAW_UNNAMED.1,
+            value: p[2],
+            limit: p[3],
+        },
+        5 => ControlError::StepRefused {
+            t: p[1],
+            dt: p[2],
+            rule: STEP_RULE.get(index(p[3])?)?,
+        },
+        6 => ControlError::InadmissibleState {
+            t: p[1],
+            what: INADMISSIBLE_WHAT.get(index(p[2])?)?,
+            value: p[3],
+            rule: INADMISSIBLE_RULE.get(index(p[4])?)?,
         },
         _ => return None,
     })

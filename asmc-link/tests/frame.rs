@@ -183,3 +183,61 @@ fn controller_errors_survive_the_wire() {
     }
     assert_eq!(decode_control_error(&[9.0, 0.0, 0.0, 0.0, 0.0, 0.0]), None);
 }
+
+/// The errors asmc-core's controllers actually return (not hand-made values: if a text in
+/// asmc-core changes, the link's tables must follow, or this test fails) survive the wire.
+#[test]
+fn core_refusals_survive_the_wire_as_they_are() {
+    use asmc_constraints::IdentityMap;
+    use asmc_core::{leakage_law, ControlError, FeedbackController, FnModel, LeakageLawParams};
+    use asmc_link::{decode_control_error, encode_control_error, GAIN_LAW_UNNAMED};
+    use nalgebra::{Matrix2, Vector2};
+    let model = FnModel::new(
+        |_x: &Vector2<f64>| Matrix2::identity(),
+        |x: &Vector2<f64>| x.norm(),
+        0.5,
+    )
+    .unwrap();
+    let law = leakage_law(model, IdentityMap, &LeakageLawParams::paper()).unwrap();
+    let x = Vector2::new(0.1, -0.2);
+    let s0 = law.initial_state(0.0, &x).unwrap();
+    let mut seen = Vec::new();
+    // dt = 0: refused by the first rule.
+    seen.push(law.step(0.0, &x, &s0, 0.0).unwrap_err());
+    // A step far longer than check_step allows.
+    seen.push(law.step(0.0, &x, &s0, 1e6).unwrap_err());
+    // A negative adaptive gain.
+    let mut bad = s0;
+    bad.gain = -1.0;
+    seen.push(law.step(0.0, &x, &bad, 1e-3).unwrap_err());
+    assert!(matches!(seen[0], ControlError::StepRefused { rule, .. } if rule == "finite and > 0"));
+    assert!(
+        matches!(seen[1], ControlError::StepRefused { rule, .. } if rule.contains("check_step"))
+    );
+    assert!(matches!(seen[2], ControlError::InadmissibleState { .. }));
+    for e in seen {
+        assert_eq!(
+            decode_control_error(&encode_control_error(&e)),
+            Some(e),
+            "{e}"
+        );
+    }
+    // A user's gain-law error: its numbers travel, its texts cannot.
+    let user = ControlError::GainLaw {
+        t: 4.0,
+        law: "my law",
+        condition: "rate too high",
+        value: 3.0,
+        limit: 2.0,
+    };
+    assert_eq!(
+        decode_control_error(&encode_control_error(&user)),
+        Some(ControlError::GainLaw {
+            t: 4.0,
+            law: GAIN_LAW_UNNAMED.0,
+            condition: GAIN_LAW_UNNAMED.1,
+            value: 3.0,
+            limit: 2.0,
+        })
+    );
+}
