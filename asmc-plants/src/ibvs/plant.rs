@@ -8,8 +8,7 @@ use super::state::CameraState;
 use asmc_core::real::{c, is_finite};
 use asmc_core::{OutputLost, ParamError, Plant, Real};
 use nalgebra::{Quaternion, UnitQuaternion, Vector2, Vector3, Vector6};
-use std::cell::Cell;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex, PoisonError};
 
 /// The depths `Z_1..Z_3` of the three points at the plant's latest output, shared between the
 /// plant (which writes them, like the depth channel of an RGB-D camera read with the image)
@@ -18,23 +17,34 @@ use std::rc::Rc;
 /// The sampled simulator calls [`Plant::output`] at every sample instant immediately before
 /// measuring and evaluating the controller, so the model evaluated at `t_k` sees the depths at
 /// `t_k` (noise-free: camera noise is on the image coordinates only). A clone shares the same
-/// cell; reading and writing allocate nothing. Not `Sync`: one feed per run.
+/// cell; reading and writing allocate nothing. The cell is a mutex (uncontended in a run), so a
+/// plant and its model can be sent to another thread together (a campaign's worker); one
+/// feed per run all the same, since two runs writing one feed would read each other's depths.
 #[derive(Debug, Clone)]
-pub struct DepthFeed<T: Real>(Rc<Cell<[T; POINTS]>>);
+pub struct DepthFeed<T: Real>(Arc<Mutex<[T; POINTS]>>);
 
 impl<T: Real> DepthFeed<T> {
     /// A feed holding `depths`.
+    ///
+    /// ```
+    /// use asmc_plants::ibvs::DepthFeed;
+    /// use nalgebra::Vector3;
+    /// let feed = DepthFeed::new(Vector3::new(1.0, 2.0, 3.0));
+    /// feed.set(&Vector3::new(1.5, 2.0, 3.0));
+    /// assert_eq!(feed.get(), Vector3::new(1.5, 2.0, 3.0));
+    /// ```
     pub fn new(depths: Vector3<T>) -> Self {
-        Self(Rc::new(Cell::new([depths[0], depths[1], depths[2]])))
+        Self(Arc::new(Mutex::new([depths[0], depths[1], depths[2]])))
     }
     /// The latest depths.
     pub fn get(&self) -> Vector3<T> {
-        let d = self.0.get();
+        // A poisoned lock still holds a whole `[T; 3]` (a write is one assignment).
+        let d = *self.0.lock().unwrap_or_else(PoisonError::into_inner);
         Vector3::new(d[0], d[1], d[2])
     }
     /// Publishes new depths.
     pub fn set(&self, depths: &Vector3<T>) {
-        self.0.set([depths[0], depths[1], depths[2]]);
+        *self.0.lock().unwrap_or_else(PoisonError::into_inner) = [depths[0], depths[1], depths[2]];
     }
 }
 
