@@ -13,6 +13,59 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs()).max(f64::MIN_POSITIVE)
 }
 
+/// Whether the closed form refuses `phi` at `rcond_min = 1e-8`.
+fn refused(phi: &Matrix2<f64>) -> bool {
+    match invert_regressor(0.0, phi, 1e-8) {
+        Ok(_) => false,
+        Err(ControlError::SingularRegressor { .. }) => true,
+        Err(other) => panic!("unexpected {other:?}"),
+    }
+}
+
+/// The general rule's condition estimate `1 / (||Phi||_F ||Phi^{-1}||_F)` (0 without an inverse).
+fn general_rcond(phi: &Matrix2<f64>) -> f64 {
+    phi.try_inverse()
+        .map_or(0.0, |inv| 1.0 / (phi.norm() * inv.norm()))
+}
+
+/// Both rules decide alike, except within 1e-6 relative of the threshold: near it `det =
+/// ad - bc` is a difference of terms about `1e8` times larger, so each estimate carries a
+/// rounding error of about `1e-8` relative, and either side is right.
+fn decided_alike(phi: &Matrix2<f64>) -> bool {
+    let r = general_rcond(phi);
+    rel(r, 1e-8) <= 1e-6 || refused(phi) == (r < 1e-8)
+}
+
+/// A sweep of `delta` across sixteen decades: both branches are taken, and decided alike.
+#[test]
+fn near_singular_sweep_takes_both_branches() {
+    let (mut accepted, mut refused_count) = (0, 0);
+    for k in 0..=32 {
+        let delta = 10f64.powf(-(k as f64) / 2.0);
+        for (u, v, e) in [
+            ([1.0, 2.0], [0.5, -1.0], [0.3, -0.7, 0.9, 0.1]),
+            ([-2.0, 0.1], [1.5, 2.5], [-0.2, 0.4, 0.6, -0.8]),
+        ] {
+            let phi = Matrix2::new(
+                u[0] * v[0] + delta * e[0],
+                u[0] * v[1] + delta * e[1],
+                u[1] * v[0] + delta * e[2],
+                u[1] * v[1] + delta * e[3],
+            );
+            assert!(decided_alike(&phi), "delta {delta}: {phi}");
+            if refused(&phi) {
+                refused_count += 1;
+            } else {
+                accepted += 1;
+            }
+        }
+    }
+    assert!(
+        accepted >= 10 && refused_count >= 10,
+        "{accepted} accepted, {refused_count} refused"
+    );
+}
+
 proptest! {
     #[test]
     fn inverse_2x2_matches_the_general_inverse(m in prop::array::uniform4(-10f64..10.0)) {
@@ -36,6 +89,26 @@ proptest! {
             }
             (other, r) => prop_assert!(false, "{:?} with general rcond {:?}", other, r),
         }
+    }
+
+    /// Near-singular regressors (rank one plus `delta E`, `delta` log-uniform over 1e-16..1), where
+    /// the condition estimate straddles the threshold: the closed form decides as the general
+    /// rule decides, up to rounding at the threshold.
+    #[test]
+    fn near_singular_2x2_is_decided_as_the_general_rule_decides(
+        u in prop::array::uniform2(-3f64..3.0),
+        v in prop::array::uniform2(-3f64..3.0),
+        e in prop::array::uniform4(-1f64..1.0),
+        log_delta in -16f64..0.0,
+    ) {
+        let delta = 10f64.powf(log_delta);
+        let phi = Matrix2::new(
+            u[0] * v[0] + delta * e[0],
+            u[0] * v[1] + delta * e[1],
+            u[1] * v[0] + delta * e[2],
+            u[1] * v[1] + delta * e[3],
+        );
+        prop_assert!(decided_alike(&phi), "{} (general rcond {})", phi, general_rcond(&phi));
     }
 
     #[test]
