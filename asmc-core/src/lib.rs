@@ -33,6 +33,7 @@ pub mod controller;
 pub mod error;
 pub mod gain;
 pub mod generator;
+pub mod known_drift;
 pub mod laws;
 pub mod map;
 pub mod metrics;
@@ -54,16 +55,18 @@ pub mod validate;
 pub use nalgebra;
 
 pub use controller::{
-    BarrierPolicy, Controller, ControllerBuilder, ControllerParams, ControllerState, Evaluation,
-    FeedbackController, InputMap, InputScaling, LawRules, Signals, Step,
+    BarrierPolicy, ConstraintPolicy, Controller, ControllerBuilder, ControllerParams,
+    ControllerState, Evaluation, ExternalDrift, FeedbackController, InputMap, InputScaling,
+    LawRules, Signals, Step,
 };
 pub use error::{ControlError, ParamError};
 pub use gain::{
     AdaptivePiGain, AdaptivePiGainSpec, BarrierGain, BarrierGainSpec, ConstantGain,
     ConstantGainSpec, GainContext, GainLaw, LeakageGain, LeakageGainSpec, ObeidGain, ObeidGainSpec,
-    ObeidState,
+    ObeidState, PerChannelLeakageGain,
 };
 pub use generator::{GeneratorState, PForm, TimeBaseGenerator, TimeBaseGeneratorSpec};
+pub use known_drift::WithKnownDrift;
 pub use laws::{
     adaptive_pi_law, barrier_law, leakage_law, obeid_law, ppc_law, ptpb_law, AdaptivePiLaw,
     AdaptivePiParams, BarrierLaw, BarrierLawParams, FunnelPi, LeakageLaw, LeakageLawParams,
@@ -76,7 +79,9 @@ pub use real::Real;
 pub use reference::{Reference, ZeroReference};
 pub use state::StateSpace;
 pub use surface::{PiSurface, PiSurfaceSpec, PlainSurface, SlidingSurface};
-pub use switching::{Gain, Linear, Saturation, SaturationSpec, Sign, Switching, UnitVector};
+pub use switching::{
+    Gain, Linear, PerChannelSaturation, Saturation, SaturationSpec, Sign, Switching, UnitVector,
+};
 
 /// Guide: write your own gain law and constraint map, compose them, check the sampling rate
 /// (`docs/guide.md`; its code blocks run as doctests).

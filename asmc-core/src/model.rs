@@ -14,6 +14,16 @@ pub trait Model<T: Real, const N: usize> {
     fn alpha0(&self, x: &SVector<T, N>) -> T;
     /// The known lower bound `beta_lo > 0` of the input gain.
     fn beta_lo(&self) -> T;
+    /// The known part `a_k(x, t)` of the drift, in `x` coordinates: the plant is then
+    /// `xdot = a_k(x,t) + alpha(x,t) + beta(x,t) Phi(x) u` with `alpha` the unknown rest that
+    /// Assumption 1 bounds. The composed [`Controller`](crate::Controller) cancels it where it
+    /// enters (`u = c Phi^{-1} (J v + partial_t x - a_k)`). Default: zero (no known drift, the
+    /// paper's model (1)); [`WithKnownDrift`](crate::WithKnownDrift) adds one to any model.
+    #[inline]
+    fn known_drift(&self, x: &SVector<T, N>, t: T) -> SVector<T, N> {
+        let _ = (x, t);
+        SVector::zeros()
+    }
 }
 
 impl<T: Real, const N: usize, M: Model<T, N> + ?Sized> Model<T, N> for &M {
@@ -25,6 +35,9 @@ impl<T: Real, const N: usize, M: Model<T, N> + ?Sized> Model<T, N> for &M {
     }
     fn beta_lo(&self) -> T {
         (**self).beta_lo()
+    }
+    fn known_drift(&self, x: &SVector<T, N>, t: T) -> SVector<T, N> {
+        (**self).known_drift(x, t)
     }
 }
 

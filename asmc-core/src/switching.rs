@@ -183,3 +183,60 @@ impl<T: Real, const N: usize> Switching<T, N> for Linear {
         e * norm(e)
     }
 }
+
+/// A saturation with one boundary-layer width per channel, componentwise:
+/// `s(e)_k = sat(e_k / eps_k) = min(max(e_k / eps_k, -1), 1)`.
+///
+/// Unlike [`Saturation`] (the vector saturation (10), `e/eps` inside the ball `||e|| < eps` and
+/// `e/||e||` outside), each channel saturates on its own at its own width: the boundary layer
+/// is the box `|e_k| < eps_k` (PLASMC's `sat(E^{-1} sigma)`, `E = diag(eps)`). With equal widths
+/// it is still the componentwise clamp, not [`Saturation`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PerChannelSaturation<T: Real, const N: usize> {
+    eps: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> PerChannelSaturation<T, N> {
+    /// Validates every width `eps_k > 0` (the error names the component, `eps[k]`).
+    ///
+    /// ```
+    /// use asmc_core::{PerChannelSaturation, Switching};
+    /// use nalgebra::Vector3;
+    /// let s = PerChannelSaturation::new(Vector3::new(0.1, 0.2, 1.0))?;
+    /// assert_eq!(s.switch(&Vector3::new(0.05, -1.0, 0.5)), Vector3::new(0.5, -1.0, 0.5));
+    /// assert_eq!(PerChannelSaturation::new(Vector3::new(0.1, -0.2, 1.0)).unwrap_err().name(), "eps[1]");
+    /// # Ok::<(), asmc_core::ParamError>(())
+    /// ```
+    pub fn new(eps: SVector<T, N>) -> Result<Self, ParamError> {
+        for k in 0..N {
+            validate::positive_as(&validate::component_name("eps", k), eps[k], "> 0")?;
+        }
+        Ok(Self { eps })
+    }
+    /// The widths `eps_k`.
+    pub fn eps(&self) -> SVector<T, N> {
+        self.eps
+    }
+}
+
+impl<T: Real, const N: usize> Switching<T, N> for PerChannelSaturation<T, N> {
+    #[inline]
+    fn switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        SVector::from_fn(|k, _| {
+            let y = e[k] / self.eps[k];
+            if y > T::one() {
+                T::one()
+            } else if y < -T::one() {
+                -T::one()
+            } else {
+                y
+            }
+        })
+    }
+    /// `||e|| s(e)`: the switch is bounded by one componentwise, so the product is formed
+    /// directly (no division by `||e||`).
+    #[inline]
+    fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
+        self.switch(e) * norm(e)
+    }
+}

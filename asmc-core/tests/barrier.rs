@@ -388,6 +388,7 @@ fn run21(
             t_end: 0.0,
             samples: 0,
             steps: Default::default(),
+            clamps: Default::default(),
         },
         sigma0: f64::NAN,
         max_e: 0.0,

@@ -155,6 +155,7 @@ fn hold_intervals_and_events_are_integrated_exactly() {
                     f_norm: 1.0,
                     v: z,
                     restarted: false,
+                    clamped: false,
                 },
             })
         }

@@ -282,6 +282,7 @@ fn zero_signals<const N: usize>() -> Signals<f64, N> {
         f_norm: 0.0,
         v: SVector::zeros(),
         restarted: false,
+        clamped: false,
     }
 }
 

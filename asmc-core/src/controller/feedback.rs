@@ -33,6 +33,17 @@ pub struct Signals<T: Real, const N: usize> {
     pub v: SVector<T, N>,
     /// Whether this evaluation restarted the reference (Remark 8).
     pub restarted: bool,
+    /// Whether this evaluation clamped the measurement into the constraint map's set
+    /// ([`ConstraintPolicy::Clamp`](crate::ConstraintPolicy::Clamp)); always `false` under
+    /// the default [`ConstraintPolicy::Stop`](crate::ConstraintPolicy::Stop). Not serialised
+    /// when `false`.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "is_false"))]
+    pub clamped: bool,
+}
+
+#[cfg(feature = "serde")]
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// The result of evaluating a controller at `(t, x, state)`.

@@ -14,6 +14,7 @@ use crate::switching::Switching;
 use crate::validate;
 use nalgebra::SVector;
 
+mod external;
 mod feedback;
 mod params;
 pub mod preflight;
@@ -21,8 +22,9 @@ mod state;
 
 pub mod builder;
 pub use builder::ControllerBuilder;
+pub use external::ExternalDrift;
 pub use feedback::{Evaluation, FeedbackController, Signals, Step};
-pub use params::{BarrierPolicy, ControllerParams, InputMap, InputScaling};
+pub use params::{BarrierPolicy, ConstraintPolicy, ControllerParams, InputMap, InputScaling};
 pub use preflight::{Preflight, PreflightConfig, PreflightError, PreflightWarning};
 pub use state::{ControllerState, StateOf};
 
@@ -31,8 +33,11 @@ pub use state::{ControllerState, StateOf};
 /// ```text
 /// zeta = Psi^{-1}(x, t),  chi = zeta - zeta0,  sigma = S(chi, .),  e = sigma - kappa
 /// v = kappa_dot - Gamma e - K s(e) - drift(chi)
-/// u = c Phi(x)^{-1} J(zeta) v,   c = 1/beta_lo or 1
+/// u = c Phi(x)^{-1} (J(zeta) v + partial_t x - a_k(x,t) - d),   c = 1/beta_lo or 1
 /// ```
+///
+/// `a_k` is the model's known drift ([`Model::known_drift`], zero by default) and `d` an
+/// external known drift given at evaluation ([`ExternalDrift`], zero otherwise).
 ///
 /// With the logistic box, the PI surface (7), no reference, the leakage gain and the
 /// saturation (10), this is law (9); with the identity map instead, law (19); with a time-base
@@ -175,12 +180,14 @@ where
         t: T,
         x: &SVector<T, N>,
         state: &StateOf<S, R, G, T, N>,
+        external: &SVector<T, N>,
         transitions: bool,
         dt: T,
     ) -> Result<Evaluation<T, N, StateOf<S, R, G, T, N>>, ControlError> {
         check_finite(t, x, "measurement x")?;
+        check_finite(t, external, "external known drift")?;
         self.check_state(t, state)?;
-        let zeta = self.map.to_unconstrained(x, t)?;
+        let (zeta, clamped) = self.unconstrained(x, t)?;
         let chi = zeta - self.map.origin(t);
         let sigma = self.surface.sigma(&chi, &state.surface);
         // [chi]^mu once for both the drift and the integral's rate.
@@ -190,6 +197,13 @@ where
         // ||f|| for f = [g, -drift]: Frobenius norm (reading 6), no n x (n+1) matrix needed.
         let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
         let h = max_one(crate::model::finite_alpha0(t, self.model.alpha0(x))?);
+        // The known drift, the model's and the external one, cancelled in x coordinates.
+        let known = self.model.known_drift(x, t) + external;
+        check_finite(t, &known, "model known drift a_k(x,t)")?;
+        let map_rate = self.map.time_derivative(&zeta, t);
+        // ||Theta||_F, Theta = [w, I_N], w = a_k + d - partial_t x + J drift (GainContext).
+        let w = known - map_rate + jac.component_mul(&drift);
+        let regressor_norm = (w.norm_squared() + crate::real::c::<T>(N as f64)).sqrt();
 
         let mut st = *state;
         let mut restarted = false;
@@ -203,6 +217,8 @@ where
             e: sigma - kappa,
             h,
             f_norm,
+            jacobian: jac,
+            regressor_norm,
         };
         if transitions {
             st.gain = self.gain.update(&ctx, &st.gain);
@@ -233,10 +249,12 @@ where
         };
         // For a time-varying map, zeta_dot = J^{-1} (xdot - dx/dt|zeta): feed the map's own
         // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
-        let v_x = match self.params.input_map {
+        // A known drift is cancelled where it enters, in x coordinates (zero: unchanged).
+        let v_x = (match self.params.input_map {
             InputMap::Jacobian => jac.component_mul(&v),
             InputMap::InverseJacobian => v.component_div(&jac),
-        } + self.map.time_derivative(&zeta, t);
+        } + map_rate)
+            - known;
         let u = phi_inv * v_x * scale;
         check_finite(t, &u, "control u")?;
 
@@ -266,8 +284,42 @@ where
                 f_norm,
                 v,
                 restarted,
+                clamped,
             },
         })
+    }
+
+    /// `zeta = Psi^{-1}(x, t)` under the constraint policy: the map's error with
+    /// [`ConstraintPolicy::Stop`], or the measurement clamped into the map's bounds with
+    /// [`ConstraintPolicy::Clamp`] (`true`: clamped).
+    #[inline]
+    fn unconstrained(
+        &self,
+        x: &SVector<T, N>,
+        t: T,
+    ) -> Result<(SVector<T, N>, bool), ControlError> {
+        match self.map.to_unconstrained(x, t) {
+            Ok(zeta) => Ok((zeta, false)),
+            Err(err @ ControlError::OutsideConstraint { .. }) => match self.params.constraint {
+                ConstraintPolicy::Stop => Err(err),
+                ConstraintPolicy::Clamp { margin } => {
+                    let (lo, hi) = self.map.bounds(t).ok_or(err)?;
+                    let clamped = SVector::from_fn(|k, _| {
+                        let w = (hi[k] - lo[k]) * crate::real::c::<T>(0.5) * margin;
+                        let (a, b) = (lo[k] + w, hi[k] - w);
+                        if x[k] < a {
+                            a
+                        } else if x[k] > b {
+                            b
+                        } else {
+                            x[k]
+                        }
+                    });
+                    Ok((self.map.to_unconstrained(&clamped, t)?, true))
+                }
+            },
+            Err(err) => Err(err),
+        }
     }
 
     /// Assembles a controller from validated parts, checking `Gamma` (symmetric positive
@@ -312,6 +364,9 @@ where
             validate::spsd("Gamma", &params.gamma)?;
         }
         validate::in_open("rcond_min", params.rcond_min, 0.0, 1.0)?;
+        if let ConstraintPolicy::Clamp { margin } = params.constraint {
+            validate::in_open("constraint margin", margin, 0.0, 1.0)?;
+        }
         if rules.beta_lo_positive || params.scaling == InputScaling::InverseBetaLo {
             validate::positive("beta_lo", model.beta_lo())?;
         }
@@ -469,7 +524,7 @@ where
 
     fn initial_state(&self, t0: T, x0: &SVector<T, N>) -> Result<Self::State, ControlError> {
         check_finite(t0, x0, "measurement x")?;
-        let zeta = self.map.to_unconstrained(x0, t0)?;
+        let (zeta, _) = self.unconstrained(x0, t0)?;
         let chi = zeta - self.map.origin(t0);
         let surface = self.surface.initial_state();
         let sigma = self.surface.sigma(&chi, &surface);
@@ -486,7 +541,7 @@ where
         x: &SVector<T, N>,
         state: &Self::State,
     ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
-        self.evaluate_with(t, x, state, true, T::zero())
+        self.evaluate_with(t, x, state, &SVector::zeros(), true, T::zero())
     }
 
     fn evaluate_sampled(
@@ -496,7 +551,7 @@ where
         state: &Self::State,
         dt: T,
     ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
-        self.evaluate_with(t, x, state, true, dt)
+        self.evaluate_with(t, x, state, &SVector::zeros(), true, dt)
     }
 
     fn evaluate_stage(
@@ -505,7 +560,7 @@ where
         x: &SVector<T, N>,
         state: &Self::State,
     ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
-        self.evaluate_with(t, x, state, false, T::zero())
+        self.evaluate_with(t, x, state, &SVector::zeros(), false, T::zero())
     }
 
     fn check_step(&self, dt: T) -> Result<(), ParamError> {

@@ -42,6 +42,43 @@ pub enum BarrierPolicy {
     RestartReference,
 }
 
+/// What the controller does with a measurement its constraint map refuses (on or beyond a
+/// wall of the box or funnel, [`ControlError::OutsideConstraint`](crate::ControlError::OutsideConstraint)).
+/// Never silent: a clamped evaluation says so in [`Signals::clamped`](crate::Signals::clamped),
+/// and the simulators count the clamps and keep the first instant
+/// ([`Outcome::clamps`](crate::sim::Outcome::clamps)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+pub enum ConstraintPolicy<T> {
+    /// Return the map's error: the run stops there, visibly (the paper's and asmc's default).
+    Stop,
+    /// Clamp the measurement componentwise into the map's [`bounds`](crate::ConstraintMap::bounds)
+    /// shrunk by `margin` of each half-width,
+    /// `x_k <- min(max(x_k, lo_k + margin w_k), hi_k - margin w_k)`, `w_k = (hi_k - lo_k)/2`,
+    /// and continue (PLASMC clamps `S = e/p` to `+-(1 - eps)`, that is `margin = eps`). The
+    /// model (`Phi`, `alpha0`, the known drift) still sees the measured `x`; only the map's
+    /// inverse sees the clamped one. `margin` in `(0, 1)`, checked by
+    /// [`Controller::new`](crate::Controller::new). A map without bounds (the identity) refuses
+    /// no state, and a refused state of a map without bounds is returned as the error.
+    Clamp {
+        /// The clamp's distance from each wall, as a fraction of the half-width, in `(0, 1)`.
+        margin: T,
+    },
+}
+
+impl<T> ConstraintPolicy<T> {
+    /// Whether this is [`ConstraintPolicy::Stop`].
+    pub fn is_stop(&self) -> bool {
+        matches!(self, ConstraintPolicy::Stop)
+    }
+}
+
+impl<T> Default for ConstraintPolicy<T> {
+    fn default() -> Self {
+        ConstraintPolicy::Stop
+    }
+}
+
 /// Structural parameters of the composition.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
@@ -56,6 +93,13 @@ pub struct ControllerParams<T: Real, const N: usize> {
     pub input_map: InputMap,
     /// Smallest accepted reciprocal condition number of `Phi`.
     pub rcond_min: T,
+    /// What to do with a measurement the map refuses (default [`ConstraintPolicy::Stop`]; not
+    /// serialised when it is the default, so stored parameters read and write as before).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "ConstraintPolicy::is_stop")
+    )]
+    pub constraint: ConstraintPolicy<T>,
 }
 
 impl<T: Real, const N: usize> ControllerParams<T, N> {
@@ -67,6 +111,7 @@ impl<T: Real, const N: usize> ControllerParams<T, N> {
             barrier: BarrierPolicy::Reject,
             input_map: InputMap::Jacobian,
             rcond_min: T::default_epsilon().sqrt(),
+            constraint: ConstraintPolicy::Stop,
         }
     }
     /// Sets `Gamma` (checked at [`Controller::new`](crate::Controller::new)).
@@ -82,6 +127,18 @@ impl<T: Real, const N: usize> ControllerParams<T, N> {
     /// Sets the input map.
     pub fn with_input_map(mut self, input_map: InputMap) -> Self {
         self.input_map = input_map;
+        self
+    }
+    /// Sets the constraint policy (checked at [`Controller::new`](crate::Controller::new)).
+    ///
+    /// ```
+    /// use asmc_core::{ConstraintPolicy, ControllerParams};
+    /// let p = ControllerParams::<f64, 2>::new().with_constraint_policy(ConstraintPolicy::Clamp { margin: 1e-9 });
+    /// assert!(!p.constraint.is_stop());
+    /// assert!(ControllerParams::<f64, 2>::new().constraint.is_stop());
+    /// ```
+    pub fn with_constraint_policy(mut self, constraint: ConstraintPolicy<T>) -> Self {
+        self.constraint = constraint;
         self
     }
     /// Sets the barrier policy.

@@ -9,6 +9,7 @@
 //! | [`ObeidGain`], [`ObeidState`] | \[12\] | `obeid.rs` |
 //! | [`ConstantGain`] | \[1\] (`K1`) | `constant.rs` |
 //! | [`AdaptivePiGain`] | \[31\] | `adaptive_pi.rs` |
+//! | [`PerChannelLeakageGain`] | PLASMC's per-axis `kappa` (issue 15) | `per_channel.rs` |
 //!
 //! A barrier gain is finite only strictly inside its barrier. Evaluated on or beyond it (which
 //! only a sampled loop, or an integrator's trial stage, can see: reading 8 of `docs/readings.md`) it returns
@@ -27,12 +28,14 @@ mod barrier;
 mod constant;
 mod leakage;
 mod obeid;
+mod per_channel;
 
 pub use adaptive_pi::{AdaptivePiGain, AdaptivePiGainSpec};
 pub use barrier::{BarrierGain, BarrierGainSpec};
 pub use constant::{ConstantGain, ConstantGainSpec};
 pub use leakage::{LeakageGain, LeakageGainSpec};
 pub use obeid::{ObeidGain, ObeidGainSpec, ObeidState};
+pub use per_channel::PerChannelLeakageGain;
 
 /// What a gain law sees at one evaluation.
 ///
@@ -66,12 +69,23 @@ pub struct GainContext<T: Real, const N: usize> {
     pub h: T,
     /// `||f||` with `f = [g, -drift]`, in the Frobenius norm (reading 6 of `docs/readings.md`).
     pub f_norm: T,
+    /// The diagonal of the map's Jacobian `J = dx/dzeta` at `(zeta, t)` (all ones over the
+    /// identity map), by which the controller maps `v` into `x` coordinates.
+    pub jacobian: SVector<T, N>,
+    /// The norm of the known-term regressor, `||Theta||_F` with `Theta = [w, I_N]` and
+    /// `w = a_k(x,t) + d - partial_t x + J drift` the known term the controller's equivalent
+    /// control cancels, in `x` coordinates (`a_k` the model's known drift, `d` an external one,
+    /// `partial_t x` the map's motion, `drift` the surface's): `sqrt(||w||^2 + N)`. The regressor
+    /// of a design that bounds its uncertainty as `Theta theta` with unknown `theta` (PLASMC's
+    /// `Theta`, whose first column is `-w`); a gain scaled by it grows with the term it must
+    /// dominate. `sqrt(N)` at least.
+    pub regressor_norm: T,
 }
 
 impl<T: Real, const N: usize> GainContext<T, N> {
     /// A context at time `t` and state `x`, in continuous time (`dt = 0`), with `chi`,
-    /// `sigma` and `e` zero, `h = 1` and `||f|| = 0`; set the others with the `with_*`
-    /// setters.
+    /// `sigma` and `e` zero, `h = 1`, `||f|| = 0`, the Jacobian all ones and the regressor
+    /// norm `sqrt(N)` (that of `Theta = [0, I_N]`); set the others with the `with_*` setters.
     ///
     /// ```
     /// use asmc_core::GainContext;
@@ -93,6 +107,8 @@ impl<T: Real, const N: usize> GainContext<T, N> {
             e: SVector::zeros(),
             h: T::one(),
             f_norm: T::zero(),
+            jacobian: SVector::repeat(T::one()),
+            regressor_norm: crate::real::c::<T>(N as f64).sqrt(),
         }
     }
     /// The same with the step `dt` (the sample period of a sampled loop).
@@ -123,6 +139,24 @@ impl<T: Real, const N: usize> GainContext<T, N> {
     /// The same with `||f||`.
     pub fn with_f_norm(mut self, f_norm: T) -> Self {
         self.f_norm = f_norm;
+        self
+    }
+    /// The same with the map's Jacobian diagonal `J`.
+    ///
+    /// ```
+    /// use asmc_core::GainContext;
+    /// use nalgebra::Vector2;
+    /// let ctx = GainContext::new(0.0, Vector2::zeros()).with_jacobian(Vector2::new(0.5, 2.0));
+    /// assert_eq!(ctx.jacobian, Vector2::new(0.5, 2.0));
+    /// assert_eq!(GainContext::<f64, 2>::new(0.0, Vector2::zeros()).regressor_norm, 2f64.sqrt());
+    /// ```
+    pub fn with_jacobian(mut self, jacobian: SVector<T, N>) -> Self {
+        self.jacobian = jacobian;
+        self
+    }
+    /// The same with the regressor norm `||Theta||_F`.
+    pub fn with_regressor_norm(mut self, regressor_norm: T) -> Self {
+        self.regressor_norm = regressor_norm;
         self
     }
 }

@@ -194,6 +194,10 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         let g = self.map.uncertainty_gain(&zeta, t);
         let f_norm = norm(&g);
         let h = max_one(crate::model::finite_alpha0(t, self.model.alpha0(x))?);
+        let jac = self.map.jacobian(&zeta, t);
+        // This law cancels no known term: w = -partial_t x in ||Theta||_F (GainContext).
+        let map_rate = self.map.time_derivative(&zeta, t);
+        let regressor_norm = (map_rate.norm_squared() + crate::real::c::<T>(N as f64)).sqrt();
         let ctx = GainContext {
             t,
             dt,
@@ -203,6 +207,8 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
             e: chi,
             h,
             f_norm,
+            jacobian: jac,
+            regressor_norm,
         };
         let mut st = *state;
         st.gain = self.gain.update(&ctx, &st.gain);
@@ -210,7 +216,7 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         crate::gain::check_gain(t, &gain)?;
         let p = Linear.apply(&gain, &chi);
         let p_x = match self.form {
-            ProportionalForm::Gradient => p.component_div(&self.map.jacobian(&zeta, t)),
+            ProportionalForm::Gradient => p.component_div(&jac),
             ProportionalForm::Plain => p,
         };
         let v = -(p_x + self.ki.component_mul(&st.surface));
@@ -243,6 +249,7 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
                 f_norm,
                 v,
                 restarted: false,
+                clamped: false,
             },
         })
     }

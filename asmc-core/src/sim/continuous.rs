@@ -205,6 +205,7 @@ where
             eval: &ev,
         });
         self.progress.samples += 1;
+        self.progress.clamps.note(to_f64(t), ev.signals.clamped);
         if flow.is_break() {
             return Err((Stop::Observer { t: to_f64(t) }, t));
         }

@@ -69,4 +69,4 @@ pub use monitor::BoxMonitor;
 pub use observe::{observer, IntoControlFlow, Observer, Record, Recorder, Sample};
 pub use progress::Status;
 pub use sampled::{run_sampled, SampledSimulator};
-pub use stop::{Outcome, Stop};
+pub use stop::{ClampReport, Outcome, Stop};

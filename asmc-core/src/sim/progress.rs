@@ -3,7 +3,7 @@
 
 use super::config::last_index;
 use super::integrate::StepStats;
-use super::stop::{Outcome, Stop};
+use super::stop::{ClampReport, Outcome, Stop};
 use crate::error::ParamError;
 use crate::real::{c, to_f64, Real};
 
@@ -33,6 +33,8 @@ pub(crate) struct Progress<T: Real> {
     pub t: T,
     /// Observations made.
     pub samples: usize,
+    /// Clamps seen in the observations.
+    pub clamps: ClampReport,
     /// Integrator counters.
     pub stats: StepStats,
     /// The adaptive integrator's step-size memory, carried from one segment to the next.
@@ -52,6 +54,7 @@ impl<T: Real> Progress<T> {
             k: 0,
             t: t0,
             samples: 0,
+            clamps: ClampReport::default(),
             stats: StepStats::default(),
             h: T::zero(),
             outcome: None,
@@ -91,6 +94,7 @@ impl<T: Real> Progress<T> {
             stop,
             samples: self.samples,
             steps: self.stats,
+            clamps: self.clamps,
         };
         self.outcome = Some(outcome);
         outcome

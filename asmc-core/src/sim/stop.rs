@@ -170,4 +170,40 @@ pub struct Outcome {
     /// Integrator counters (`steps.forced > 0`: a step somewhere missed its tolerance). The
     /// probes of event location are not counted.
     pub steps: StepStats,
+    /// The observed evaluations whose measurement the controller clamped into its constraint
+    /// set ([`ConstraintPolicy::Clamp`](crate::ConstraintPolicy::Clamp)); none under the
+    /// default policy. Not serialised when there were none.
+    #[cfg_attr(
+        feature = "serde",
+        serde(skip_serializing_if = "ClampReport::is_empty")
+    )]
+    pub clamps: ClampReport,
+}
+
+/// How often a run clamped its measurement at the constraint (the
+/// [`ConstraintPolicy::Clamp`](crate::ConstraintPolicy::Clamp) of the controller), counted at
+/// the evaluations the simulator observes (every sample of a sampled run, every record of a
+/// continuous one; an integrator stage between records is not counted), from each
+/// evaluation's [`Signals::clamped`](crate::Signals::clamped).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize))]
+pub struct ClampReport {
+    /// Observed evaluations that clamped.
+    pub count: usize,
+    /// The time of the first one.
+    pub first_t: Option<f64>,
+}
+
+impl ClampReport {
+    /// No clamp.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+    /// Counts one observed evaluation at `t` (a clamp if `clamped`).
+    pub fn note(&mut self, t: f64, clamped: bool) {
+        if clamped {
+            self.count += 1;
+            self.first_t.get_or_insert(t);
+        }
+    }
 }

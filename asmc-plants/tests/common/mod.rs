@@ -111,6 +111,7 @@ impl FeedbackController<f64, 2> for StepCommand {
                 f_norm: 0.0,
                 v: u,
                 restarted: false,
+                clamped: false,
             },
         })
     }
