@@ -55,9 +55,10 @@ pub mod validate;
 pub use nalgebra;
 
 pub use controller::{
-    BarrierPolicy, ConstraintPolicy, Controller, ControllerBuilder, ControllerParams,
-    ControllerState, Evaluation, ExternalDrift, FeedbackController, InputMap, InputScaling,
-    LawRules, Signals, Step,
+    AnalyticRate, BarrierPolicy, Cascade, CascadeState, CascadeStateOf, CascadeStep, CascadeStepOf,
+    ConstraintPolicy, Controller, ControllerBuilder, ControllerParams, ControllerState,
+    DifferenceFilter, DifferenceState, Evaluation, ExternalDrift, FeedbackController, InputMap,
+    InputScaling, LawRules, ReferenceRate, Signals, Step,
 };
 pub use error::{ControlError, ParamError};
 pub use gain::{

@@ -14,6 +14,7 @@ use crate::switching::Switching;
 use crate::validate;
 use nalgebra::SVector;
 
+pub mod cascade;
 mod external;
 mod feedback;
 mod params;
@@ -22,6 +23,10 @@ mod state;
 
 pub mod builder;
 pub use builder::ControllerBuilder;
+pub use cascade::{
+    AnalyticRate, Cascade, CascadeState, CascadeStateOf, CascadeStep, CascadeStepOf,
+    DifferenceFilter, DifferenceState, ReferenceRate,
+};
 pub use external::ExternalDrift;
 pub use feedback::{Evaluation, FeedbackController, Signals, Step};
 pub use params::{BarrierPolicy, ConstraintPolicy, ControllerParams, InputMap, InputScaling};
