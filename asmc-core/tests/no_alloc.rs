@@ -240,3 +240,89 @@ fn simulators_advanced_in_pieces_allocate_nothing() {
     assert_eq!((out_c.stop, out_c.samples), (Stop::Completed, 501));
     assert_eq!(after - before, 0);
 }
+
+/// The parts of issue 15: a per-channel log-barrier funnel, the per-channel leakage gain and
+/// saturation, a known drift, the clamp policy (clamping on some steps), an external drift
+/// and a cascade step allocate nothing.
+#[test]
+fn the_per_channel_parts_and_the_cascade_allocate_nothing() {
+    use asmc_core::{
+        Cascade, ConstraintPolicy, Controller, ControllerParams, DifferenceFilter, ExternalDrift,
+        PerChannelLeakageGain, PerChannelSaturation, PiSurface, WithKnownDrift,
+    };
+    let model = WithKnownDrift::new(
+        FnModel::new(
+            formation_like_phi,
+            |x: &Vector2<f64>| (x[1] + 0.17).abs(),
+            0.5,
+        )
+        .unwrap(),
+        |x: &Vector2<f64>, t: f64| Vector2::new(0.1 * x[1], -0.2 * (t).sin()),
+    );
+    let funnel = asmc_constraints::ChannelFunnel::log_barrier(
+        Vector2::new(0.4, 0.2),
+        Vector2::new(0.05, 0.02),
+        Vector2::new(0.5, 1.0),
+    )
+    .unwrap();
+    let law = Controller::builder(model, funnel)
+        .surface(PiSurface::new(Vector2::repeat(0.2), 1.0).unwrap())
+        .gain(
+            PerChannelLeakageGain::new(
+                Vector2::repeat(1.0),
+                Vector2::repeat(0.1),
+                Vector2::repeat(0.01),
+            )
+            .unwrap(),
+        )
+        .switching(PerChannelSaturation::new(Vector2::new(0.1, 0.2)).unwrap())
+        .params(
+            ControllerParams::new()
+                .with_gamma(Matrix2::identity())
+                .with_constraint_policy(ConstraintPolicy::Clamp { margin: 1e-9 }),
+        )
+        .build()
+        .unwrap();
+    // The path of allocations_of leaves this funnel's narrow v walls: some steps clamp.
+    assert_eq!(allocations_of(&law, 5_000), 0, "PLASMC-like composition");
+    let mut st = law.initial_state(0.0, &Vector2::new(0.1, 0.01)).unwrap();
+    let cascade = Cascade::new(
+        law,
+        law,
+        |_t: f64, u: &Vector2<f64>, _y: &Vector2<f64>| *u * 0.0,
+        DifferenceFilter::<f64, 4>::smooth4(),
+    );
+    let mut cs = cascade
+        .initial_state(0.0, &Vector2::new(0.1, 0.01), &Vector2::new(0.05, 0.0))
+        .unwrap();
+    let before = allocs();
+    let mut acc = 0.0;
+    for k in 0..1_000 {
+        let t = k as f64 / 30.0;
+        let (ev, next) = law
+            .step_with_drift(
+                t,
+                &Vector2::new(0.1, 0.01),
+                &st,
+                &Vector2::new(0.01, 0.0),
+                1.0 / 30.0,
+            )
+            .unwrap();
+        acc += ev.u[0];
+        st = next;
+        let step = cascade
+            .step(
+                t,
+                &Vector2::new(0.1, 0.01),
+                &Vector2::new(0.05, 0.0),
+                &Vector2::zeros(),
+                &cs,
+                1.0 / 30.0,
+            )
+            .unwrap();
+        acc += step.inner.u[1];
+        cs = step.next;
+    }
+    assert_eq!(allocs() - before, 0);
+    assert!(acc.is_finite());
+}
