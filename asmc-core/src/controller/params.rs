@@ -47,10 +47,11 @@ pub enum BarrierPolicy {
 /// Never silent: a clamped evaluation says so in [`Signals::clamped`](crate::Signals::clamped),
 /// and the simulators count the clamps and keep the first instant
 /// ([`Outcome::clamps`](crate::sim::Outcome::clamps)).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum ConstraintPolicy<T> {
     /// Return the map's error: the run stops there, visibly (the paper's and asmc's default).
+    #[default]
     Stop,
     /// Clamp the measurement componentwise into the map's [`bounds`](crate::ConstraintMap::bounds)
     /// shrunk by `margin` of each half-width,
@@ -70,12 +71,6 @@ impl<T> ConstraintPolicy<T> {
     /// Whether this is [`ConstraintPolicy::Stop`].
     pub fn is_stop(&self) -> bool {
         matches!(self, ConstraintPolicy::Stop)
-    }
-}
-
-impl<T> Default for ConstraintPolicy<T> {
-    fn default() -> Self {
-        ConstraintPolicy::Stop
     }
 }
 
