@@ -205,3 +205,28 @@ fn a_non_finite_known_drift_is_refused() {
         "{err:?}"
     );
 }
+
+/// The sampling pre-flight predicts the plant with its known drift: with `beta = beta_lo` the
+/// cancellation is exact, so its one-step moves and wall ratios are those of the drift-free
+/// loop; without the drift in its prediction it would see the command's `-a_k` alone.
+#[test]
+fn the_preflight_predicts_with_the_known_drift() {
+    use asmc_core::controller::PreflightConfig;
+    let free = leakage_law(base_model(), boxed(), &params()).unwrap();
+    let known = leakage_law(WithKnownDrift::new(base_model(), drift), boxed(), &params()).unwrap();
+    let cfg = PreflightConfig::new(100.0, 0.1, 1.0).unwrap();
+    for x in [
+        Vector2::new(0.5, -0.4),
+        Vector2::new(-0.8, 0.2),
+        Vector2::new(0.0, 0.85),
+    ] {
+        let a = free.preflight(0.0, &x, &cfg).unwrap();
+        let b = known.preflight(0.0, &x, &cfg).unwrap();
+        assert!(
+            (a.worst_wall_ratio - b.worst_wall_ratio).abs() <= 1e-9 * a.worst_wall_ratio.max(1e-9),
+            "{} vs {}",
+            a.worst_wall_ratio,
+            b.worst_wall_ratio
+        );
+    }
+}

@@ -14,7 +14,9 @@
 //!    ([`FeedbackController::step`]): the command `u_k`, the gain `K_k` and the next state; an
 //!    error (a barrier reached, say) is a refusal;
 //! 3. **the state's one-step move**: over the hold the state moves at most
-//!    `m_i = dt (max(alpha0(x_k), 1) alpha_bar + beta_hi |(Phi(x_k) u_k)_i|)` on channel `i`,
+//!    `m_i = dt (max(alpha0(x_k), 1) alpha_bar + max_{beta in {beta_lo, beta_hi}} |a_i + beta
+//!    (Phi(x_k) u_k)_i|)` on channel `i`, with `a = a_k(x_k, t_k)` the model's known drift
+//!    ([`Model::known_drift`], zero by default, when `m_i` is `dt (.. + beta_hi |(Phi u)_i|)`),
 //!    held against the distance to the walls `d_i = min(x_i - lower_i, upper_i - x_i)` in the
 //!    map's coordinates, with the box of the whole hold: on every wall the tighter of
 //!    `bounds(t_k)` and `bounds(t_k + dt)` (a funnel's box moves). `m_i >= d_i` (the hold can
@@ -25,7 +27,7 @@
 //!    `K_steps` at the sample after the last hold is formed too (an error there is a refusal
 //!    at step `steps`). With `K_k = 0` and the default `gain_floor = 0`, any growth warns;
 //! 5. the next sample is predicted on the worst side, channel by channel: the hold takes
-//!    channel `i` anywhere in `x_i + dt [min, max](beta_lo d_i, beta_hi d_i) -+ dt
+//!    channel `i` anywhere in `x_i + dt [min, max](a_i + beta_lo d_i, a_i + beta_hi d_i) -+ dt
 //!    max(alpha0(x_k), 1) alpha_bar` (`d = Phi(x_k) u_k`), and `x_{k+1, i}` is the end of that
 //!    interval nearer its wall (so `beta_lo` where the drive points away from the nearer wall,
 //!    `beta_hi` where it points toward it, the perturbation always toward it). The channels
@@ -308,8 +310,13 @@ where
             }
             previous_gain = Some(gain);
             let drive = self.model().regressor(&x) * ev.u;
+            let known = self.model().known_drift(&x, t);
             let perturbation = max_one(self.model().alpha0(&x)) * cfg.alpha_bar;
-            let move_bound = drive.map(|v| dt * (perturbation + cfg.beta_hi * v.abs()));
+            // max over beta in [beta_lo, beta_hi] of |a + beta d| (= beta_hi |d| for a = 0).
+            let (lo, hi) = (self.model().beta_lo(), cfg.beta_hi);
+            let move_bound = drive.zip_map(&known, |v, a| {
+                dt * (perturbation + (a + lo * v).abs().max((a + hi * v).abs()))
+            });
             let mut predicted = x;
             if let Some((lower, upper)) = self.tightest_box(t, dt) {
                 for i in 0..N {
@@ -338,7 +345,10 @@ where
                     }
                     // The worst side: the end of the reachable interval
                     // x_i + dt [min, max](beta drive_i) -+ dt perturbation nearer its wall.
-                    let (slow, fast) = (self.model().beta_lo() * drive[i], cfg.beta_hi * drive[i]);
+                    let (slow, fast) = (
+                        known[i] + self.model().beta_lo() * drive[i],
+                        known[i] + cfg.beta_hi * drive[i],
+                    );
                     let low_end = x[i] + dt * (slow.min(fast) - perturbation);
                     let high_end = x[i] + dt * (slow.max(fast) + perturbation);
                     predicted[i] = if upper[i] - high_end < low_end - lower[i] {
@@ -348,7 +358,7 @@ where
                     };
                 }
             } else {
-                predicted += drive * (dt * cfg.beta_hi);
+                predicted += drive * (dt * cfg.beta_hi) + known * dt;
             }
             t += dt;
             x = predicted;
