@@ -86,7 +86,8 @@ pub struct ChannelFunnel<T: Real, const N: usize> {
 impl<T: Real, const N: usize> ChannelFunnel<T, N> {
     /// The funnel `|x_k| < p_k(t)` with the shapes `(p0_k, pinf_k, gamma_k)` and the barrier
     /// `form`. Requires `p0_k > 0`, `pinf_k > 0` (either may be the larger: a shrinking or a
-    /// widening funnel) and `gamma_k >= 0` (`0`: a constant wall `p0_k`), all finite; the error
+    /// widening funnel), both at most a quarter of the largest finite number, and
+    /// `gamma_k >= 0` (`0`: a constant wall `p0_k`), all finite; the error
     /// names the component (`p0[k]`, `p_inf[k]`, `gamma[k]`).
     ///
     /// ```
@@ -105,9 +106,20 @@ impl<T: Real, const N: usize> ChannelFunnel<T, N> {
         gamma: SVector<T, N>,
         form: BarrierForm,
     ) -> Result<Self, ParamError> {
+        // The map forms 2 p and 2 p E/(1 + E): 4 p must be finite.
+        let largest = T::max_value().unwrap_or_else(T::one) / c(4.0);
+        let wall = "> 0 and <= MAX/4 (so that 4 p is finite)";
         for k in 0..N {
-            validate::positive_as(&validate::component_name("p0", k), p0[k], "> 0")?;
-            validate::positive_as(&validate::component_name("p_inf", k), p_inf[k], "> 0")?;
+            for (name, v) in [("p0", p0[k]), ("p_inf", p_inf[k])] {
+                validate::positive_as(&validate::component_name(name, k), v, wall)?;
+                if !(v <= largest) {
+                    return Err(ParamError::new(
+                        &*validate::component_name(name, k),
+                        to_f64(v),
+                        wall,
+                    ));
+                }
+            }
             validate::non_negative_as(&validate::component_name("gamma", k), gamma[k], ">= 0")?;
         }
         Ok(Self {
@@ -158,9 +170,14 @@ impl<T: Real, const N: usize> ChannelFunnel<T, N> {
         self.form
     }
 
+    /// `p_k(t)` as the convex combination `p0 E + pinf (1 - E)`, `E = e^{-gamma t}`, `1 - E`
+    /// by `expm1`: the same function as `(p0 - pinf) E + pinf`, but positive whenever `p0`
+    /// and `pinf` are (no cancellation when one is much smaller than the other), and exactly
+    /// `p0` at `t = 0`.
     #[inline]
     fn p_k(&self, k: usize, t: T) -> T {
-        (self.p0[k] - self.p_inf[k]) * (-self.gamma[k] * t).exp() + self.p_inf[k]
+        let x = -self.gamma[k] * t;
+        self.p0[k] * x.exp() - self.p_inf[k] * x.exp_m1()
     }
 
     /// `p_k(t)`, or the typed error if it is not finite and positive (a non-finite `t`).

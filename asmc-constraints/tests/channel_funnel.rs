@@ -66,6 +66,7 @@ proptest! {
         for k in 0..3 {
             let expect = (p0[k] - pinf[k]) * (-gamma[k] * t).exp() + pinf[k];
             prop_assert!((f.p(t)[k] - expect).abs() <= 1e-15 * expect.max(1.0));
+            prop_assert_eq!(f.p(0.0)[k], p0[k]);
             let h = 1e-6;
             let num = (f.p(t + h)[k] - f.p(t)[k].min(f64::INFINITY) ) / h;
             prop_assert!((f.p_dot(t)[k] - num).abs() <= 1e-5 * (gamma[k] * (p0[k] - pinf[k]).abs()).max(1e-3));
@@ -76,7 +77,8 @@ proptest! {
     }
 
     /// With one shape for all channels the half form is FunnelMap::symmetric: the same
-    /// transformation bit for bit, the same inverse, Jacobian and gain to rounding.
+    /// transformation, inverse, Jacobian and gain, to rounding (the walls are formed as
+    /// `p0 E + pinf (1 - E)` here, `(rho0 - rho_inf) E + rho_inf` there).
     #[test]
     fn the_half_form_with_one_shape_is_the_symmetric_funnel_map(
         rho0 in 0.2f64..3.0, ratio in 0.01f64..1.0, l in 0.0f64..2.0,
@@ -87,8 +89,8 @@ proptest! {
         let b = ChannelFunnel::new(Vector2::repeat(rho0), Vector2::repeat(rho_inf), Vector2::repeat(l), BarrierForm::Half).unwrap();
         let x = Vector2::new(s.0, s.1) * a.rho(t);
         let za = a.to_unconstrained(&x, t).unwrap();
-        prop_assert_eq!(za, b.to_unconstrained(&x, t).unwrap());
         let close = |u: Vector2<f64>, v: Vector2<f64>| (u - v).amax() <= 1e-12 * u.amax().max(1e-12);
+        prop_assert!(close(za, b.to_unconstrained(&x, t).unwrap()));
         prop_assert!(close(a.to_constrained(&za, t), b.to_constrained(&za, t)));
         prop_assert!(close(a.jacobian(&za, t), b.jacobian(&za, t)));
         prop_assert!(close(a.uncertainty_gain(&za, t), b.uncertainty_gain(&za, t)));

@@ -10,7 +10,9 @@
 #[path = "../../asmc-core/tests/hostile_common/mod.rs"]
 mod hostile_common;
 
-use asmc_constraints::{ConstraintMap, FunnelMap, IdentityMap, LogisticBox};
+use asmc_constraints::{
+    BarrierForm, ChannelFunnel, ConstraintMap, FunnelMap, IdentityMap, LogisticBox,
+};
 use hostile_common::{all_finite, hostile, property, Tally, Verdict};
 use nalgebra::Vector2;
 use proptest::prelude::*;
@@ -153,6 +155,41 @@ fn maps_are_refused_or_safe_everywhere() {
                     }
                 }
                 _ => exercise(t, &IdentityMap, &v, "IdentityMap"),
+            }
+        },
+    );
+}
+
+/// The per-channel funnel (issue 15): accepted only with finite, positive, representable
+/// walls and finite rates, and safe everywhere as the other maps.
+#[test]
+fn channel_funnels_are_refused_or_safe_everywhere() {
+    property(
+        "channel funnels",
+        3000,
+        (prop::collection::vec(hostile(), 10), any::<bool>()),
+        |t, (v, full)| {
+            let (p0, pinf, gamma) = (v2(v[5], v[6]), v2(v[7], v[8]), v2(v[9], v[3].abs()));
+            let form = if full {
+                BarrierForm::Full
+            } else {
+                BarrierForm::Half
+            };
+            let what = || format!("{v:?} {form:?}");
+            let mut made = None;
+            t.call(what, || {
+                let r = ChannelFunnel::new(p0, pinf, gamma, form);
+                made = r.as_ref().ok().copied();
+                Tally::judge(r, |f| {
+                    let ok = all_finite(f.p(0.0).iter())
+                        && f.p(0.0).iter().all(|p| *p > 0.0)
+                        && f.p_inf().iter().all(|p| *p > 0.0 && p.is_finite())
+                        && f.gamma().iter().all(|g| *g >= 0.0 && g.is_finite());
+                    (!ok).then(|| format!("accepted {f:?}"))
+                })
+            });
+            if let Some(f) = made {
+                exercise(t, &f, &v, "ChannelFunnel::new");
             }
         },
     );

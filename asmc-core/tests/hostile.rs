@@ -13,9 +13,9 @@ use asmc_core::sim::{run_sampled, SampledConfig};
 use asmc_core::{
     adaptive_pi_law, barrier_law, leakage_law, obeid_law, ppc_law, ptpb_law, validate,
     AdaptivePiGain, AdaptivePiParams, BarrierGain, BarrierLawParams, ConstantGain,
-    FeedbackController, FnModel, Gain, LeakageGain, LeakageLawParams, ObeidGain, ObeidParams,
-    OutputLost, PForm, PerfectSensor, PiSurface, Plant, PpcParams, PtpbParams, Saturation,
-    StateSpace, TimeBaseGenerator,
+    DifferenceFilter, FeedbackController, FnModel, Gain, LeakageGain, LeakageLawParams, ObeidGain,
+    ObeidParams, OutputLost, PForm, PerChannelLeakageGain, PerChannelSaturation, PerfectSensor,
+    PiSurface, Plant, PpcParams, PtpbParams, Saturation, StateSpace, TimeBaseGenerator,
 };
 use hostile_common::{all_finite, hostile, near_box, property, Tally, Verdict};
 use nalgebra::{Matrix2, Vector2};
@@ -80,6 +80,24 @@ fn constructors_refuse_what_they_must_and_deserialize_agrees() {
             });
             t.call(what, || {
                 finite_inputs_only(&Saturation::new(v[7]), &v[7..8])
+            });
+            // The per-channel parts of issue 15.
+            t.call(what, || {
+                let r = PerChannelLeakageGain::new(v2(v[0], v[1]), v2(v[2], v[3]), v2(v[4], v[5]));
+                finite_inputs_only(&r, &v[..6])
+            });
+            t.call(what, || {
+                finite_inputs_only(&PerChannelSaturation::new(v2(v[6], v[7])), &v[6..8])
+            });
+            t.call(what, || {
+                Tally::judge(DifferenceFilter::new([v[0], v[1], v[2]]), |f| {
+                    let w = f.weights();
+                    bad(
+                        w.iter().all(|w| w.is_finite() && *w >= 0.0)
+                            && (w.iter().sum::<f64>() - 1.0).abs() <= 1e-9,
+                        || format!("accepted weights {w:?}"),
+                    )
+                })
             });
             t.call(what, || {
                 let r = PiSurface::new(v2(v[0], v[1]), v[2]);
@@ -321,6 +339,59 @@ fn every_law_evaluates_and_steps_safely() {
                     &v,
                 ),
             }
+        },
+    );
+}
+
+/// The composition of issue 15's parts (a per-channel log-barrier funnel, the per-channel
+/// gain and saturation, a hostile known drift, the stop or the clamp policy) evaluated and
+/// stepped with hostile measurements, states and regressors: typed errors or finite outputs.
+#[test]
+fn the_per_channel_composition_evaluates_and_steps_safely() {
+    use asmc_constraints::ChannelFunnel;
+    use asmc_core::{
+        ConstraintPolicy, Controller, ControllerParams, PerChannelLeakageGain,
+        PerChannelSaturation, WithKnownDrift,
+    };
+    property(
+        "per-channel composition",
+        2000,
+        (
+            prop::collection::vec(hostile(), 11),
+            prop::collection::vec(near_box(), 4),
+            any::<bool>(),
+        ),
+        |t, (mut v, x, clamp)| {
+            (v[0], v[1], v[3], v[4]) = (x[0], x[1], x[2], x[3]);
+            let (a, b, cc, d) = (v[8], v[9], v[10], v[5]);
+            let phi = move |x: &Vector2<f64>| Matrix2::new(1.0, a, b * x[0], cc);
+            let model = WithKnownDrift::new(
+                FnModel::new(phi, |x: &Vector2<f64>| x.norm(), 0.5).unwrap(),
+                move |x: &Vector2<f64>, t: f64| v2(d * x[1], t.sin() * d),
+            );
+            let funnel =
+                ChannelFunnel::log_barrier(v2(0.4, 0.3), v2(0.05, 0.02), v2(0.5, 1.0)).unwrap();
+            let policy = if clamp {
+                ConstraintPolicy::Clamp {
+                    margin: f64::EPSILON,
+                }
+            } else {
+                ConstraintPolicy::Stop
+            };
+            let law = Controller::builder(model, funnel)
+                .surface(PiSurface::new(v2(0.2, 0.2), 1.0).unwrap())
+                .gain(
+                    PerChannelLeakageGain::new(v2(1.0, 1.0), v2(0.1, 0.1), v2(0.01, 0.01)).unwrap(),
+                )
+                .switching(PerChannelSaturation::new(v2(0.1, 0.2)).unwrap())
+                .params(
+                    ControllerParams::new()
+                        .with_gamma(Matrix2::identity())
+                        .with_constraint_policy(policy),
+                )
+                .build()
+                .unwrap();
+            exercise(t, &law, &v);
         },
     );
 }
