@@ -75,12 +75,66 @@ impl BarrierForm {
 /// assert_eq!(bad.unwrap_err().name(), "p_inf[1]");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
+///
+/// Serialised as its [`ChannelFunnelSpec`]: deserialising goes through [`ChannelFunnel::new`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "ChannelFunnelSpec<T, N>", into = "ChannelFunnelSpec<T, N>")
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct ChannelFunnel<T: Real, const N: usize> {
     p0: SVector<T, N>,
     p_inf: SVector<T, N>,
     gamma: SVector<T, N>,
     form: BarrierForm,
+}
+
+/// The serialised form of a [`ChannelFunnel`], its constructor's arguments.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
+pub struct ChannelFunnelSpec<T: Real, const N: usize> {
+    /// Initial walls `p0_k`.
+    pub p0: SVector<T, N>,
+    /// Final walls `pinf_k`.
+    pub p_inf: SVector<T, N>,
+    /// Decay rates `gamma_k >= 0`.
+    pub gamma: SVector<T, N>,
+    /// The barrier's form (default [`BarrierForm::Full`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub form: BarrierForm,
+}
+
+impl<T: Real, const N: usize> TryFrom<ChannelFunnelSpec<T, N>> for ChannelFunnel<T, N> {
+    type Error = ParamError;
+    fn try_from(s: ChannelFunnelSpec<T, N>) -> Result<Self, ParamError> {
+        ChannelFunnel::new(s.p0, s.p_inf, s.gamma, s.form)
+    }
+}
+
+impl<T: Real, const N: usize> From<ChannelFunnel<T, N>> for ChannelFunnelSpec<T, N> {
+    fn from(f: ChannelFunnel<T, N>) -> Self {
+        Self {
+            p0: f.p0,
+            p_inf: f.p_inf,
+            gamma: f.gamma,
+            form: f.form,
+        }
+    }
 }
 
 impl<T: Real, const N: usize> ChannelFunnel<T, N> {

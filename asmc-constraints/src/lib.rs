@@ -14,7 +14,7 @@ mod funnel;
 mod identity;
 mod logistic;
 
-pub use channel_funnel::{BarrierForm, ChannelFunnel};
+pub use channel_funnel::{BarrierForm, ChannelFunnel, ChannelFunnelSpec};
 pub use funnel::{FunnelMap, FunnelSpec, PerformanceFunction};
 pub use identity::IdentityMap;
 pub use logistic::{LogisticBox, LogisticBoxSpec};

@@ -57,3 +57,32 @@ fn funnel_map_is_validated() {
         .to_string();
     assert!(err.contains(&expected.to_string()), "{err}");
 }
+
+#[test]
+fn channel_funnel_deserialises_through_its_constructor() {
+    use asmc_constraints::{BarrierForm, ChannelFunnel};
+    let f = ChannelFunnel::new(
+        nalgebra::Vector2::new(1.0, 0.5),
+        nalgebra::Vector2::new(0.1, 0.05),
+        nalgebra::Vector2::new(1.0, 2.0),
+        BarrierForm::Half,
+    )
+    .unwrap();
+    let text = serde_json::to_string(&f).unwrap();
+    assert_eq!(
+        serde_json::from_str::<ChannelFunnel<f64, 2>>(&text).unwrap(),
+        f,
+        "{text}"
+    );
+    // The form defaults to PLASMC's full barrier.
+    let full: ChannelFunnel<f64, 2> =
+        serde_json::from_str(r#"{"p0": [1.0, 0.5], "p_inf": [0.1, 0.05], "gamma": [1.0, 2.0]}"#)
+            .unwrap();
+    assert_eq!(full.form(), BarrierForm::Full);
+    let err = serde_json::from_str::<ChannelFunnel<f64, 2>>(
+        r#"{"p0": [1.0, 0.5], "p_inf": [0.1, 0.0], "gamma": [1.0, 2.0]}"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("p_inf[1]"), "{err}");
+}

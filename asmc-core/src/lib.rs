@@ -64,7 +64,7 @@ pub use error::{ControlError, ParamError};
 pub use gain::{
     AdaptivePiGain, AdaptivePiGainSpec, BarrierGain, BarrierGainSpec, ConstantGain,
     ConstantGainSpec, GainContext, GainLaw, LeakageGain, LeakageGainSpec, ObeidGain, ObeidGainSpec,
-    ObeidState, PerChannelLeakageGain,
+    ObeidState, PerChannelLeakageGain, PerChannelLeakageGainSpec,
 };
 pub use generator::{GeneratorState, PForm, TimeBaseGenerator, TimeBaseGeneratorSpec};
 pub use known_drift::WithKnownDrift;
@@ -81,7 +81,8 @@ pub use reference::{Reference, ZeroReference};
 pub use state::StateSpace;
 pub use surface::{PiSurface, PiSurfaceSpec, PlainSurface, SlidingSurface};
 pub use switching::{
-    Gain, Linear, PerChannelSaturation, Saturation, SaturationSpec, Sign, Switching, UnitVector,
+    Gain, Linear, PerChannelSaturation, PerChannelSaturationSpec, Saturation, SaturationSpec, Sign,
+    Switching, UnitVector,
 };
 
 /// Guide: write your own gain law and constraint map, compose them, check the sampling rate

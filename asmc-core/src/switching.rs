@@ -191,7 +191,25 @@ impl<T: Real, const N: usize> Switching<T, N> for Linear {
 /// `e/||e||` outside), each channel saturates on its own at its own width: the boundary layer
 /// is the box `|e_k| < eps_k` (PLASMC's `sat(E^{-1} sigma)`, `E = diag(eps)`). With equal widths
 /// it is still the componentwise clamp, not [`Saturation`].
+///
+/// Serialised as its [`PerChannelSaturationSpec`]: deserialising goes through the
+/// constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        try_from = "PerChannelSaturationSpec<T, N>",
+        into = "PerChannelSaturationSpec<T, N>"
+    )
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct PerChannelSaturation<T: Real, const N: usize> {
     eps: SVector<T, N>,
 }
@@ -216,6 +234,36 @@ impl<T: Real, const N: usize> PerChannelSaturation<T, N> {
     /// The widths `eps_k`.
     pub fn eps(&self) -> SVector<T, N> {
         self.eps
+    }
+}
+
+/// The serialised form of a [`PerChannelSaturation`], its constructor's argument.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
+pub struct PerChannelSaturationSpec<T: Real, const N: usize> {
+    /// Boundary-layer widths `eps_k > 0`.
+    pub eps: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> TryFrom<PerChannelSaturationSpec<T, N>>
+    for PerChannelSaturation<T, N>
+{
+    type Error = ParamError;
+    fn try_from(s: PerChannelSaturationSpec<T, N>) -> Result<Self, ParamError> {
+        PerChannelSaturation::new(s.eps)
+    }
+}
+
+impl<T: Real, const N: usize> From<PerChannelSaturation<T, N>> for PerChannelSaturationSpec<T, N> {
+    fn from(v: PerChannelSaturation<T, N>) -> Self {
+        Self { eps: v.eps }
     }
 }
 

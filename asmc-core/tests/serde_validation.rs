@@ -158,3 +158,29 @@ fn f32_parts_round_trip_too() {
         LeakageGain::<f32>::new(0.025, 0.0, 0.01).unwrap_err(),
     );
 }
+
+#[test]
+fn per_channel_leakage_gain() {
+    use asmc_core::PerChannelLeakageGain;
+    let g = PerChannelLeakageGain::new(
+        Vector2::new(1.0, 2.0),
+        Vector2::new(0.1, 0.2),
+        Vector2::new(0.5, 0.5),
+    )
+    .unwrap();
+    let bad = PerChannelLeakageGain::new(
+        Vector2::new(1.0, 2.0),
+        Vector2::new(0.1, -0.2),
+        Vector2::new(0.5, 0.5),
+    )
+    .unwrap_err();
+    check(g, "rho", json!([0.1, -0.2]), bad);
+}
+
+#[test]
+fn per_channel_saturation() {
+    use asmc_core::PerChannelSaturation;
+    let s = PerChannelSaturation::new(Vector2::new(0.1, 0.3)).unwrap();
+    let bad = PerChannelSaturation::new(Vector2::new(0.0, 0.3)).unwrap_err();
+    check(s, "eps", json!([0.0, 0.3]), bad);
+}

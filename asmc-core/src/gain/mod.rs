@@ -35,7 +35,7 @@ pub use barrier::{BarrierGain, BarrierGainSpec};
 pub use constant::{ConstantGain, ConstantGainSpec};
 pub use leakage::{LeakageGain, LeakageGainSpec};
 pub use obeid::{ObeidGain, ObeidGainSpec, ObeidState};
-pub use per_channel::PerChannelLeakageGain;
+pub use per_channel::{PerChannelLeakageGain, PerChannelLeakageGainSpec};
 
 /// What a gain law sees at one evaluation.
 ///

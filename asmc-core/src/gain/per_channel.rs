@@ -7,6 +7,8 @@ use crate::real::{to_f64, Real};
 use crate::switching::Gain;
 use crate::validate;
 use nalgebra::SVector;
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
 
 /// A leakage (sigma-modification) adaptive gain with one adaptive state per channel, scaled by
 /// the regressor norm `r = ||Theta||_F` ([`GainContext::regressor_norm`]) and by the inverse of
@@ -27,7 +29,25 @@ use nalgebra::SVector;
 /// with [`PerChannelSaturation`](crate::PerChannelSaturation) as the switching, the composed
 /// controller forms exactly that. From `Kbar_k(0) > 0` every `Kbar_k` stays positive
 /// (`Kbar_k' >= -rho_k eta_k Kbar_k`).
+///
+/// Serialised as its [`PerChannelLeakageGainSpec`]: deserialising goes through the
+/// constructor's checks.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        try_from = "PerChannelLeakageGainSpec<T, N>",
+        into = "PerChannelLeakageGainSpec<T, N>"
+    )
+)]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
 pub struct PerChannelLeakageGain<T: Real, const N: usize> {
     eta: SVector<T, N>,
     rho: SVector<T, N>,
@@ -70,6 +90,46 @@ impl<T: Real, const N: usize> PerChannelLeakageGain<T, N> {
     /// The initial gains `Kbar_k(0)`.
     pub fn kbar0(&self) -> SVector<T, N> {
         self.kbar0
+    }
+}
+
+/// The serialised form of a [`PerChannelLeakageGain`], its constructor's arguments.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: Real + Serialize",
+        deserialize = "T: Real + Deserialize<'de>"
+    ))
+)]
+pub struct PerChannelLeakageGainSpec<T: Real, const N: usize> {
+    /// Adaptation rates `eta_k > 0`.
+    pub eta: SVector<T, N>,
+    /// Leakages `rho_k > 0`.
+    pub rho: SVector<T, N>,
+    /// Initial gains `Kbar_k(0) > 0`.
+    pub kbar0: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> TryFrom<PerChannelLeakageGainSpec<T, N>>
+    for PerChannelLeakageGain<T, N>
+{
+    type Error = ParamError;
+    fn try_from(s: PerChannelLeakageGainSpec<T, N>) -> Result<Self, ParamError> {
+        PerChannelLeakageGain::new(s.eta, s.rho, s.kbar0)
+    }
+}
+
+impl<T: Real, const N: usize> From<PerChannelLeakageGain<T, N>>
+    for PerChannelLeakageGainSpec<T, N>
+{
+    fn from(v: PerChannelLeakageGain<T, N>) -> Self {
+        Self {
+            eta: v.eta,
+            rho: v.rho,
+            kbar0: v.kbar0,
+        }
     }
 }
 
