@@ -166,7 +166,7 @@ impl<T: Real, const N: usize> ChannelFunnel<T, N> {
         for k in 0..N {
             for (name, v) in [("p0", p0[k]), ("p_inf", p_inf[k])] {
                 validate::positive_as(&validate::component_name(name, k), v, wall)?;
-                if !(v <= largest) {
+                if v > largest {
                     return Err(ParamError::new(
                         &*validate::component_name(name, k),
                         to_f64(v),

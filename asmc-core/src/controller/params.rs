@@ -45,8 +45,8 @@ pub enum BarrierPolicy {
 /// What the controller does with a measurement its constraint map refuses (on or beyond a
 /// wall of the box or funnel, [`ControlError::OutsideConstraint`](crate::ControlError::OutsideConstraint)).
 /// Never silent: a clamped evaluation says so in [`Signals::clamped`](crate::Signals::clamped),
-/// and the simulators count the clamps and keep the first instant
-/// ([`Outcome::clamps`](crate::sim::Outcome::clamps)).
+/// and the simulators (`sim`, with the `std` feature) count the clamps and keep the first
+/// instant (`sim::Outcome::clamps`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum ConstraintPolicy<T> {
