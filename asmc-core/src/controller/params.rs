@@ -58,7 +58,8 @@ pub enum ConstraintPolicy<T> {
     /// `x_k <- min(max(x_k, lo_k + margin w_k), hi_k - margin w_k)`, `w_k = (hi_k - lo_k)/2`,
     /// and continue (PLASMC clamps `S = e/p` to `+-(1 - eps)`, that is `margin = eps`). The
     /// model (`Phi`, `alpha0`, the known drift) still sees the measured `x`; only the map's
-    /// inverse sees the clamped one. `margin` in `(0, 1)`, checked by
+    /// inverse sees the clamped one; an initial state outside is clamped too (the first
+    /// evaluation at `t0` reports it). `margin` in `(0, 1)`, checked by
     /// [`Controller::new`](crate::Controller::new). A map without bounds (the identity) refuses
     /// no state, and a refused state of a map without bounds is returned as the error.
     Clamp {
