@@ -466,6 +466,113 @@ pub struct IbvsArgs {
     pub quiet: bool,
 }
 
+/// The law of `asmc tune --law`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TuneLawArg {
+    /// Law (9), `mu = 1`.
+    #[value(name = "9")]
+    Law9,
+    /// Law (21), `mu = 1`, the `thetadot` generator, reject at the barrier.
+    #[value(name = "21")]
+    Law21,
+}
+
+fn pair_value(s: &str) -> Result<[f64; 2], String> {
+    floats::<2>(s)
+}
+
+fn triple_value(s: &str) -> Result<[f64; 3], String> {
+    floats::<3>(s)
+}
+
+/// Gain tuning with certification and held-out validation: `asmc tune [OPTIONS]`
+/// (`examples/src/tune.rs`, the `asmc-tune` crate).
+#[derive(Debug, Clone, Parser)]
+#[command(name = "tune", version, about = "Tune a design's gains, certify them with the falsifier, validate on held-out seeds", long_about = None)]
+pub struct TuneArgs {
+    /// Controller.
+    #[arg(long, value_enum, default_value = "9")]
+    pub law: TuneLawArg,
+    /// A built-in scenario (repeatable); with neither this nor --scenario-file: constant
+    #[arg(long, value_enum)]
+    pub scenario: Vec<ScenarioArg>,
+    /// A scenario file (repeatable, after the built-ins)
+    #[arg(long, value_name = "FILE", value_parser = non_empty_path)]
+    pub scenario_file: Vec<PathBuf>,
+    /// Actuator model [default: each scenario's, lag]
+    #[arg(long, value_enum, ignore_case = true)]
+    pub actuator: Option<ActuatorArg>,
+    /// Noise seeds the search sees: a list of N or A-B
+    #[arg(long, value_name = "SEEDS", default_value = "1-3")]
+    pub tune_seeds: String,
+    /// Held-out noise seeds of the validation, disjoint from --tune-seeds: a list of N or A-B
+    #[arg(long, value_name = "SEEDS", default_value = "101-105")]
+    pub validation_seeds: String,
+    /// Weight w of the effort in J = RMSE (mm) + w (‖b_cmd‖ + ‖w_cmd‖), >= 0
+    #[arg(long, value_name = "W", default_value_t = 1.0, allow_negative_numbers = true)]
+    pub effort_weight: f64,
+    /// Box margin every run keeps, as a fraction of the box's width, in [0, 0.5)
+    #[arg(long, value_name = "F", default_value_t = 0.05, allow_negative_numbers = true)]
+    pub box_margin: f64,
+    /// Bounds on the commands |b_cmd| (m/s), |w_cmd| (rad/s)
+    #[arg(long, value_name = "B,W", default_value = "0.3,0.6", value_parser = pair_value, allow_hyphen_values = true)]
+    pub command_bound: [f64; 2],
+    /// Fraction of the command bounds the tuned runs keep free (the certification checks the
+    /// bounds themselves), in [0, 1)
+    #[arg(long, value_name = "F", default_value_t = 0.1, allow_negative_numbers = true)]
+    pub command_margin: f64,
+    /// Each gain within [paper / F, paper x F], F > 1
+    #[arg(long, value_name = "F", default_value_t = 10.0, allow_negative_numbers = true)]
+    pub gain_range: f64,
+    /// Nelder-Mead iterations at most, 1 to 10000
+    #[arg(long, value_name = "N", default_value_t = 40,
+          value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    pub iterations: u64,
+    /// Edge of the initial simplex, in ln units (0.5: each gain x 1.65)
+    #[arg(long, value_name = "S", default_value_t = 0.5, allow_negative_numbers = true)]
+    pub simplex_step: f64,
+    /// Cases the falsifier may run per scenario, 1 to 100000
+    #[arg(long, value_name = "N", default_value_t = 60,
+          value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub certify_budget: u64,
+    /// Seed of the falsifier's restarts
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub certify_seed: u64,
+    /// Leader speeds (b and w) scaled within [1 - F, 1 + F], 0 <= F < 1
+    #[arg(long, value_name = "F", default_value_t = 0.2, allow_negative_numbers = true)]
+    pub speed_spread: f64,
+    /// Initial relative pose within +-DX, +-DY (m), +-DTHETA (rad) of the scenario's
+    #[arg(long, value_name = "DX,DY,DTHETA", default_value = "0.05,0.02,0.02", value_parser = triple_value, allow_hyphen_values = true)]
+    pub pose_spread: [f64; 3],
+    /// Noise seeds of the attack, LO,HI
+    #[arg(long, value_name = "LO,HI", default_value = "1000,1999", value_parser = pair_value)]
+    pub noise_seed_range: [f64; 2],
+    /// Actuator lag time constant tau (s), LO,HI
+    #[arg(long, value_name = "LO,HI", default_value = "0.1,0.2", value_parser = pair_value, allow_hyphen_values = true)]
+    pub tau_range: [f64; 2],
+    /// Actuator input delay (s), LO,HI
+    #[arg(long, value_name = "LO,HI", default_value = "0.03,0.07", value_parser = pair_value, allow_hyphen_values = true)]
+    pub delay_range: [f64; 2],
+    /// Mean of the time-varying actuator gain beta(t), LO,HI
+    #[arg(long, value_name = "LO,HI", default_value = "0.7,0.8", value_parser = pair_value, allow_hyphen_values = true)]
+    pub beta_mean_range: [f64; 2],
+    /// Amplitude of beta(t), LO,HI
+    #[arg(long, value_name = "LO,HI", default_value = "0.2,0.3", value_parser = pair_value, allow_hyphen_values = true)]
+    pub beta_amplitude_range: [f64; 2],
+    /// Parallel runs; results do not depend on it [default: available cores]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: Option<u64>,
+    /// Write the gains file here (not written if the result is not certified)
+    #[arg(long, value_name = "FILE", value_parser = non_empty_path)]
+    pub out: Option<PathBuf>,
+    /// Write report.json and report.md into DIR
+    #[arg(long, value_name = "DIR", value_parser = non_empty_path)]
+    pub report: Option<PathBuf>,
+    /// Print nothing on stderr but errors (no size, progress or `wrote` lines)
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
 /// The subcommands of `asmc`.
 #[derive(Debug, Clone, Subcommand)]
 pub enum AsmcCommand {
@@ -475,6 +582,8 @@ pub enum AsmcCommand {
     Table1(Table1Args),
     /// Visual servoing of a 6-DOF camera on three points (a second application).
     Ibvs(IbvsArgs),
+    /// Gain tuning with certification and held-out validation.
+    Tune(TuneArgs),
 }
 
 #[cfg(test)]
@@ -496,6 +605,7 @@ mod tests {
         FormationArgs::command().debug_assert();
         Table1Args::command().debug_assert();
         AsmcCli::command().debug_assert();
+        TuneArgs::command().debug_assert();
     }
 
     #[test]

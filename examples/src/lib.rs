@@ -20,6 +20,7 @@ pub mod scenario;
 mod scenario_text;
 pub mod shard;
 pub mod table;
+pub mod tune;
 
 pub use designs::{Design, GainOverrides};
 pub use run::{simulate, Metrics, RunResult, RunSpec, TraceRow};

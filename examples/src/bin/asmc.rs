@@ -1,9 +1,10 @@
 //! The programs in one binary: `asmc run [OPTIONS]` (one formation run, the `formation`
 //! example), `asmc table1 [OPTIONS]` (the Table 1 reproduction) and `asmc ibvs [OPTIONS]` (one
-//! visual-servoing run); `asmc help` lists them.
+//! visual-servoing run), `asmc tune [OPTIONS]` (gain tuning); `asmc help` lists them.
 
 use asmc_examples::cli::{AsmcCli, AsmcCommand};
 use asmc_examples::program::{exit_code, formation, ibvs, table1};
+use asmc_examples::tune::tune;
 use clap::{CommandFactory, Parser};
 use std::process::ExitCode;
 
@@ -13,6 +14,7 @@ fn main() -> ExitCode {
         AsmcCommand::Run(a) => ("run", formation(a)),
         AsmcCommand::Table1(a) => ("table1", table1(a)),
         AsmcCommand::Ibvs(a) => ("ibvs", ibvs(a)),
+        AsmcCommand::Tune(a) => ("tune", tune(a)),
     };
     let mut cmd = AsmcCli::command();
     let mut sub = cmd
