@@ -559,6 +559,7 @@ pub fn tune(a: &TuneArgs) -> Result<(), ProgramError> {
     };
     let markdown = report.markdown();
     if let Some(dir) = &a.report {
+        std::fs::create_dir_all(dir).map_err(|e| output(dir, e))?;
         let json = serde_json::to_string_pretty(&report).map_err(usage)? + "\n";
         for (name, text) in [("report.json", json.as_str()), ("report.md", markdown.as_str())] {
             let path = dir.join(name);
