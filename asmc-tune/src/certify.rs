@@ -36,7 +36,11 @@ impl Dimension {
     /// ```
     pub fn new(name: impl Into<String>, lo: f64, hi: f64, nominal: f64) -> Result<Self, TuneError> {
         let name = name.into();
-        if !(lo.is_finite() && hi.is_finite() && nominal.is_finite() && lo <= nominal && nominal <= hi)
+        if !(lo.is_finite()
+            && hi.is_finite()
+            && nominal.is_finite()
+            && lo <= nominal
+            && nominal <= hi)
         {
             return Err(TuneError::invalid(
                 format!("{name} range"),
@@ -63,7 +67,10 @@ impl Dimension {
     /// # Ok::<(), asmc_tune::TuneError>(())
     /// ```
     pub fn whole(mut self) -> Result<Self, TuneError> {
-        if [self.lo, self.hi, self.nominal].iter().any(|v| v.fract() != 0.0) {
+        if [self.lo, self.hi, self.nominal]
+            .iter()
+            .any(|v| v.fract() != 0.0)
+        {
             return Err(TuneError::invalid(
                 format!("{} range", self.name),
                 format!("[{}, {}]", self.lo, self.hi),
@@ -105,7 +112,11 @@ impl Neighbourhood {
     /// At least one parameter.
     pub fn new(dims: Vec<Dimension>) -> Result<Self, TuneError> {
         if dims.is_empty() {
-            return Err(TuneError::invalid("neighbourhood", "[]", "at least one parameter"));
+            return Err(TuneError::invalid(
+                "neighbourhood",
+                "[]",
+                "at least one parameter",
+            ));
         }
         Ok(Self { dims })
     }
@@ -206,7 +217,11 @@ pub fn certify(
     seed: u64,
 ) -> Result<Certification, TuneError> {
     if budget == 0 {
-        return Err(TuneError::invalid("certification budget", 0, "must be >= 1"));
+        return Err(TuneError::invalid(
+            "certification budget",
+            0,
+            "must be >= 1",
+        ));
     }
     let mut evaluations = 0usize;
     let mut first: Option<Counterexample> = None;

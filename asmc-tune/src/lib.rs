@@ -30,7 +30,9 @@ pub mod report;
 pub mod space;
 pub mod split;
 
-pub use certify::{certify, Attack, Certification, Counterexample, Dimension, Neighbourhood, Verdict};
+pub use certify::{
+    certify, Attack, Certification, Counterexample, Dimension, Neighbourhood, Verdict,
+};
 pub use error::TuneError;
 pub use objective::{assess, Assessment, ObjectiveSpec, RunMeasure};
 pub use optimise::{measure_all, thread_pool, tune, Evaluator, TuneConfig, TuneOutcome};

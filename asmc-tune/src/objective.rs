@@ -119,7 +119,11 @@ impl ObjectiveSpec {
     /// ```
     pub fn with_command_margin(mut self, margin: f64) -> Result<Self, TuneError> {
         if !(margin.is_finite() && (0.0..1.0).contains(&margin)) {
-            return Err(TuneError::invalid("command margin", margin, "must be in [0, 1)"));
+            return Err(TuneError::invalid(
+                "command margin",
+                margin,
+                "must be in [0, 1)",
+            ));
         }
         self.command_margin = margin;
         Ok(self)

@@ -168,7 +168,11 @@ pub fn tune<E: Evaluator>(
     run_done: &(dyn Fn() + Sync),
 ) -> Result<TuneOutcome, TuneError> {
     if cases.is_empty() {
-        return Err(TuneError::invalid("cases", "[]", "at least one case to tune on"));
+        return Err(TuneError::invalid(
+            "cases",
+            "[]",
+            "at least one case to tune on",
+        ));
     }
     let problem = Problem {
         space,

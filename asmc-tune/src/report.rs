@@ -120,6 +120,8 @@ pub struct TuneReport {
     pub optimiser: OptimiserRecord,
     /// The certification, one attack per scenario.
     pub certification: Vec<CertificationRecord>,
+    /// The same attacks on the paper's gains, for comparison (they do not decide the status).
+    pub paper_certification: Vec<CertificationRecord>,
 }
 
 fn num(x: Option<f64>, digits: usize) -> String {
@@ -195,7 +197,9 @@ impl TuneReport {
             o.command_bound[0],
             o.command_bound[1]
         ));
-        s.push_str(&format!("| gain | paper | {result} | lower bound | upper bound |\n"));
+        s.push_str(&format!(
+            "| gain | paper | {result} | lower bound | upper bound |\n"
+        ));
         s.push_str("|---|---|---|---|---|\n");
         for g in &self.gains {
             s.push_str(&format!(
@@ -219,6 +223,10 @@ impl TuneReport {
         for c in &self.certification {
             s.push_str(&certification_section(c, result));
         }
+        s.push_str("### The paper's gains under the same attacks\n\n");
+        for c in &self.paper_certification {
+            s.push_str(&format!("- {}: {}\n", c.scenario, verdict_line(&c.result)));
+        }
         s
     }
 }
@@ -230,6 +238,28 @@ fn params(p: &[(String, f64)]) -> String {
         .join(", ")
 }
 
+fn verdict_line(c: &Certification) -> String {
+    match c {
+        Certification::Certified {
+            evaluations,
+            worst_margin,
+            ..
+        } => format!(
+            "certified (no violation in {evaluations} cases, smallest margin {worst_margin:.4})"
+        ),
+        Certification::NotCertified {
+            evaluations,
+            counterexample: ce,
+        } => format!(
+            "not certified (case {} of {evaluations}: {}, margin {:.4}, at {})",
+            ce.evaluation,
+            ce.violated,
+            ce.margin,
+            params(&ce.params)
+        ),
+    }
+}
+
 fn certification_section(c: &CertificationRecord, result: &str) -> String {
     let mut s = format!(
         "### Certification on {}\n\nThe {result} gains attacked by the falsifier \
@@ -238,7 +268,10 @@ fn certification_section(c: &CertificationRecord, result: &str) -> String {
     );
     s.push_str("| parameter | from | to | nominal |\n|---|---|---|---|\n");
     for d in &c.neighbourhood.dims {
-        s.push_str(&format!("| {} | {} | {} | {} |\n", d.name, d.lo, d.hi, d.nominal));
+        s.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            d.name, d.lo, d.hi, d.nominal
+        ));
     }
     s.push('\n');
     match &c.result {

@@ -38,7 +38,12 @@ impl GainBound {
                 format!("must hold the paper's value {paper}"),
             ));
         }
-        Ok(Self { name, paper, lo, hi })
+        Ok(Self {
+            name,
+            paper,
+            lo,
+            hi,
+        })
     }
 
     /// The gain within a factor `factor > 1` of the paper's value: `[paper / factor, paper
@@ -52,7 +57,11 @@ impl GainBound {
     /// ```
     pub fn around(name: impl Into<String>, paper: f64, factor: f64) -> Result<Self, TuneError> {
         if !(factor.is_finite() && factor > 1.0) {
-            return Err(TuneError::invalid("gain range factor", factor, "must be finite and > 1"));
+            return Err(TuneError::invalid(
+                "gain range factor",
+                factor,
+                "must be finite and > 1",
+            ));
         }
         Self::new(name, paper, paper / factor, paper * factor)
     }
@@ -85,7 +94,11 @@ impl GainSpace {
     /// ```
     pub fn new(bounds: Vec<GainBound>) -> Result<Self, TuneError> {
         if bounds.is_empty() {
-            return Err(TuneError::invalid("gains", "[]", "at least one gain to tune"));
+            return Err(TuneError::invalid(
+                "gains",
+                "[]",
+                "at least one gain to tune",
+            ));
         }
         for (i, b) in bounds.iter().enumerate() {
             if bounds[..i].iter().any(|a| a.name == b.name) {

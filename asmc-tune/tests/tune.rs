@@ -152,11 +152,27 @@ fn every_feasible_point_costs_less_than_any_infeasible_one() {
     for b in breaks {
         let a = assess(&s, &[good.clone(), b.clone()]);
         assert!(!a.feasible && !a.violations.is_empty(), "{b:?}");
-        assert!(a.cost > feasible.cost && a.cost >= s.penalty, "{b:?}: {}", a.cost);
+        assert!(
+            a.cost > feasible.cost && a.cost >= s.penalty,
+            "{b:?}: {}",
+            a.cost
+        );
     }
     // Further from feasibility costs more.
-    let near = assess(&s, &[RunMeasure { max_command: [0.31, 0.1], ..good.clone() }]);
-    let far = assess(&s, &[RunMeasure { max_command: [0.6, 0.1], ..good.clone() }]);
+    let near = assess(
+        &s,
+        &[RunMeasure {
+            max_command: [0.31, 0.1],
+            ..good.clone()
+        }],
+    );
+    let far = assess(
+        &s,
+        &[RunMeasure {
+            max_command: [0.6, 0.1],
+            ..good.clone()
+        }],
+    );
     assert!(far.cost > near.cost);
 }
 
@@ -206,14 +222,32 @@ fn certification_finds_a_planted_violation_and_certifies_without_one() {
 #[test]
 fn bad_settings_are_refused_by_name() {
     let cases: [(Result<(), asmc_tune::TuneError>, &str); 8] = [
-        (SeedSplit::new(vec![1, 2], vec![2]).map(|_| ()), "validation seeds"),
+        (
+            SeedSplit::new(vec![1, 2], vec![2]).map(|_| ()),
+            "validation seeds",
+        ),
         (SeedSplit::new(vec![], vec![2]).map(|_| ()), "tuning seeds"),
-        (SeedSplit::new(vec![1, 1], vec![2]).map(|_| ()), "tuning seeds"),
-        (ObjectiveSpec::new(-1.0, 0.05, [0.3, 0.6]).map(|_| ()), "effort weight"),
-        (ObjectiveSpec::new(1.0, 0.05, [0.0, 0.6]).map(|_| ()), "command bound B"),
-        (GainBound::around("rho", 500.0, 0.5).map(|_| ()), "gain range factor"),
+        (
+            SeedSplit::new(vec![1, 1], vec![2]).map(|_| ()),
+            "tuning seeds",
+        ),
+        (
+            ObjectiveSpec::new(-1.0, 0.05, [0.3, 0.6]).map(|_| ()),
+            "effort weight",
+        ),
+        (
+            ObjectiveSpec::new(1.0, 0.05, [0.0, 0.6]).map(|_| ()),
+            "command bound B",
+        ),
+        (
+            GainBound::around("rho", 500.0, 0.5).map(|_| ()),
+            "gain range factor",
+        ),
         (TuneConfig::new(0).map(|_| ()), "iterations"),
-        (Dimension::new("tau", 0.2, 0.1, 0.15).map(|_| ()), "tau range"),
+        (
+            Dimension::new("tau", 0.2, 0.1, 0.15).map(|_| ()),
+            "tau range",
+        ),
     ];
     for (r, name) in cases {
         let e = r.unwrap_err().to_string();

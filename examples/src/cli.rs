@@ -509,27 +509,52 @@ pub struct TuneArgs {
     #[arg(long, value_name = "SEEDS", default_value = "101-105")]
     pub validation_seeds: String,
     /// Weight w of the effort in J = RMSE (mm) + w (‖b_cmd‖ + ‖w_cmd‖), >= 0
-    #[arg(long, value_name = "W", default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
     pub effort_weight: f64,
     /// Box margin every run keeps, as a fraction of the box's width, in [0, 0.5)
-    #[arg(long, value_name = "F", default_value_t = 0.05, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 0.05,
+        allow_negative_numbers = true
+    )]
     pub box_margin: f64,
     /// Bounds on the commands |b_cmd| (m/s), |w_cmd| (rad/s)
     #[arg(long, value_name = "B,W", default_value = "0.3,0.6", value_parser = pair_value, allow_hyphen_values = true)]
     pub command_bound: [f64; 2],
     /// Fraction of the command bounds the tuned runs keep free (the certification checks the
     /// bounds themselves), in [0, 1)
-    #[arg(long, value_name = "F", default_value_t = 0.1, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 0.3,
+        allow_negative_numbers = true
+    )]
     pub command_margin: f64,
     /// Each gain within [paper / F, paper x F], F > 1
-    #[arg(long, value_name = "F", default_value_t = 10.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 10.0,
+        allow_negative_numbers = true
+    )]
     pub gain_range: f64,
     /// Nelder-Mead iterations at most, 1 to 10000
     #[arg(long, value_name = "N", default_value_t = 40,
           value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub iterations: u64,
     /// Edge of the initial simplex, in ln units (0.5: each gain x 1.65)
-    #[arg(long, value_name = "S", default_value_t = 0.5, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0.5,
+        allow_negative_numbers = true
+    )]
     pub simplex_step: f64,
     /// Cases the falsifier may run per scenario, 1 to 100000
     #[arg(long, value_name = "N", default_value_t = 60,
@@ -539,7 +564,12 @@ pub struct TuneArgs {
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub certify_seed: u64,
     /// Leader speeds (b and w) scaled within [1 - F, 1 + F], 0 <= F < 1
-    #[arg(long, value_name = "F", default_value_t = 0.2, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 0.2,
+        allow_negative_numbers = true
+    )]
     pub speed_spread: f64,
     /// Initial relative pose within +-DX, +-DY (m), +-DTHETA (rad) of the scenario's
     #[arg(long, value_name = "DX,DY,DTHETA", default_value = "0.05,0.02,0.02", value_parser = triple_value, allow_hyphen_values = true)]

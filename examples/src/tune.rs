@@ -19,9 +19,9 @@ use asmc_core::{barrier_law, leakage_law, BarrierPolicy, PForm, ParamError, Plan
 use asmc_plants::formation::{ActuatorMode, LeaderProfile};
 use asmc_tune::report::{CertificationRecord, OptimiserRecord};
 use asmc_tune::{
-    assess, certify, measure_all, thread_pool, Attack, Comparison, Dimension, Evaluator,
-    GainBound, GainRow, GainSpace, Neighbourhood, ObjectiveSpec, RunMeasure, SeedSplit, Status,
-    TuneConfig, TuneReport, Verdict,
+    assess, certify, measure_all, thread_pool, Attack, Comparison, Dimension, Evaluator, GainBound,
+    GainRow, GainSpace, Neighbourhood, ObjectiveSpec, RunMeasure, SeedSplit, Status, TuneConfig,
+    TuneReport, Verdict,
 };
 use std::collections::BTreeMap;
 
@@ -53,9 +53,10 @@ fn overrides(gains: &[(String, f64)]) -> GainOverrides {
 
 fn applied<P>(mut p: P, knobs: &[Knob<P>], gains: &GainOverrides) -> Result<P, ParamError> {
     for (name, v) in gains.entries() {
-        let knob = knobs.iter().find(|k| k.name == name).ok_or_else(|| {
-            ParamError::new(name.clone(), *v, "a gain of the design being tuned")
-        })?;
+        let knob = knobs
+            .iter()
+            .find(|k| k.name == name)
+            .ok_or_else(|| ParamError::new(name.clone(), *v, "a gain of the design being tuned"))?;
         (knob.set)(&mut p, *v);
     }
     Ok(p)
@@ -224,8 +225,18 @@ pub fn neighbourhood(a: &TuneArgs, scenario: &ScenarioFile) -> Result<Neighbourh
         ("--pose-spread", i.theta - d[2], i.theta + d[2], i.theta),
         ("--noise-seed-range", seeds[0], seeds[1], seeds[0]),
         ("--tau-range", a.tau_range[0], a.tau_range[1], act.tau),
-        ("--delay-range", a.delay_range[0], a.delay_range[1], act.delay),
-        ("--beta-mean-range", a.beta_mean_range[0], a.beta_mean_range[1], act.beta.mean),
+        (
+            "--delay-range",
+            a.delay_range[0],
+            a.delay_range[1],
+            act.delay,
+        ),
+        (
+            "--beta-mean-range",
+            a.beta_mean_range[0],
+            a.beta_mean_range[1],
+            act.beta.mean,
+        ),
         (
             "--beta-amplitude-range",
             a.beta_amplitude_range[0],
@@ -238,7 +249,11 @@ pub fn neighbourhood(a: &TuneArgs, scenario: &ScenarioFile) -> Result<Neighbourh
         .zip(ATTACK_PARAMS)
         .map(|(&(option, lo, hi, nominal), name)| {
             let d = Dimension::new(name, lo, hi, nominal);
-            let d = if option == "--noise-seed-range" { d.and_then(Dimension::whole) } else { d };
+            let d = if option == "--noise-seed-range" {
+                d.and_then(Dimension::whole)
+            } else {
+                d
+            };
             d.map_err(|e| format!("{option} (scenario {}): {e}", scenario.name))
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -334,7 +349,11 @@ impl Attack for FormationAttack<'_> {
                 "the feature was lost (the run stopped early)".into(),
             ),
             (
-                if m.preflight_passed { f64::INFINITY } else { -1.0 },
+                if m.preflight_passed {
+                    f64::INFINITY
+                } else {
+                    -1.0
+                },
                 "the sampling pre-flight refused the rate".into(),
             ),
         ];
@@ -414,7 +433,10 @@ pub fn gain_space(design: &Design, factor: f64) -> Result<GainSpace, String> {
 /// The gains file holding `gains` for `design` (the other designs keep the paper's).
 pub fn gains_file(design: &Design, gains: &[(String, f64)]) -> GainsFile {
     let mut designs = BTreeMap::new();
-    designs.insert(design_key(design).to_string(), gains.iter().cloned().collect());
+    designs.insert(
+        design_key(design).to_string(),
+        gains.iter().cloned().collect(),
+    );
     GainsFile { designs }
 }
 
@@ -434,8 +456,8 @@ pub fn tune(a: &TuneArgs) -> Result<(), ProgramError> {
     let design = tuned_design(a.law);
     let scenarios = tune_scenarios(a).map_err(usage)?;
     let tune_seeds = parse_seeds(&a.tune_seeds).map_err(|e| usage(format!("--tune-seeds {e}")))?;
-    let validation_seeds = parse_seeds(&a.validation_seeds)
-        .map_err(|e| usage(format!("--validation-seeds {e}")))?;
+    let validation_seeds =
+        parse_seeds(&a.validation_seeds).map_err(|e| usage(format!("--validation-seeds {e}")))?;
     let split = SeedSplit::new(tune_seeds, validation_seeds)
         .map_err(|e| usage(format!("--tune-seeds/--validation-seeds: {e}")))?;
     let spec = ObjectiveSpec::new(a.effort_weight, a.box_margin, a.command_bound)
@@ -467,66 +489,81 @@ pub fn tune(a: &TuneArgs) -> Result<(), ProgramError> {
     let policy = StderrPolicy::detect(a.quiet);
     // At most d + 2 points an iteration (a shrink), plus the start, the simplex and the check.
     let points = (a.iterations as usize + 1) * (space.dim() + 2) + 2;
-    let total = points * tuning_cases.len() + 2 * validation_cases.len() + budget * scenarios.len();
+    let total =
+        points * tuning_cases.len() + 2 * validation_cases.len() + 2 * budget * scenarios.len();
     if policy.shows_progress() {
         eprintln!(
             "tuning {} ({} gains) on {} runs a point, at most {} iterations; then {} validation \
-             runs and at most {} certification runs, on {jobs} jobs",
+             runs and at most {} certification runs (the result's and the paper's), on {jobs} \
+             jobs",
             design.label(),
             space.dim(),
             tuning_cases.len(),
             a.iterations,
             2 * validation_cases.len(),
-            budget * scenarios.len()
+            2 * budget * scenarios.len()
         );
     }
     let progress = Progress::on_stderr(total, policy);
     let done = || progress.inc();
-    let outcome =
-        asmc_tune::tune(&space, &evaluator, &tuning_cases, &spec, &cfg, &pool, &done)
-            .map_err(usage)?;
+    let outcome = asmc_tune::tune(&space, &evaluator, &tuning_cases, &spec, &cfg, &pool, &done)
+        .map_err(usage)?;
     let paper = space.named(&space.paper());
     let result = space.named(&outcome.gains);
     let validate = |gains: &[(String, f64)]| {
-        assess(&spec, &measure_all(&evaluator, gains, &validation_cases, &pool, &done))
+        assess(
+            &spec,
+            &measure_all(&evaluator, gains, &validation_cases, &pool, &done),
+        )
     };
     let validation = Comparison {
         seeds: split.validation().to_vec(),
         paper: validate(&paper),
         result: validate(&result),
     };
-    let certification: Vec<CertificationRecord> = scenarios
-        .iter()
-        .zip(neighbourhoods)
-        .map(|(scenario, neighbourhood)| {
-            let mut attack = FormationAttack {
-                design,
-                gains: &result,
-                base: scenario,
-                command_bound: spec.command_bound,
-            };
-            let mut counted = CountRuns {
-                inner: &mut attack,
-                done: &done,
-            };
-            let found = certify(&neighbourhood, &mut counted, budget, a.certify_seed)
-                .map_err(usage)?;
-            Ok(CertificationRecord {
-                scenario: scenario.name.clone(),
-                budget,
-                seed: a.certify_seed,
-                neighbourhood,
-                result: found,
+    let attack_all = |gains: &[(String, f64)]| -> Result<Vec<CertificationRecord>, ProgramError> {
+        scenarios
+            .iter()
+            .zip(&neighbourhoods)
+            .map(|(scenario, neighbourhood)| {
+                let mut attack = FormationAttack {
+                    design,
+                    gains,
+                    base: scenario,
+                    command_bound: spec.command_bound,
+                };
+                let mut counted = CountRuns {
+                    inner: &mut attack,
+                    done: &done,
+                };
+                let found =
+                    certify(neighbourhood, &mut counted, budget, a.certify_seed).map_err(usage)?;
+                Ok(CertificationRecord {
+                    scenario: scenario.name.clone(),
+                    budget,
+                    seed: a.certify_seed,
+                    neighbourhood: neighbourhood.clone(),
+                    result: found,
+                })
             })
-        })
-        .collect::<Result<_, ProgramError>>()?;
+            .collect()
+    };
+    let certification = attack_all(&result)?;
+    let paper_certification = attack_all(&paper)?;
     progress.finish();
     let status = Status::of(&outcome, &certification);
-    let actuators: Vec<&str> = scenarios.iter().map(|s| s.plant.actuator.mode.name()).collect();
+    let actuators: Vec<&str> = scenarios
+        .iter()
+        .map(|s| s.plant.actuator.mode.name())
+        .collect();
     let names: Vec<&str> = scenarios.iter().map(|s| s.name.as_str()).collect();
     let report = TuneReport {
         design: design.label(),
-        setting: format!("scenario {}, actuator {}", names.join(" + "), actuators.join(" + ")),
+        setting: format!(
+            "scenario {}, actuator {}",
+            names.join(" + "),
+            actuators.join(" + ")
+        ),
         status,
         objective: spec,
         seeds: split.clone(),
@@ -556,12 +593,16 @@ pub fn tune(a: &TuneArgs) -> Result<(), ProgramError> {
             termination: outcome.termination.clone(),
         },
         certification,
+        paper_certification,
     };
     let markdown = report.markdown();
     if let Some(dir) = &a.report {
         std::fs::create_dir_all(dir).map_err(|e| output(dir, e))?;
         let json = serde_json::to_string_pretty(&report).map_err(usage)? + "\n";
-        for (name, text) in [("report.json", json.as_str()), ("report.md", markdown.as_str())] {
+        for (name, text) in [
+            ("report.json", json.as_str()),
+            ("report.md", markdown.as_str()),
+        ] {
             let path = dir.join(name);
             write_text_atomically(&path, text).map_err(|e| output(&path, e))?;
             if policy.shows_notes() {

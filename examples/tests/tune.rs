@@ -6,12 +6,12 @@
 //! file is written for an uncertified result), and bad options are refused with status 2,
 //! naming the option. Tiny budgets: the README's table comes from scripts/tune-table.sh.
 
+use asmc_examples::cli::{TuneArgs, TuneLawArg};
 use asmc_examples::scenario::{GainsFile, ScenarioFile};
 use asmc_examples::tune::{
     cases, gain_space, measure_run, neighbourhood, tuned_design, FormationAttack,
     FormationEvaluator,
 };
-use asmc_examples::cli::{TuneArgs, TuneLawArg};
 use asmc_plants::formation::ActuatorMode;
 use asmc_tune::{assess, certify, measure_all, thread_pool, Certification, ObjectiveSpec};
 use clap::Parser;
@@ -50,10 +50,22 @@ fn the_objective_is_table1s_measures_for_the_papers_gains() {
     let pool = thread_pool(2).unwrap();
     for actuator in ["lag", "gain"] {
         let out = asmc(&[
-            "table1", "--seeds", "2", "--scenario", "constant", "--actuator", actuator,
-            "--format", "json", "-q",
+            "table1",
+            "--seeds",
+            "2",
+            "--scenario",
+            "constant",
+            "--actuator",
+            actuator,
+            "--format",
+            "json",
+            "-q",
         ]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let rows: Value = serde_json::from_slice(&out.stdout).unwrap();
         let mode: ActuatorMode = actuator.parse().unwrap();
         let scenarios = [ScenarioFile::named("constant").unwrap().with_actuator(mode)];
@@ -67,7 +79,9 @@ fn the_objective_is_table1s_measures_for_the_papers_gains() {
                 .expect("the design's row");
             let mean = |field: &str| {
                 let runs = row["runs"].as_array().unwrap();
-                runs.iter().map(|r| r["metrics"][field].as_f64().unwrap()).sum::<f64>()
+                runs.iter()
+                    .map(|r| r["metrics"][field].as_f64().unwrap())
+                    .sum::<f64>()
                     / runs.len() as f64
             };
             let evaluator = FormationEvaluator { design };
@@ -79,7 +93,12 @@ fn the_objective_is_table1s_measures_for_the_papers_gains() {
                 &|| (),
             );
             let a = assess(&spec, &runs);
-            assert_eq!(a.rmse_mm, Some(mean("rmse_mm")), "{} {actuator}", design.label());
+            assert_eq!(
+                a.rmse_mm,
+                Some(mean("rmse_mm")),
+                "{} {actuator}",
+                design.label()
+            );
             assert_eq!(a.effort_b, Some(mean("effort_b")));
             assert_eq!(a.effort_w, Some(mean("effort_w")));
             let j = mean("rmse_mm") + (mean("effort_b") + mean("effort_w"));
@@ -89,8 +108,22 @@ fn the_objective_is_table1s_measures_for_the_papers_gains() {
 }
 
 const SMALL: &[&str] = &[
-    "tune", "--law", "21", "--scenario", "constant", "--actuator", "lag", "--iterations", "3",
-    "--certify-budget", "4", "--tune-seeds", "1-2", "--validation-seeds", "7,9", "-q",
+    "tune",
+    "--law",
+    "21",
+    "--scenario",
+    "constant",
+    "--actuator",
+    "lag",
+    "--iterations",
+    "3",
+    "--certify-budget",
+    "4",
+    "--tune-seeds",
+    "1-2",
+    "--validation-seeds",
+    "7,9",
+    "-q",
 ];
 
 fn small_run(dir: &Path, extra: &[&str]) -> Output {
@@ -110,7 +143,11 @@ fn one_and_two_threads_write_the_same_report_and_the_seeds_stay_apart() {
     let (d1, d2) = (scratch("jobs1"), scratch("jobs2"));
     let o1 = small_run(&d1, &["--jobs", "1"]);
     let o2 = small_run(&d2, &["--jobs", "2"]);
-    assert!(o1.status.success(), "{}", String::from_utf8_lossy(&o1.stderr));
+    assert!(
+        o1.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o1.stderr)
+    );
     assert!(o2.status.success());
     assert_eq!(o1.stdout, o2.stdout);
     for name in ["report.json", "report.md"] {
@@ -121,7 +158,12 @@ fn one_and_two_threads_write_the_same_report_and_the_seeds_stay_apart() {
     }
     let r = json(&d1.join("report/report.json"));
     let seeds = |k: &str| -> Vec<u64> {
-        r["seeds"][k].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect()
+        r["seeds"][k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap())
+            .collect()
     };
     assert_eq!(seeds("tuning"), vec![1, 2]);
     assert_eq!(seeds("validation"), vec![7, 9]);
@@ -144,7 +186,11 @@ fn the_gains_file_round_trips_through_run_and_table1() {
     let dir = scratch("roundtrip");
     let gains = dir.join("gains.json");
     let out = small_run(&dir, &["--out", gains.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let r = json(&dir.join("report/report.json"));
     assert_ne!(r["status"], "not_certified", "this small run is certified");
     let file = GainsFile::load(&gains).unwrap();
@@ -152,7 +198,12 @@ fn the_gains_file_round_trips_through_run_and_table1() {
         .as_array()
         .unwrap()
         .iter()
-        .map(|g| (g["name"].as_str().unwrap().to_string(), g["result"].as_f64().unwrap()))
+        .map(|g| {
+            (
+                g["name"].as_str().unwrap().to_string(),
+                g["result"].as_f64().unwrap(),
+            )
+        })
         .collect();
     for (name, v) in &tuned {
         assert_eq!(file.designs["law21"][name], *v, "{name}");
@@ -161,15 +212,41 @@ fn the_gains_file_round_trips_through_run_and_table1() {
     let spec = ScenarioFile::named("constant").unwrap().spec(1);
     let expected = measure_run(&design, &tuned, &spec).rmse_mm.unwrap();
     let g = gains.to_str().unwrap();
-    let run = asmc(&["run", "--law", "21", "--gains-file", g, "--seed", "1", "--format", "json"]);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let run = asmc(&[
+        "run",
+        "--law",
+        "21",
+        "--gains-file",
+        g,
+        "--seed",
+        "1",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let run: Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(run["rmse_mm"].as_f64(), Some(expected));
     let table = asmc(&[
-        "table1", "--gains-file", g, "--seeds", "1", "--scenario", "constant", "--format", "json",
+        "table1",
+        "--gains-file",
+        g,
+        "--seeds",
+        "1",
+        "--scenario",
+        "constant",
+        "--format",
+        "json",
         "-q",
     ]);
-    assert!(table.status.success(), "{}", String::from_utf8_lossy(&table.stderr));
+    assert!(
+        table.status.success(),
+        "{}",
+        String::from_utf8_lossy(&table.stderr)
+    );
     let rows: Value = serde_json::from_slice(&table.stdout).unwrap();
     let row = rows
         .as_array()
@@ -177,7 +254,10 @@ fn the_gains_file_round_trips_through_run_and_table1() {
         .iter()
         .find(|r| r["design"] == "(21) mu=1")
         .unwrap();
-    assert_eq!(row["runs"][0]["metrics"]["rmse_mm"].as_f64(), Some(expected));
+    assert_eq!(
+        row["runs"][0]["metrics"]["rmse_mm"].as_f64(),
+        Some(expected)
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -231,13 +311,37 @@ fn an_uncertified_result_writes_no_gains_file() {
     let dir = scratch("uncertified");
     let gains = dir.join("gains.json");
     let out = asmc(&[
-        // Law (9) on the `gain` actuator: the search pushes the first command's peak to the
-        // tuning's limit, and a slightly faster leader takes it past the bound itself.
-        "tune", "--law", "9", "--scenario", "constant", "--actuator", "gain", "--iterations",
-        "20", "--certify-budget", "12", "--tune-seeds", "1", "--validation-seeds", "2", "-q",
-        "--out", gains.to_str().unwrap(), "--report", dir.join("new").to_str().unwrap(),
+        // Law (9) on the `gain` actuator with a command margin of 0.1: the search pushes the
+        // first command's peak to the tuning's limit, and a slightly faster leader takes it
+        // past the bound itself.
+        "tune",
+        "--law",
+        "9",
+        "--scenario",
+        "constant",
+        "--actuator",
+        "gain",
+        "--iterations",
+        "20",
+        "--certify-budget",
+        "12",
+        "--tune-seeds",
+        "1",
+        "--validation-seeds",
+        "2",
+        "-q",
+        "--command-margin",
+        "0.1",
+        "--out",
+        gains.to_str().unwrap(),
+        "--report",
+        dir.join("new").to_str().unwrap(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let r = json(&dir.join("new/report.json"));
     assert_eq!(r["status"], "not_certified");
     let c = &r["certification"][0]["result"];
@@ -256,7 +360,10 @@ const DIR: &str = "<a directory>";
 #[test]
 fn bad_options_are_refused_with_status_2_naming_the_option() {
     let cases: &[(&[&str], &str)] = &[
-        (&["--tune-seeds", "1-3", "--validation-seeds", "3-5"], "--validation-seeds"),
+        (
+            &["--tune-seeds", "1-3", "--validation-seeds", "3-5"],
+            "--validation-seeds",
+        ),
         (&["--tune-seeds", "x"], "--tune-seeds"),
         (&["--effort-weight", "-1"], "--effort-weight"),
         (&["--box-margin", "0.6"], "--box-margin"),
