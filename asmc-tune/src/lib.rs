@@ -13,7 +13,7 @@
 //! - [`optimise`]: argmin's Nelder-Mead from a deterministic simplex around the paper's gains,
 //!   with a bounded iteration budget, the cases evaluated in parallel with rayon
 //!   ([`tune`]; the result is the same for any thread count);
-//! - [`certify`]: the tuned design attacked by the falsifier
+//! - [`mod@certify`]: the tuned design attacked by the falsifier
 //!   ([`asmc_verify::falsify::minimize`]) over a neighbourhood of the scenarios ([`certify()`]);
 //! - [`split`]: tuning and validation seeds, checked disjoint ([`SeedSplit`]);
 //! - [`report`]: the report ([`TuneReport`]) as JSON and Markdown.
