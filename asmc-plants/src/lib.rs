@@ -14,6 +14,8 @@
 //!   (plant events), optionally with a time-varying gain `beta(t)`;
 //! - [`FormationModel`]: the controller's knowledge of it, `Phi` of (30), `alpha0` and
 //!   `beta_lo`;
+//! - [`landing`]: the vision-based landing of a quadrotor on a moving pad (the plant of the
+//!   authors' lab's PLASMC simulation);
 //! - [`GaussianSensor`]: seeded, reproducible measurement noise;
 //! - [`feasibility`]: whether a leader phase admits a steady formation at all (the paper's
 //!   constant-velocity case does not: `w_i x_d / b_i = 1.029 > 1`).
@@ -36,6 +38,7 @@
 pub mod formation;
 pub mod generic;
 pub mod ibvs;
+pub mod landing;
 pub mod sensor;
 
 pub use formation::{

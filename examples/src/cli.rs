@@ -466,6 +466,49 @@ pub struct IbvsArgs {
     pub quiet: bool,
 }
 
+/// The integrator of `asmc landing --integrator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LandingIntegratorArg {
+    /// Butcher's fifth-order Runge-Kutta method (the lab's), one step per period.
+    Rk5,
+    /// The classical fourth-order Runge-Kutta method, one step per period.
+    Rk4,
+}
+
+/// PLASMC landing a quadrotor on a moving pad (the authors' lab's design and simulation):
+/// `asmc landing [OPTIONS]`.
+#[derive(Debug, Clone, Parser)]
+#[command(name = "landing", version, about = "PLASMC landing a quadrotor on a moving pad", long_about = None)]
+pub struct LandingArgs {
+    /// The pad's velocity VX,VY,VZ (m/s, north-east-down).
+    #[arg(long, value_parser = floats::<3>, default_value = "0.5,0.5,0", allow_hyphen_values = true)]
+    pub target_velocity: [f64; 3],
+    /// The initial position X,Y,Z (m, north-east-down: Z < 0 is above the ground).
+    #[arg(long, value_parser = floats::<3>, default_value = "-2,-2,-5", allow_hyphen_values = true)]
+    pub initial: [f64; 3],
+    /// The integrator of a control period.
+    #[arg(long, value_enum, default_value = "rk5")]
+    pub integrator: LandingIntegratorArg,
+    /// Control rate (Hz).
+    #[arg(long, default_value_t = 100.0)]
+    pub fs: f64,
+    /// Run length without touchdown (s).
+    #[arg(long, default_value_t = 40.0)]
+    pub t_end: f64,
+    /// Write the trace as CSV to this file.
+    #[arg(long, value_parser = non_empty_path)]
+    pub csv: Option<PathBuf>,
+    /// Write the figures (SVG) into this directory.
+    #[arg(long, value_parser = non_empty_path)]
+    pub plots: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: IbvsFormat,
+    /// Print nothing on stderr but errors (no `wrote` lines)
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
 /// The subcommands of `asmc`.
 #[derive(Debug, Clone, Subcommand)]
 pub enum AsmcCommand {
@@ -475,6 +518,8 @@ pub enum AsmcCommand {
     Table1(Table1Args),
     /// Visual servoing of a 6-DOF camera on three points (a second application).
     Ibvs(IbvsArgs),
+    /// PLASMC landing a quadrotor on a moving pad (the authors' lab's design).
+    Landing(LandingArgs),
 }
 
 #[cfg(test)]

@@ -10,6 +10,8 @@ pub mod file_error;
 mod gains;
 pub mod ibvs;
 pub mod ibvs_plots;
+pub mod landing;
+pub mod landing_plots;
 pub mod link;
 pub mod output;
 pub mod plots;

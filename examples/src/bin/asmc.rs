@@ -1,6 +1,6 @@
 //! The programs in one binary: `asmc run [OPTIONS]` (one formation run, the `formation`
 //! example), `asmc table1 [OPTIONS]` (the Table 1 reproduction) and `asmc ibvs [OPTIONS]` (one
-//! visual-servoing run); `asmc help` lists them.
+//! visual-servoing run), `asmc landing [OPTIONS]` (PLASMC landing a quadrotor); `asmc help` lists them.
 
 use asmc_examples::cli::{AsmcCli, AsmcCommand};
 use asmc_examples::program::{exit_code, formation, ibvs, table1};
@@ -13,6 +13,7 @@ fn main() -> ExitCode {
         AsmcCommand::Run(a) => ("run", formation(a)),
         AsmcCommand::Table1(a) => ("table1", table1(a)),
         AsmcCommand::Ibvs(a) => ("ibvs", ibvs(a)),
+        AsmcCommand::Landing(a) => ("landing", asmc_examples::landing::landing_program(a)),
     };
     let mut cmd = AsmcCli::command();
     let mut sub = cmd
