@@ -120,7 +120,10 @@ fn constant_yaw_torque_matches_the_closed_form() {
         } else {
             (tau / jz * t, 0.5 * tau / jz * t * t)
         };
-        assert!((s.rates() - Vector3::new(0.0, 0.0, w)).amax() < 1e-9, "d = {damping}");
+        assert!(
+            (s.rates() - Vector3::new(0.0, 0.0, w)).amax() < 1e-9,
+            "d = {damping}"
+        );
         let q = s.unit_quaternion();
         let want = Vector4::new((psi / 2.0).cos(), 0.0, 0.0, (psi / 2.0).sin());
         assert!((q - want).amax() < 1e-9, "d = {damping}: {q:?} vs {want:?}");
@@ -229,7 +232,12 @@ fn attitude_loop_holds_hover() {
     assert_eq!(out2.command.torque, Vector3::zeros());
     // A demanded forward acceleration pitches the nose down (theta_d < 0 for +x in NED).
     let (fwd, _) = lp
-        .step(&AttitudeState::default(), &s, &Vector3::new(1.0, 0.0, -p.body.gravity), 0.0)
+        .step(
+            &AttitudeState::default(),
+            &s,
+            &Vector3::new(1.0, 0.0, -p.body.gravity),
+            0.0,
+        )
         .unwrap();
     assert!(fwd.attitude_desired.y < 0.0 && fwd.attitude_desired.x == 0.0);
     assert!(fwd.command.torque.y < 0.0);
@@ -241,11 +249,23 @@ fn bad_settings_are_refused() {
     let cases: Vec<(Box<dyn Fn(&mut LandingParams)>, &str)> = vec![
         (Box::new(|p| p.body.mass = 0.0), "body.mass"),
         (Box::new(|p| p.body.inertia.y = f64::NAN), "body.inertia[1]"),
-        (Box::new(|p| p.limits.thrust_max = -1.0), "limits.thrust_max"),
-        (Box::new(|p| p.limits.thrust_min = 70.0), "limits.thrust_max"),
-        (Box::new(|p| p.limits.rate_max.z = 0.0), "limits.rate_max[2]"),
+        (
+            Box::new(|p| p.limits.thrust_max = -1.0),
+            "limits.thrust_max",
+        ),
+        (
+            Box::new(|p| p.limits.thrust_min = 70.0),
+            "limits.thrust_max",
+        ),
+        (
+            Box::new(|p| p.limits.rate_max.z = 0.0),
+            "limits.rate_max[2]",
+        ),
         (Box::new(|p| p.camera.focal_px = -135.0), "camera.focal_px"),
-        (Box::new(|p| p.target.points[2].z = 0.1), "target.points[2][2]"),
+        (
+            Box::new(|p| p.target.points[2].z = 0.1),
+            "target.points[2][2]",
+        ),
         (
             Box::new(|p| {
                 p.target.points = [
@@ -259,7 +279,10 @@ fn bad_settings_are_refused() {
         ),
         (Box::new(|p| p.attitude.wp.x = -5.0), "attitude.wp[0]"),
         (Box::new(|p| p.dt = 0.0), "dt"),
-        (Box::new(|p| p.initial_position.z = 1.0), "initial_position[2]"),
+        (
+            Box::new(|p| p.initial_position.z = 1.0),
+            "initial_position[2]",
+        ),
         (Box::new(|p| p.t_end = f64::INFINITY), "t_end"),
     ];
     for (edit, name) in cases {

@@ -1,0 +1,193 @@
+//! `asmc landing`: PLASMC lands the quadrotor inside both funnels (the lab's configuration,
+//! and over a range of starts and pad velocities), the report agrees with the CSV trace, the
+//! two integrators agree, and bad options are refused.
+
+use asmc_examples::landing::{
+    csv_text, simulate_landing, LandingRun, LandingStop, PlasmcGains, CSV_HEADER,
+};
+use asmc_examples::landing_plots::{landing_figure_svg, LANDING_PANEL_TITLES};
+use asmc_plants::landing::{BodyIntegrator, LandingParams};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use std::process::Command;
+
+fn run_with(f: impl FnOnce(&mut LandingParams)) -> LandingRun {
+    let mut p = LandingParams::lab();
+    f(&mut p);
+    simulate_landing(&p, &PlasmcGains::lab()).unwrap()
+}
+
+/// The landing property: touchdown within 0.1 m, never clamped, both funnel ratios below 1.
+fn assert_lands_inside(run: &LandingRun) -> Result<(), TestCaseError> {
+    let r = &run.report;
+    prop_assert_eq!(r.stop, LandingStop::Landed, "{:?}", r);
+    prop_assert!(r.final_distance_m <= 0.1);
+    prop_assert!(
+        r.visibility_funnel_max < 1.0 && r.flow_funnel_max < 1.0,
+        "{:?}",
+        r
+    );
+    prop_assert_eq!((r.visibility_clamps, r.flow_clamps), (0, 0));
+    prop_assert!(r.kappa_min > 0.0 && r.kappa_max.is_finite());
+    Ok(())
+}
+
+#[test]
+fn the_lab_configuration_lands_inside_both_funnels() {
+    let run = run_with(|_| ());
+    assert_lands_inside(&run).unwrap();
+    let r = &run.report;
+    let t = r.landing_time_s.unwrap();
+    assert!(t > 1.0 && t < 40.0);
+    // The touchdown is soft: under 0.5 m/s relative to the pad, descending.
+    assert!(r.touchdown_relative_speed < 0.5 && r.touchdown_vertical_speed > 0.0);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+    /// Starts within 2.5 m horizontally and 4-7 m above the pad, pad velocities within 0.5
+    /// m/s per axis: PLASMC lands inside both funnels. (Outside this range it does not always:
+    /// from `(-3, 1, -6)` the visibility error leaves its funnel and is clamped; README.)
+    #[test]
+    fn lands_inside_both_funnels_over_starts_and_pad_velocities(
+        x in -2.5f64..2.5, y in -2.5f64..2.5, z in -7.0f64..-4.0,
+        vx in -0.5f64..0.5, vy in -0.5f64..0.5,
+    ) {
+        let run = run_with(|p| {
+            p.initial_position = Vector3::new(x, y, z);
+            p.target.velocity = Vector3::new(vx, vy, 0.0);
+        });
+        assert_lands_inside(&run)?;
+    }
+}
+
+/// The report's numbers are those of the CSV trace: the last row's time is the landing time,
+/// the funnel maxima and the gain's range are the columns' extremes.
+#[test]
+fn the_report_agrees_with_the_csv() {
+    let run = run_with(|_| ());
+    let text = csv_text(&run);
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.join(","), CSV_HEADER);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), run.report.samples);
+    let r = &run.report;
+    assert_eq!(rows.last().unwrap()[col("t")], r.landing_time_s.unwrap());
+    let ratio = |e: &str, p: &str| {
+        rows.iter()
+            .map(|row| (row[col(e)] / row[col(p)]).abs())
+            .fold(0.0, f64::max)
+    };
+    let vis = ratio("e1x", "p1x").max(ratio("e1y", "p1y"));
+    let flow = ratio("e2x", "p2x")
+        .max(ratio("e2y", "p2y"))
+        .max(ratio("e2z", "p2z"));
+    assert_eq!(vis, r.visibility_funnel_max);
+    assert_eq!(flow, r.flow_funnel_max);
+    let kappas = rows
+        .iter()
+        .flat_map(|row| ["kappa_x", "kappa_y", "kappa_z"].map(|k| row[col(k)]))
+        .chain(PlasmcGains::lab().kappa0);
+    let lo = kappas.clone().fold(f64::INFINITY, f64::min);
+    let hi = kappas.fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!((lo, hi), (r.kappa_min, r.kappa_max));
+    // The pad column is the pad's motion (0.5, 0.5, 0) m/s.
+    let last = rows.last().unwrap();
+    assert_eq!(last[col("tx")], 0.5 * last[col("t")]);
+}
+
+/// RK4 instead of the lab's RK5 changes the landing by rounding-level amounts only: one step
+/// per 10 ms period, the rigid body's rates are slow enough for both.
+#[test]
+fn the_integrators_agree() {
+    let a = run_with(|_| ());
+    let b = run_with(|p| p.integrator = BodyIntegrator::Rk4);
+    assert_eq!(a.report.samples, b.report.samples);
+    let worst = a
+        .trace
+        .iter()
+        .zip(&b.trace)
+        .flat_map(|(x, y)| x.state.iter().zip(&y.state).map(|(u, v)| (u - v).abs()))
+        .fold(0.0, f64::max);
+    assert!(worst > 0.0 && worst < 1e-6, "{worst}");
+}
+
+#[test]
+fn the_figure_has_its_panels() {
+    let run = run_with(|_| ());
+    let svg = landing_figure_svg(&run).unwrap();
+    for title in LANDING_PANEL_TITLES {
+        assert!(svg.contains(title), "missing {title}");
+    }
+    assert!(svg.matches("<polyline").count() >= 2 + 6 + 9 + 4);
+}
+
+fn asmc(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_asmc"))
+        .arg("landing")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn the_subcommand_reports_and_writes_its_csv() {
+    let dir = std::env::temp_dir().join(format!("asmc-landing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("run.csv");
+    let out = asmc(&[
+        "--format",
+        "json",
+        "--quiet",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.stderr.is_empty());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["stop"], "landed");
+    for key in [
+        "landing_time_s",
+        "final_distance_m",
+        "touchdown_relative_speed",
+        "visibility_funnel_max",
+        "flow_funnel_max",
+        "kappa_min",
+        "kappa_max",
+    ] {
+        assert!(v[key].is_number(), "missing {key}: {v}");
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text, csv_text(&run_with(|_| ())));
+    let md = asmc(&[]);
+    assert!(String::from_utf8_lossy(&md.stdout).contains("| landing time | "));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_options_are_refused() {
+    for (args, needle) in [
+        (&["--fs", "0"][..], "--fs"),
+        (&["--fs", "nan"][..], "--fs"),
+        (&["--t-end=-1"][..], "--t-end"),
+        (&["--initial=0,0,1"][..], "--initial"),
+        (&["--initial=0,0"][..], "--initial"),
+        (&["--target-velocity=1,x,0"][..], "--target-velocity"),
+        (&["--integrator", "euler"][..], "--integrator"),
+        (&["--csv", "/"][..], "--csv"),
+        (&["--format", "yaml"][..], "--format"),
+    ] {
+        let out = asmc(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
