@@ -243,10 +243,12 @@ fn attitude_loop_holds_hover() {
     assert!(fwd.command.torque.y < 0.0);
 }
 
+type Edit = Box<dyn Fn(&mut LandingParams)>;
+
 /// Bad settings are refused with the parameter's name, value and rule.
 #[test]
 fn bad_settings_are_refused() {
-    let cases: Vec<(Box<dyn Fn(&mut LandingParams)>, &str)> = vec![
+    let cases: Vec<(Edit, &str)> = vec![
         (Box::new(|p| p.body.mass = 0.0), "body.mass"),
         (Box::new(|p| p.body.inertia.y = f64::NAN), "body.inertia[1]"),
         (
