@@ -475,6 +475,15 @@ pub enum LandingIntegratorArg {
     Rk4,
 }
 
+/// How `asmc landing --state-update` carries PLASMC's state between samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StateUpdateArg {
+    /// The lab's: trapezoidal integral, kappa advanced by RK5 before the command.
+    Lab,
+    /// asmc's: the composed controller's own step (forward Euler).
+    Asmc,
+}
+
 /// PLASMC landing a quadrotor on a moving pad (the authors' lab's design and simulation):
 /// `asmc landing [OPTIONS]`.
 #[derive(Debug, Clone, Parser)]
@@ -489,6 +498,9 @@ pub struct LandingArgs {
     /// The integrator of a control period.
     #[arg(long, value_enum, default_value = "rk5")]
     pub integrator: LandingIntegratorArg,
+    /// How PLASMC's state advances between samples.
+    #[arg(long, value_enum, default_value = "lab")]
+    pub state_update: StateUpdateArg,
     /// Control rate (Hz).
     #[arg(long, default_value_t = 100.0)]
     pub fs: f64,

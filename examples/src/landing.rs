@@ -28,377 +28,18 @@
 //! the whole run; the same here, stated). A channel outside its funnel is clamped and the run
 //! continues (the lab's policy); every clamped sample is counted in the report.
 
-use asmc_plants::landing::{
-    integrate_step, BodyIntegrator, LandingParams, LandingPlant, QuadState,
-};
-use nalgebra::{SVector, Vector2, Vector3};
-use serde::Serialize;
+mod plasmc;
 
-/// The clamp of `S = e/p` inside the open interval `(-1, 1)`.
-pub const FUNNEL_CLAMP: f64 = 1e-6;
+pub use plasmc::{
+    FlowStage, Plasmc, PlasmcGains, PlasmcOutput, PlasmcState, StateUpdate, FUNNEL_CLAMP,
+};
+
+use asmc_plants::landing::{BodyIntegrator, LandingParams, LandingPlant, QuadState};
+use nalgebra::{SVector, Vector3};
+use serde::Serialize;
 
 /// The bound on `||a_cd||` beyond which the run stops (m/s^2; the lab's safety check).
 pub const ACCELERATION_BOUND: f64 = 1e2;
-
-/// An exponential performance function per channel, `p(t) = (p0 - pinf) e^{-gamma t} + pinf`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Funnel<const N: usize> {
-    /// `p(0)` per channel.
-    pub p0: [f64; N],
-    /// `p(inf)` per channel.
-    pub p_inf: [f64; N],
-    /// The rate `gamma` per channel (1/s).
-    pub gamma: [f64; N],
-}
-
-impl<const N: usize> Funnel<N> {
-    /// `p(t)` and `p'(t)`.
-    pub fn at(&self, t: f64) -> (SVector<f64, N>, SVector<f64, N>) {
-        let e = SVector::<f64, N>::from_fn(|j, _| (-self.gamma[j] * t).exp());
-        (
-            SVector::from_fn(|j, _| e[j] * (self.p0[j] - self.p_inf[j]) + self.p_inf[j]),
-            SVector::from_fn(|j, _| -self.gamma[j] * e[j] * (self.p0[j] - self.p_inf[j])),
-        )
-    }
-
-    fn validate(&self, name: &str) -> Result<(), String> {
-        for j in 0..N {
-            for (field, v) in [
-                ("p0", self.p0[j]),
-                ("p_inf", self.p_inf[j]),
-                ("gamma", self.gamma[j]),
-            ] {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(format!("invalid {name}.{field}[{j}] = {v}: must be > 0"));
-                }
-            }
-            if self.p_inf[j] > self.p0[j] {
-                return Err(format!(
-                    "invalid {name}.p_inf[{j}] = {}: must be <= {name}.p0[{j}] = {}",
-                    self.p_inf[j], self.p0[j]
-                ));
-            }
-        }
-        Ok(())
-    }
-}
-
-/// The log-barrier map of a per-channel funnel at one instant: `S`, `zeta`, `G`, and whether a
-/// channel was clamped.
-struct Barrier<const N: usize> {
-    s: SVector<f64, N>,
-    zeta: SVector<f64, N>,
-    g: SVector<f64, N>,
-    clamped: bool,
-    ratio: f64,
-}
-
-fn barrier<const N: usize>(e: &SVector<f64, N>, p: &SVector<f64, N>) -> Barrier<N> {
-    let raw = e.component_div(p);
-    let s = raw.map(|v| v.clamp(-1.0 + FUNNEL_CLAMP, 1.0 - FUNNEL_CLAMP));
-    let zeta = s.map(|v| ((1.0 + v) / (1.0 - v)).ln());
-    let g = SVector::from_fn(|j, _| {
-        let ez = zeta[j].exp();
-        (ez + 1.0).powi(2) / (2.0 * ez * p[j])
-    });
-    Barrier {
-        clamped: raw != s,
-        ratio: raw.amax(),
-        s,
-        zeta,
-        g,
-    }
-}
-
-/// PLASMC's gains (the lab's `K_PLASMC`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlasmcGains {
-    /// The visibility funnel on the centroid error `(x_g, y_g)`.
-    pub visibility: Funnel<2>,
-    /// Outer PID on `zeta_1`: proportional.
-    pub zp: [f64; 2],
-    /// Outer PID: integral.
-    pub zi: [f64; 2],
-    /// Outer PID: derivative.
-    pub zd: [f64; 2],
-    /// The optic-flow funnel on `h - h_d`.
-    pub flow: Funnel<3>,
-    /// The PI surface's `Omega`.
-    pub omega: [f64; 3],
-    /// The linear gain `Gamma`.
-    pub gamma: [f64; 3],
-    /// The leakage `P` of `kappa`.
-    pub leakage: [f64; 3],
-    /// The adaptation rate `N` of `kappa`.
-    pub rate: [f64; 3],
-    /// `kappa(0)`.
-    pub kappa0: [f64; 3],
-    /// The boundary-layer widths `E` of `sat(E^{-1} sigma)`.
-    pub width: [f64; 3],
-    /// The desired vertical optic flow `h_rd` (1/s; negative descends).
-    pub h_rd: f64,
-}
-
-impl PlasmcGains {
-    /// The lab's gains: visibility funnel from half the image (`120/135`, `160/135`) to `0.2`
-    /// at rate `0.5`, `zp = 7.5`, `zi = 0.1`, `zd = 3`; flow funnel `10 -> 1` at `0.5`;
-    /// `Omega = (0.005, 0.005, 0.01)`, `Gamma = (0.2, 0.2, 0.1)`, `P = (2, 2, 5)`, `N = 0.05`,
-    /// `kappa(0) = 0.1`, `E = (1.5, 1.5, 0.5)`, `h_rd = -1`.
-    pub fn lab() -> Self {
-        Self {
-            visibility: Funnel {
-                p0: [240.0 / 2.0 / 135.0, 320.0 / 2.0 / 135.0],
-                p_inf: [0.2; 2],
-                gamma: [0.5; 2],
-            },
-            zp: [7.5; 2],
-            zi: [0.1; 2],
-            zd: [3.0; 2],
-            flow: Funnel {
-                p0: [10.0; 3],
-                p_inf: [1.0; 3],
-                gamma: [0.5; 3],
-            },
-            omega: [0.005, 0.005, 0.01],
-            gamma: [0.2, 0.2, 0.1],
-            leakage: [2.0, 2.0, 5.0],
-            rate: [0.05; 3],
-            kappa0: [0.1; 3],
-            width: [1.5, 1.5, 0.5],
-            h_rd: -1.0,
-        }
-    }
-
-    /// Checks the gains: funnels as [`Funnel`] needs, finite non-negative PID and gains,
-    /// positive widths and rates, `h_rd` finite.
-    pub fn validate(&self) -> Result<(), String> {
-        self.visibility.validate("visibility")?;
-        self.flow.validate("flow")?;
-        let two = [("zp", self.zp), ("zi", self.zi), ("zd", self.zd)];
-        for (name, v) in two {
-            for (j, x) in v.iter().enumerate() {
-                if !(x.is_finite() && *x >= 0.0) {
-                    return Err(format!("invalid {name}[{j}] = {x}: must be >= 0"));
-                }
-            }
-        }
-        let three = [
-            ("omega", self.omega, false),
-            ("gamma", self.gamma, false),
-            ("leakage", self.leakage, false),
-            ("rate", self.rate, true),
-            ("kappa0", self.kappa0, false),
-            ("width", self.width, true),
-        ];
-        for (name, v, strict) in three {
-            for (j, x) in v.iter().enumerate() {
-                let ok = x.is_finite() && if strict { *x > 0.0 } else { *x >= 0.0 };
-                if !ok {
-                    let rule = if strict { "> 0" } else { ">= 0" };
-                    return Err(format!("invalid {name}[{j}] = {x}: must be {rule}"));
-                }
-            }
-        }
-        if !self.h_rd.is_finite() {
-            return Err(format!("invalid h_rd = {}: must be finite", self.h_rd));
-        }
-        Ok(())
-    }
-}
-
-/// The lab's four-tap smoothed difference: the last four backward differences with weights
-/// `0.1, 0.2, 0.3, 0.4` (oldest first), zeros before the run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Smoothed<const N: usize> {
-    taps: [SVector<f64, N>; 3],
-}
-
-impl<const N: usize> Smoothed<N> {
-    fn new() -> Self {
-        Self {
-            taps: [SVector::zeros(); 3],
-        }
-    }
-    fn push(&mut self, d: SVector<f64, N>) -> SVector<f64, N> {
-        let out = self.taps[0] * 0.1 + self.taps[1] * 0.2 + self.taps[2] * 0.3 + d * 0.4;
-        self.taps = [self.taps[1], self.taps[2], d];
-        out
-    }
-}
-
-/// PLASMC's memory between samples.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlasmcState {
-    started: bool,
-    zeta1: Vector2<f64>,
-    izeta1: Vector2<f64>,
-    dzeta1: Smoothed<2>,
-    zeta2: Vector3<f64>,
-    izeta2: Vector3<f64>,
-    h_d: Vector3<f64>,
-    dh_d: Smoothed<3>,
-    /// The per-axis adaptive gain `kappa`.
-    pub kappa: Vector3<f64>,
-}
-
-/// What PLASMC computed at one sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlasmcOutput {
-    /// The commanded inertial acceleration `a_cd` (including gravity's compensation).
-    pub a_cd: Vector3<f64>,
-    /// The commanded acceleration in the virtual frame.
-    pub a_virtual: Vector3<f64>,
-    /// Outer funnel `p_1` and error `e_1`.
-    pub p1: Vector2<f64>,
-    /// Outer error `s_xy - s*_xy`.
-    pub e1: Vector2<f64>,
-    /// Inner funnel `p_2`.
-    pub p2: Vector3<f64>,
-    /// Inner error `h - h_d`.
-    pub e2: Vector3<f64>,
-    /// The desired optic flow.
-    pub h_d: Vector3<f64>,
-    /// The surface `sigma`.
-    pub sigma: Vector3<f64>,
-    /// `max_j |e_1j| / p_1j` before the clamp.
-    pub outer_ratio: f64,
-    /// `max_j |e_2j| / p_2j` before the clamp.
-    pub inner_ratio: f64,
-    /// The outer stage clamped a channel.
-    pub outer_clamped: bool,
-    /// The inner stage clamped a channel.
-    pub inner_clamped: bool,
-}
-
-/// PLASMC with its gains, the desired features and the sample period.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Plasmc {
-    gains: PlasmcGains,
-    s_star: Vector2<f64>,
-    gravity: f64,
-    dt: f64,
-}
-
-impl Plasmc {
-    /// PLASMC for desired centroid `s_star`, gravity `gravity` (m/s^2), period `dt` (s).
-    pub fn new(
-        gains: PlasmcGains,
-        s_star: Vector2<f64>,
-        gravity: f64,
-        dt: f64,
-    ) -> Result<Self, String> {
-        gains.validate()?;
-        Ok(Self {
-            gains,
-            s_star,
-            gravity,
-            dt,
-        })
-    }
-
-    /// The state at the first sample.
-    pub fn initial_state(&self) -> PlasmcState {
-        PlasmcState {
-            started: false,
-            zeta1: Vector2::zeros(),
-            izeta1: Vector2::zeros(),
-            dzeta1: Smoothed::new(),
-            zeta2: Vector3::zeros(),
-            izeta2: Vector3::zeros(),
-            h_d: Vector3::zeros(),
-            dh_d: Smoothed::new(),
-            kappa: Vector3::from(self.gains.kappa0),
-        }
-    }
-
-    /// One sample at `t` from the virtual view's features `s`, flow `h`, rate `w` and frame
-    /// `R_V` (the equations of the module's doc).
-    pub fn step(
-        &self,
-        state: &PlasmcState,
-        t: f64,
-        view: &asmc_plants::landing::VirtualView,
-    ) -> (PlasmcOutput, PlasmcState) {
-        let k = &self.gains;
-        let dt = self.dt;
-        let mut next = *state;
-        let s = view.features.xyz();
-        let (h, w) = (view.flow, view.rate);
-        let w_dot = Vector3::zeros();
-        // Outer (visibility) stage.
-        let (p1, dp1) = k.visibility.at(t);
-        let e1 = view.features.xy() - self.s_star;
-        let b1 = barrier(&e1, &p1);
-        let dzeta1 = if state.started {
-            next.izeta1 = state.izeta1 + (state.zeta1 + b1.zeta) * (dt / 2.0);
-            next.dzeta1.push((b1.zeta - state.zeta1) / dt)
-        } else {
-            next.izeta1 = b1.zeta * dt;
-            next.dzeta1.push(Vector2::zeros())
-        };
-        next.zeta1 = b1.zeta;
-        let zeta1_rate = -Vector2::from(k.zp).component_mul(&b1.zeta)
-            - Vector2::from(k.zi).component_mul(&next.izeta1)
-            - Vector2::from(k.zd).component_mul(&dzeta1);
-        let ds = zeta1_rate.component_div(&b1.g) + b1.s.component_mul(&dp1);
-        let ws = w.cross(&s);
-        let h_d = Vector3::new(ds.x, ds.y, 0.0) + ws + s * (k.h_rd - ws.z);
-        // Inner (optic-flow) stage.
-        let (p2, dp2) = k.flow.at(t);
-        let e2 = h - h_d;
-        let b2 = barrier(&e2, &p2);
-        let omega = Vector3::from(k.omega);
-        let dh_d = if state.started {
-            next.izeta2 = state.izeta2 + (state.zeta2 + b2.zeta) * (dt / 2.0);
-            next.dh_d.push((h_d - state.h_d) / dt)
-        } else {
-            next.izeta2 = b2.zeta * dt;
-            next.dh_d.push(Vector3::zeros())
-        };
-        next.zeta2 = b2.zeta;
-        next.h_d = h_d;
-        let sigma = b2.zeta + omega.component_mul(&next.izeta2);
-        let c = w_dot.cross(&s) + w.cross(&ws) + w.cross(&h) * 2.0 - h * (h + ws).z - dh_d;
-        let theta =
-            -c + b2.s.component_mul(&dp2) - omega.component_mul(&b2.zeta).component_div(&b2.g);
-        let theta_norm = (theta.norm_squared() + 3.0).sqrt();
-        let rate = Vector3::from(k.rate);
-        let drive = (b2.g.component_mul(&sigma.abs()) * theta_norm).component_mul(&rate);
-        let decay = rate.component_mul(&Vector3::from(k.leakage));
-        next.kappa = integrate_step(
-            BodyIntegrator::Rk5,
-            |kap: &Vector3<f64>| drive - decay.component_mul(kap),
-            &state.kappa,
-            dt,
-        );
-        let sat = sigma
-            .component_div(&Vector3::from(k.width))
-            .map(|v| v.clamp(-1.0, 1.0));
-        let u_sw = -Vector3::from(k.gamma).component_mul(&sigma)
-            - sat.component_mul(&b2.g).component_mul(&next.kappa) * theta_norm;
-        let u_eq = b2.g.component_mul(&theta);
-        let a_virtual = -(u_sw + u_eq).component_div(&b2.g);
-        let a_cd = view.r_v * a_virtual - Vector3::new(0.0, 0.0, self.gravity);
-        next.started = true;
-        (
-            PlasmcOutput {
-                a_cd,
-                a_virtual,
-                p1,
-                e1,
-                p2,
-                e2,
-                h_d,
-                sigma,
-                outer_ratio: b1.ratio,
-                inner_ratio: b2.ratio,
-                outer_clamped: b1.clamped,
-                inner_clamped: b2.clamped,
-            },
-            next,
-        )
-    }
-}
 
 /// One recorded control period.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -445,6 +86,8 @@ pub enum LandingStop {
     AttitudeDiverged,
     /// The state became non-finite.
     NonFinite,
+    /// The composed controller refused the sample (a non-finite signal).
+    ControllerRefused,
 }
 
 /// The report of a landing run.
@@ -503,12 +146,16 @@ fn arr<const K: usize>(v: &SVector<f64, K>) -> [f64; K] {
 /// Runs PLASMC with `gains` on the plant of `params`: at each period the virtual view, PLASMC,
 /// the attitude loops, one integrator step with the command held; stops at touchdown, at
 /// `t_end`, or at the lab's safety bounds. `Err` names a bad setting.
-pub fn simulate_landing(params: &LandingParams, gains: &PlasmcGains) -> Result<LandingRun, String> {
+pub fn simulate_landing(
+    params: &LandingParams,
+    gains: &PlasmcGains,
+    update: StateUpdate,
+) -> Result<LandingRun, String> {
     let plant = LandingPlant::new(*params).map_err(|e| e.to_string())?;
     let p = plant.params();
     let desired = p.camera.desired_points(&p.target);
     let s_star_full = asmc_plants::landing::image_features(&desired.map(|q| q / p.camera.focal_px));
-    let ctrl = Plasmc::new(*gains, s_star_full.xy(), p.body.gravity, p.dt)?;
+    let ctrl = Plasmc::new(*gains, s_star_full.xy(), p.body.gravity, p.dt, update)?;
     let inner = plant.attitude_loop();
     let mut quad: QuadState = plant.initial_state();
     let mut cs = ctrl.initial_state();
@@ -523,7 +170,10 @@ pub fn simulate_landing(params: &LandingParams, gains: &PlasmcGains) -> Result<L
         let t = k as f64 * p.dt;
         last_t = t;
         let view = p.camera.virtual_view(&quad, &p.target, t);
-        let (out, cs_next) = ctrl.step(&cs, t, &view);
+        let Ok((out, cs_next)) = ctrl.step(&cs, t, &view) else {
+            stop = LandingStop::ControllerRefused;
+            break;
+        };
         if !(out.a_cd.iter().all(|v| v.is_finite()) && out.a_cd.norm() <= ACCELERATION_BOUND) {
             stop = LandingStop::AccelerationBound;
             break;
@@ -553,7 +203,7 @@ pub fn simulate_landing(params: &LandingParams, gains: &PlasmcGains) -> Result<L
             p2: arr(&out.p2),
             e2: arr(&out.e2),
             h_d: arr(&out.h_d),
-            kappa: arr(&cs_next.kappa),
+            kappa: arr(&cs_next.kappa()),
             sigma: arr(&out.sigma),
             image: view.points.map(|q| [q.x, q.y]),
         });
@@ -733,7 +383,11 @@ pub fn landing_program(a: &crate::cli::LandingArgs) -> Result<(), crate::program
     if let Some(dir) = &a.plots {
         check_output_dir("--plots", dir).map_err(usage)?;
     }
-    let run = simulate_landing(&params, &PlasmcGains::lab()).map_err(usage)?;
+    let update = match a.state_update {
+        crate::cli::StateUpdateArg::Lab => StateUpdate::Lab,
+        crate::cli::StateUpdateArg::Asmc => StateUpdate::Asmc,
+    };
+    let run = simulate_landing(&params, &PlasmcGains::lab(), update).map_err(usage)?;
     let notes = StderrPolicy::detect(a.quiet).shows_notes();
     if let Some(path) = &a.csv {
         write_text_atomically(path, &csv_text(&run)).map_err(|e| {

@@ -3,7 +3,7 @@
 //! two integrators agree, and bad options are refused.
 
 use asmc_examples::landing::{
-    csv_text, simulate_landing, LandingRun, LandingStop, PlasmcGains, CSV_HEADER,
+    csv_text, simulate_landing, LandingRun, LandingStop, PlasmcGains, StateUpdate, CSV_HEADER,
 };
 use asmc_examples::landing_plots::{landing_figure_svg, LANDING_PANEL_TITLES};
 use asmc_plants::landing::{BodyIntegrator, LandingParams};
@@ -14,7 +14,7 @@ use std::process::Command;
 fn run_with(f: impl FnOnce(&mut LandingParams)) -> LandingRun {
     let mut p = LandingParams::lab();
     f(&mut p);
-    simulate_landing(&p, &PlasmcGains::lab()).unwrap()
+    simulate_landing(&p, &PlasmcGains::lab(), StateUpdate::Lab).unwrap()
 }
 
 /// The landing property: touchdown within 0.1 m, never clamped, both funnel ratios below 1.
@@ -41,6 +41,48 @@ fn the_lab_configuration_lands_inside_both_funnels() {
     assert!(t > 1.0 && t < 40.0);
     // The touchdown is soft: under 0.5 m/s relative to the pad, descending.
     assert!(r.touchdown_relative_speed < 0.5 && r.touchdown_vertical_speed > 0.0);
+}
+
+/// The lab's own run of this configuration (its Octave simulation, NOISE = 0, ACTUAL = 0;
+/// README "Second lab design: PLASMC landing"): the body's final state printed to 17 digits,
+/// and its report's figures printed to 6 decimals.
+const LAB_FINAL_STATE: [f64; 13] = [
+    3.270023117236549,
+    3.269617291358501,
+    -0.09885934738671716,
+    0.999997300666558,
+    0.0006260097337048142,
+    -0.0009270319193672385,
+    0.0020365125186703557,
+    0.5056453354513599,
+    0.5008049553004766,
+    0.12823846074895262,
+    0.016164266728685484,
+    0.20570922244251796,
+    -0.00340038516829576,
+];
+
+/// The composed PLASMC with the lab's state update reproduces the lab's run: the same landing
+/// sample, the final state within 1e-10, the report's figures within their printed rounding.
+#[test]
+fn the_lab_update_reproduces_the_labs_own_run() {
+    let run = run_with(|_| ());
+    let r = &run.report;
+    assert_eq!(r.samples, 654);
+    assert!((r.landing_time_s.unwrap() - 6.53).abs() < 1e-12);
+    for (k, (a, b)) in run.final_state.iter().zip(LAB_FINAL_STATE).enumerate() {
+        assert!((a - b).abs() < 1e-10, "state[{k}]: {a} vs the lab's {b}");
+    }
+    for (ours, lab) in [
+        (r.final_distance_m, 0.099095),
+        (r.touchdown_relative_speed, 0.128365),
+        (r.visibility_funnel_max, 0.631310),
+        (r.flow_funnel_max, 0.487313),
+        (r.kappa_min, 0.073105),
+        (r.kappa_max, 0.165492),
+    ] {
+        assert!((ours - lab).abs() <= 5e-7, "{ours} vs the lab's {lab}");
+    }
 }
 
 proptest! {
@@ -88,10 +130,11 @@ fn the_report_agrees_with_the_csv() {
         .max(ratio("e2z", "p2z"));
     assert_eq!(vis, r.visibility_funnel_max);
     assert_eq!(flow, r.flow_funnel_max);
+    let kappa0 = PlasmcGains::lab().kappa0;
     let kappas = rows
         .iter()
         .flat_map(|row| ["kappa_x", "kappa_y", "kappa_z"].map(|k| row[col(k)]))
-        .chain(PlasmcGains::lab().kappa0);
+        .chain(kappa0.iter().copied());
     let lo = kappas.clone().fold(f64::INFINITY, f64::min);
     let hi = kappas.fold(f64::NEG_INFINITY, f64::max);
     assert_eq!((lo, hi), (r.kappa_min, r.kappa_max));
@@ -114,6 +157,34 @@ fn the_integrators_agree() {
         .flat_map(|(x, y)| x.state.iter().zip(&y.state).map(|(u, v)| (u - v).abs()))
         .fold(0.0, f64::max);
     assert!(worst > 0.0 && worst < 1e-6, "{worst}");
+}
+
+/// asmc's own state update (forward Euler of the surface integral and of `kappa`, the
+/// sample's `kappa` in its command) instead of the lab's also lands inside both funnels, and
+/// its path differs from the lab-update path by less than a millimetre: the only difference
+/// between the two runs is how the controller's state advances.
+#[test]
+fn asmc_state_update_lands_close_to_the_lab_update() {
+    let lab = run_with(|_| ());
+    let own = simulate_landing(
+        &LandingParams::lab(),
+        &PlasmcGains::lab(),
+        StateUpdate::Asmc,
+    )
+    .unwrap();
+    assert_lands_inside(&own).unwrap();
+    let worst = lab
+        .trace
+        .iter()
+        .zip(&own.trace)
+        .map(|(a, b)| {
+            (0..3)
+                .map(|k| (a.state[k] - b.state[k]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0, f64::max);
+    assert!(worst > 1e-6 && worst < 1e-3, "{worst}");
 }
 
 #[test]
