@@ -294,3 +294,27 @@ fn bad_settings_are_refused() {
         assert!(e.contains(name), "{e} should name {name}");
     }
 }
+
+/// The geometric attitude loop: the hover force `-m g e3` from level at rest commands the
+/// weight and no torque; a force tilted towards `+x` (north) makes the desired body `z` lean
+/// back, so the loop pitches the nose down (negative pitch torque); the thrust is `||F||`
+/// within the limits.
+#[test]
+fn geometric_attitude_holds_hover_and_tilts_towards_the_force() {
+    use asmc_plants::landing::{geometric_attitude, GeometricGains};
+    let plant = plant_with(|_| ());
+    let p = *plant.params();
+    let s = plant.initial_state();
+    let weight = p.body.mass * p.body.gravity;
+    let hover = Vector3::new(0.0, 0.0, -weight);
+    let out = geometric_attitude(&p.body, &p.limits, &GeometricGains::lab(), &s, &hover, 0.0);
+    assert!((out.command.thrust - weight).abs() < 1e-12);
+    assert_eq!(out.command.torque, Vector3::zeros());
+    let lean = Vector3::new(2.0, 0.0, -weight);
+    let out = geometric_attitude(&p.body, &p.limits, &GeometricGains::lab(), &s, &lean, 0.0);
+    assert!((out.command.thrust - lean.norm()).abs() < 1e-12);
+    assert!(out.command.torque.y < 0.0 && out.command.torque.x.abs() < 1e-12);
+    let huge = Vector3::new(0.0, 0.0, -1e3);
+    let out = geometric_attitude(&p.body, &p.limits, &GeometricGains::lab(), &s, &huge, 0.0);
+    assert_eq!(out.command.thrust, p.limits.thrust_max);
+}

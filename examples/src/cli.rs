@@ -475,6 +475,15 @@ pub enum LandingIntegratorArg {
     Rk4,
 }
 
+/// The controller of `asmc landing --controller`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LandingControllerArg {
+    /// PLASMC (the lab's design), composed from asmc's parts.
+    Plasmc,
+    /// The lab's Lin 2022 prescribed-performance baseline with a geometric attitude loop.
+    Lin2022,
+}
+
 /// How `asmc landing --state-update` carries PLASMC's state between samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum StateUpdateArg {
@@ -498,9 +507,12 @@ pub struct LandingArgs {
     /// The integrator of a control period.
     #[arg(long, value_enum, default_value = "rk5")]
     pub integrator: LandingIntegratorArg,
-    /// How PLASMC's state advances between samples.
-    #[arg(long, value_enum, default_value = "lab")]
-    pub state_update: StateUpdateArg,
+    /// The controller.
+    #[arg(long, value_enum, default_value = "plasmc")]
+    pub controller: LandingControllerArg,
+    /// How PLASMC's state advances between samples [default: lab] (PLASMC only).
+    #[arg(long, value_enum)]
+    pub state_update: Option<StateUpdateArg>,
     /// Control rate (Hz).
     #[arg(long, default_value_t = 100.0)]
     pub fs: f64,
@@ -510,7 +522,7 @@ pub struct LandingArgs {
     /// Write the trace as CSV to this file.
     #[arg(long, value_parser = non_empty_path)]
     pub csv: Option<PathBuf>,
-    /// Write the figures (SVG) into this directory.
+    /// Write the figures (SVG) into this directory (PLASMC only).
     #[arg(long, value_parser = non_empty_path)]
     pub plots: Option<PathBuf>,
     /// Output format.

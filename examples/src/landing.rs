@@ -28,7 +28,13 @@
 //! the whole run; the same here, stated). A channel outside its funnel is clamped and the run
 //! continues (the lab's policy); every clamped sample is counted in the report.
 
+mod lin2022;
 mod plasmc;
+
+pub use lin2022::{
+    lin2022_csv_text, lin2022_markdown, simulate_lin2022, Lin2022, Lin2022Gains, Lin2022Output,
+    Lin2022Report, Lin2022Row, Lin2022Run, LIN2022_CSV_HEADER, LIN_CLAMP,
+};
 
 pub use plasmc::{
     FlowStage, Plasmc, PlasmcGains, PlasmcOutput, PlasmcState, StateUpdate, FUNNEL_CLAMP,
@@ -383,9 +389,12 @@ pub fn landing_program(a: &crate::cli::LandingArgs) -> Result<(), crate::program
     if let Some(dir) = &a.plots {
         check_output_dir("--plots", dir).map_err(usage)?;
     }
+    if a.controller == crate::cli::LandingControllerArg::Lin2022 {
+        return lin2022_program(a, &params);
+    }
     let update = match a.state_update {
-        crate::cli::StateUpdateArg::Lab => StateUpdate::Lab,
-        crate::cli::StateUpdateArg::Asmc => StateUpdate::Asmc,
+        None | Some(crate::cli::StateUpdateArg::Lab) => StateUpdate::Lab,
+        Some(crate::cli::StateUpdateArg::Asmc) => StateUpdate::Asmc,
     };
     let run = simulate_landing(&params, &PlasmcGains::lab(), update).map_err(usage)?;
     let notes = StderrPolicy::detect(a.quiet).shows_notes();
@@ -411,6 +420,44 @@ pub fn landing_program(a: &crate::cli::LandingArgs) -> Result<(), crate::program
             serde_json::to_string_pretty(&run.report).expect("a report serialises")
         ),
         IbvsFormat::Markdown => print!("{}", report_markdown(&run.report)),
+    }
+    Ok(())
+}
+
+/// `asmc landing --controller lin2022`: the baseline's run, its CSV, its report.
+fn lin2022_program(
+    a: &crate::cli::LandingArgs,
+    params: &LandingParams,
+) -> Result<(), crate::program::ProgramError> {
+    use crate::atomic::write_text_atomically;
+    use crate::cli::IbvsFormat;
+    use crate::program::ProgramError;
+    use crate::progress::StderrPolicy;
+    if a.state_update.is_some() {
+        return Err(ProgramError::Usage(
+            "--state-update applies to --controller plasmc only".to_string(),
+        ));
+    }
+    if a.plots.is_some() {
+        return Err(ProgramError::Usage(
+            "--plots draws PLASMC runs only (--controller plasmc)".to_string(),
+        ));
+    }
+    let run = simulate_lin2022(params, &Lin2022Gains::lab()).map_err(ProgramError::Usage)?;
+    if let Some(path) = &a.csv {
+        write_text_atomically(path, &lin2022_csv_text(&run)).map_err(|e| {
+            ProgramError::Output(format!("cannot write --csv {}: {e}", path.display()))
+        })?;
+        if StderrPolicy::detect(a.quiet).shows_notes() {
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    match a.format {
+        IbvsFormat::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&run.report).expect("a report serialises")
+        ),
+        IbvsFormat::Markdown => print!("{}", lin2022_markdown(&run.report)),
     }
     Ok(())
 }

@@ -3,7 +3,8 @@
 //! two integrators agree, and bad options are refused.
 
 use asmc_examples::landing::{
-    csv_text, simulate_landing, LandingRun, LandingStop, PlasmcGains, StateUpdate, CSV_HEADER,
+    csv_text, lin2022_csv_text, simulate_landing, simulate_lin2022, LandingRun, LandingStop,
+    Lin2022Gains, PlasmcGains, StateUpdate, CSV_HEADER, LIN2022_CSV_HEADER,
 };
 use asmc_examples::landing_plots::{landing_figure_svg, LANDING_PANEL_TITLES};
 use asmc_plants::landing::{BodyIntegrator, LandingParams};
@@ -261,4 +262,68 @@ fn bad_options_are_refused() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+}
+
+/// The Lin 2022 baseline as the lab configures it does not land here, in the lab's own run
+/// either: it trails the pad and stops on the acceleration bound at the sample of t = 38.79 s
+/// (3879 periods run, as in the lab's Octave run), 0.47 m from the pad, never clamped.
+#[test]
+fn the_lin2022_baseline_stops_where_the_labs_does() {
+    let run = simulate_lin2022(&LandingParams::lab(), &Lin2022Gains::lab()).unwrap();
+    let r = &run.report;
+    assert_eq!(r.stop, LandingStop::AccelerationBound);
+    assert_eq!(r.samples, 3879);
+    assert_eq!(r.landing_time_s, None);
+    assert_eq!(r.clamped_samples, 0);
+    assert!(
+        (r.final_distance_m - 0.47).abs() < 0.005,
+        "{}",
+        r.final_distance_m
+    );
+    assert!(r.position_funnel_max < 1.0 && r.velocity_funnel_max < 1.0);
+    // The lab's state at t = 38.79 s (its X_DS column 3880): position, then velocity.
+    let lab = [
+        19.063008396088524,
+        19.062679887059431,
+        -0.016814832655709308,
+        0.2519066299139413,
+        0.25056839710568934,
+        -0.10277363314964774,
+    ];
+    let ours = [0, 1, 2, 7, 8, 9].map(|k| run.final_state[k]);
+    for (k, (a, b)) in ours.iter().zip(lab).enumerate() {
+        assert!((a - b).abs() < 1e-10, "{k}: {a} vs the lab's {b}");
+    }
+    let text = lin2022_csv_text(&run);
+    assert_eq!(text.lines().next(), Some(LIN2022_CSV_HEADER));
+    assert_eq!(text.lines().count(), 3880);
+}
+
+#[test]
+fn lin2022_refuses_plasmc_only_options() {
+    for (args, needle) in [
+        (
+            &["--controller", "lin2022", "--state-update", "lab"][..],
+            "--state-update",
+        ),
+        (
+            &["--controller", "lin2022", "--plots", "/tmp"][..],
+            "--plots",
+        ),
+    ] {
+        let out = asmc(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains(needle));
+    }
+    let out = asmc(&[
+        "--controller",
+        "lin2022",
+        "--format",
+        "json",
+        "--t-end",
+        "2",
+    ]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["stop"], "timed_out");
 }

@@ -9,7 +9,8 @@
 //!   at a constant velocity, and the virtual image plane ([`Camera::virtual_view`]: the
 //!   features, the optic flow and the plane's rate, analytic);
 //! - [`AttitudeLoop`]: the lab's attitude and rate PID loops from a commanded acceleration to
-//!   torque and thrust;
+//!   torque and thrust; [`geometric_attitude`], the SO(3) attitude controller of the lab's
+//!   baselines;
 //! - [`BodyIntegrator`]: Butcher's fifth-order Runge-Kutta method (the lab's) or RK4, one step
 //!   per control period;
 //! - [`LandingParams`]: all of it with the lab's values ([`LandingParams::lab`]).
@@ -24,6 +25,7 @@
 
 mod attitude;
 mod body;
+mod geometric;
 mod vision;
 
 pub use attitude::{
@@ -33,6 +35,7 @@ pub use body::{
     euler_xyz, heading, integrate_step, rot_z, rotation, ActuatorLimits, BodyCommand,
     BodyIntegrator, QuadBody, QuadState, QuadVector,
 };
+pub use geometric::{geometric_attitude, GeometricGains, GeometricOutput};
 pub use vision::{image_features, Camera, Target, VirtualView, TARGET_POINTS};
 
 use asmc_core::ParamError;
