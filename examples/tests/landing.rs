@@ -281,7 +281,10 @@ fn the_lin2022_baseline_stops_where_the_labs_does() {
         r.final_distance_m
     );
     assert!(r.position_funnel_max < 1.0 && r.velocity_funnel_max < 1.0);
-    // The lab's state at t = 38.79 s (its X_DS column 3880): position, then velocity.
+    // The lab's state at t = 38.79 s (its X_DS column 3880): position, then velocity. Within
+    // 1e-6, not to rounding: the funnels' p(t) is the same function written differently
+    // (asmc's convex combination with expm1), and its 1e-16 differences grow with the loop's
+    // gain as the funnels narrow (2e-15 at 20 s, 2e-11 at 35 s, 2e-8 in velocity at the end).
     let lab = [
         19.063008396088524,
         19.062679887059431,
@@ -292,7 +295,7 @@ fn the_lin2022_baseline_stops_where_the_labs_does() {
     ];
     let ours = [0, 1, 2, 7, 8, 9].map(|k| run.final_state[k]);
     for (k, (a, b)) in ours.iter().zip(lab).enumerate() {
-        assert!((a - b).abs() < 1e-10, "{k}: {a} vs the lab's {b}");
+        assert!((a - b).abs() < 1e-6, "{k}: {a} vs the lab's {b}");
     }
     let text = lin2022_csv_text(&run);
     assert_eq!(text.lines().next(), Some(LIN2022_CSV_HEADER));
