@@ -270,7 +270,7 @@ pub fn simulate_landing(
     })
 }
 
-/// The CSV header of [`write_csv`] (the columns of the lab's run exported the same way).
+/// The CSV header of [`csv_text`] (the columns of the lab's run exported the same way).
 pub const CSV_HEADER: &str = "t,px,py,pz,qw,qx,qy,qz,vx,vy,vz,wx,wy,wz,tau_x,tau_y,tau_z,thrust,tx,ty,tz,ax_cd,ay_cd,az_cd,p1x,p1y,e1x,e1y,p2x,p2y,p2z,e2x,e2y,e2z,hdx,hdy,hdz,kappa_x,kappa_y,kappa_z,sigma_x,sigma_y,sigma_z";
 
 /// The trace as CSV text: one line per period, [`CSV_HEADER`] first, shortest round-trip

@@ -287,7 +287,7 @@ fn the_lin2022_baseline_stops_where_the_labs_does() {
     // gain as the funnels narrow (2e-15 at 20 s, 2e-11 at 35 s, 2e-8 in velocity at the end).
     let lab = [
         19.063008396088524,
-        19.062679887059431,
+        19.06267988705943,
         -0.016814832655709308,
         0.2519066299139413,
         0.25056839710568934,

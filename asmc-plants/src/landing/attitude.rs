@@ -104,7 +104,7 @@ pub struct AttitudeDiverged {
     pub euler_rate_norm: f64,
 }
 
-/// The bound on the commanded Euler rate beyond which [`attitude_step`] stops (rad/s).
+/// The bound on the commanded Euler rate beyond which [`AttitudeLoop::step`] stops (rad/s).
 pub const EULER_RATE_BOUND: f64 = 1e2;
 
 /// The threshold below which a horizontal acceleration component commands zero tilt.
