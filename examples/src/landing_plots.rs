@@ -1,7 +1,8 @@
 //! The figure of one landing run (`asmc landing --plots DIR`): one SVG with a caption and
 //! four panels,
 //!
-//! * (a) the path relative to the pad, top view (north, east) and height above the pad;
+//! * (a) the path relative to the pad from above (north, east), and the 3-D path of the
+//!   vehicle and the pad in the world frame;
 //! * (b) the visibility funnel: the centroid errors `e_1` with `+-p_1`;
 //! * (c) the flow errors `e_2 = h - h_d` with `+-p_2`;
 //! * (d) the commands: thrust (N) and the three torques (N m, scaled by 10).
@@ -169,25 +170,48 @@ fn path_panel(area: &Area<'_>, run: &LandingRun) -> io::Result<()> {
     .map_err(other)?;
     top.draw_series([Cross::new((0.0, 0.0), 6, COLOURS[1].stroke_width(2))])
         .map_err(other)?;
-    let t_max = run.trace.last().map_or(1.0, |r| r.t.max(1e-3));
-    let (zlo, zhi) = span(rel.iter().map(|p| p[2]).chain([0.0]));
-    let mut side = ChartBuilder::on(&right)
-        .caption("height above the pad", ("sans-serif", 18))
+    // The 3-D path in the world frame: north, east, height above the ground (NED z flipped),
+    // the vehicle's and the pad's.
+    let world = |r: &crate::landing::LandingRow| (r.state[1], -r.state[2], r.state[0]);
+    let pad = |r: &crate::landing::LandingRow| (r.target[1], -r.target[2], r.target[0]);
+    let pts: Vec<(f64, f64, f64)> = run.trace.iter().flat_map(|r| [world(r), pad(r)]).collect();
+    let (elo, ehi) = span(pts.iter().map(|p| p.0));
+    let (hlo, hhi) = span(pts.iter().map(|p| p.1));
+    let (nlo, nhi) = span(pts.iter().map(|p| p.2));
+    let mut cube = ChartBuilder::on(&right)
+        .caption(
+            "3-D path: vehicle, pad (east, height, north; m)",
+            ("sans-serif", 18),
+        )
         .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(48)
-        .build_cartesian_2d(0.0..t_max, zlo..zhi)
+        .build_cartesian_3d(elo..ehi, hlo..hhi, nlo..nhi)
         .map_err(other)?;
-    side.configure_mesh()
-        .x_desc("t (s)")
-        .y_desc("m")
-        .draw()
-        .map_err(other)?;
-    side.draw_series(LineSeries::new(
-        run.trace.iter().zip(&rel).map(|(r, p)| (r.t, p[2])),
+    cube.with_projection(|mut p| {
+        p.yaw = -0.7;
+        p.pitch = 0.35;
+        p.scale = 0.85;
+        p.into_matrix()
+    });
+    cube.configure_axes().draw().map_err(other)?;
+    cube.draw_series(LineSeries::new(
+        run.trace.iter().map(world),
         COLOURS[0].stroke_width(2),
     ))
-    .map_err(other)?;
+    .map_err(other)?
+    .label("vehicle")
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], COLOURS[0]));
+    cube.draw_series(LineSeries::new(
+        run.trace.iter().map(pad),
+        COLOURS[1].stroke_width(2),
+    ))
+    .map_err(other)?
+    .label("pad")
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], COLOURS[1]));
+    cube.configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(other)?;
     Ok(())
 }
 
