@@ -603,6 +603,73 @@ pub struct TuneArgs {
     pub quiet: bool,
 }
 
+/// The integrator of `asmc landing --integrator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LandingIntegratorArg {
+    /// Butcher's fifth-order Runge-Kutta method (the lab's), one step per period.
+    Rk5,
+    /// The classical fourth-order Runge-Kutta method, one step per period.
+    Rk4,
+}
+
+/// The controller of `asmc landing --controller`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LandingControllerArg {
+    /// PLASMC (the lab's design), composed from asmc's parts.
+    Plasmc,
+    /// The lab's Lin 2022 prescribed-performance baseline with a geometric attitude loop.
+    Lin2022,
+}
+
+/// How `asmc landing --state-update` carries PLASMC's state between samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StateUpdateArg {
+    /// The lab's: trapezoidal integral, kappa advanced by RK5 before the command.
+    Lab,
+    /// asmc's: the composed controller's own step (forward Euler).
+    Asmc,
+}
+
+/// PLASMC landing a quadrotor on a moving pad (the authors' lab's design and simulation):
+/// `asmc landing [OPTIONS]`.
+#[derive(Debug, Clone, Parser)]
+#[command(name = "landing", version, about = "PLASMC landing a quadrotor on a moving pad", long_about = None)]
+pub struct LandingArgs {
+    /// The pad's velocity VX,VY,VZ (m/s, north-east-down).
+    #[arg(long, value_parser = floats::<3>, default_value = "0.5,0.5,0", allow_hyphen_values = true)]
+    pub target_velocity: [f64; 3],
+    /// The initial position X,Y,Z (m, north-east-down: Z < 0 is above the ground).
+    #[arg(long, value_parser = floats::<3>, default_value = "-2,-2,-5", allow_hyphen_values = true)]
+    pub initial: [f64; 3],
+    /// The integrator of a control period.
+    #[arg(long, value_enum, default_value = "rk5")]
+    pub integrator: LandingIntegratorArg,
+    /// The controller.
+    #[arg(long, value_enum, default_value = "plasmc")]
+    pub controller: LandingControllerArg,
+    /// How PLASMC's state advances between samples [default: lab] (PLASMC only).
+    #[arg(long, value_enum)]
+    pub state_update: Option<StateUpdateArg>,
+    /// Control rate (Hz).
+    #[arg(long, default_value_t = 100.0)]
+    pub fs: f64,
+    /// Run length without touchdown (s).
+    #[arg(long, default_value_t = 40.0)]
+    pub t_end: f64,
+    /// Write the trace as CSV to this file.
+    #[arg(long, value_parser = non_empty_path)]
+    pub csv: Option<PathBuf>,
+    /// Write the figures (SVG) into this directory (PLASMC only).
+    #[arg(long, value_parser = non_empty_path)]
+    pub plots: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
+    pub format: IbvsFormat,
+    /// Print nothing on stderr but errors (no `wrote` lines)
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
 /// The subcommands of `asmc`.
 #[derive(Debug, Clone, Subcommand)]
 pub enum AsmcCommand {
@@ -614,6 +681,8 @@ pub enum AsmcCommand {
     Ibvs(IbvsArgs),
     /// Gain tuning with certification and held-out validation.
     Tune(TuneArgs),
+    /// PLASMC landing a quadrotor on a moving pad (the authors' lab's design).
+    Landing(LandingArgs),
 }
 
 #[cfg(test)]

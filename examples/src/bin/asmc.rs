@@ -1,6 +1,7 @@
 //! The programs in one binary: `asmc run [OPTIONS]` (one formation run, the `formation`
-//! example), `asmc table1 [OPTIONS]` (the Table 1 reproduction) and `asmc ibvs [OPTIONS]` (one
-//! visual-servoing run), `asmc tune [OPTIONS]` (gain tuning); `asmc help` lists them.
+//! example), `asmc table1 [OPTIONS]` (the Table 1 reproduction), `asmc ibvs [OPTIONS]` (one
+//! visual-servoing run), `asmc tune [OPTIONS]` (gain tuning) and `asmc landing [OPTIONS]`
+//! (PLASMC landing a quadrotor); `asmc help` lists them.
 
 use asmc_examples::cli::{AsmcCli, AsmcCommand};
 use asmc_examples::program::{exit_code, formation, ibvs, table1};
@@ -15,6 +16,7 @@ fn main() -> ExitCode {
         AsmcCommand::Table1(a) => ("table1", table1(a)),
         AsmcCommand::Ibvs(a) => ("ibvs", ibvs(a)),
         AsmcCommand::Tune(a) => ("tune", tune(a)),
+        AsmcCommand::Landing(a) => ("landing", asmc_examples::landing::landing_program(a)),
     };
     let mut cmd = AsmcCli::command();
     let mut sub = cmd
