@@ -17,7 +17,8 @@
 //! - law (21): invariance, the horizon, `||e(t)|| < eps_t` throughout (`T2.barrier`), and
 //!   `||sigma(t)|| <= eps_t + iota/(1+iota) ||sigma(0)||` for `t >= Tc` (`T2.27.reading2`,
 //!   Theorem 2 with reading 2's correction); and the control bound of Theorem 2's proof
-//!   (`||e|| <= eps_t q~/(varrho + q~)` hence `K <= q~`, see [`u_bound_21`]).
+//!   (`||e|| <= eps_t q~/(varrho + q~)` hence `K <= q~`, see [`u_bound_21`]); the README's
+//!   peaks of `||e||` and margins of reading 2's bound, to the two digits it prints.
 use asmc_constraints::LogisticBox;
 use asmc_core::{
     barrier_law, leakage_law, BarrierLawParams, ConstraintMap, LeakageLawParams, Model, Plant,
@@ -224,6 +225,21 @@ fn law21_theorem2_on_the_formation() {
         let ult = assert_claim(&tag, &r, "T2.27.reading2", false);
         let b = r.claim("T2.barrier").unwrap();
         let n2 = r.claim("T2.27.reading2").unwrap();
+        // The README's figures ("peak 0.74 constant, 0.88 varying ... margins 0.28 and 0.14"),
+        // to the two digits it prints: the run is deterministic (no noise, no seed).
+        let (peak, margin) = match sc {
+            Scenario::Constant => (0.74, 0.28),
+            Scenario::Varying => (0.88, 0.14),
+        };
+        assert!(
+            (b.worst_lhs - peak).abs() <= 0.005,
+            "{tag}: sup||e|| = {} where the README prints {peak}",
+            b.worst_lhs
+        );
+        assert!(
+            (ult - margin).abs() <= 0.005,
+            "{tag}: reading 2's margin {ult} where the README prints {margin}"
+        );
         println!(
             "{tag}: invariance margin {inv:.4}; eps_t - sup||e|| = {barrier:.4e} (sup||e|| = {:.4e}); \
              note-2 bound margin {ult:.4e} (sup_(t>=Tc)||sigma|| = {:.4e} <= {:.4e}, tightness {:.3})",
