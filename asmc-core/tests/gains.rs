@@ -118,7 +118,7 @@ proptest! {
     #[test]
     fn barrier_gain_is_its_closed_form(
         varrho in 0.001..2.0f64, eps_t in 0.05..2.0f64, frac in 0.0..0.999f64,
-        h in 1.0..4.0f64, f in 0.0..3.0f64, angle in 0.0..6.28f64,
+        h in 1.0..4.0f64, f in 0.0..3.0f64, angle in 0.0..std::f64::consts::TAU,
     ) {
         let e_norm = frac * eps_t;
         let e = V::new(angle.cos(), angle.sin()) * e_norm;
