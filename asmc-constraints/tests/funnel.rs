@@ -406,3 +406,20 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    /// `from_box` is the box at `t = 0` whatever `rho(0)`, and shrinks to `rho_inf / rho(0)` of
+    /// it (the scales are the box's walls divided by `rho(0)`).
+    #[test]
+    fn from_box_is_the_box_at_t0_for_any_rho0(
+        d1 in -2.0..-0.01f64, d2 in 0.01..2.0f64, rho0 in 0.2..5.0f64, frac in 0.01..0.99f64,
+        l in 0.05..2.0f64,
+    ) {
+        let (lo, up) = (Vector2::new(d1, -0.47), Vector2::new(0.40, d2));
+        let f = FunnelMap::from_box(lo, up, rho0, frac * rho0, l).unwrap();
+        let close = |a: Vector2<f64>, b: Vector2<f64>| (a - b).amax() <= 1e-12 * (1.0 + b.amax());
+        prop_assert!(close(f.lower(0.0), lo), "{:?} vs {:?}", f.lower(0.0), lo);
+        prop_assert!(close(f.upper(0.0), up), "{:?} vs {:?}", f.upper(0.0), up);
+        prop_assert!(close(f.lower(1e3), lo * frac) && close(f.upper(1e3), up * frac));
+    }
+}
