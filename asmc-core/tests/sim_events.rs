@@ -349,3 +349,36 @@ fn a_controller_domain_exit_is_located_in_continuous_time() {
         assert!(sim.plant_state().0[0] < 0.3 && sim.plant_state().0[0] > 0.3 - 0.37 * 2e-9);
     }
 }
+
+/// A tolerance below the floating-point spacing of the crossing time: the bisection stops when
+/// the bracket cannot shrink any further (it terminates), at the crossing to a few ulps.
+#[test]
+fn a_tolerance_below_the_float_spacing_still_terminates_at_the_crossing() {
+    let plant = Drift {
+        rate: 0.37,
+        decay: 0.0,
+        x_inf: 0.0,
+        lost_at: None,
+    };
+    let t_exact = 0.3 / 0.37;
+    let mut cfg = SampledConfig::new(5.0, 30.0).unwrap();
+    cfg.monitor = monitor(-1.0, 0.3);
+    cfg.event_tolerance = 1e-300;
+    let out = run_sampled(
+        &plant,
+        &controller(),
+        &mut PerfectSensor,
+        &mut (),
+        x0(),
+        &cfg,
+    )
+    .unwrap();
+    let t = out.stop.time().unwrap();
+    assert!((t - t_exact).abs() <= 1e-14, "{t} vs {t_exact}");
+    let mut ccfg = ContinuousConfig::new(5.0, 0.1).unwrap();
+    ccfg.monitor = monitor(-1.0, 0.3);
+    ccfg.event_tolerance = 1e-300;
+    let out = run_continuous(&plant, &controller(), &mut (), x0(), &ccfg).unwrap();
+    let t = out.stop.time().unwrap();
+    assert!((t - t_exact).abs() <= 1e-14, "{t} vs {t_exact}");
+}
