@@ -334,9 +334,12 @@ fn rates_that_would_overflow_the_delay_line_are_refused() {
     let lag = FormationPlant::<f64>::paper(Scenario::Constant, ActuatorMode::Lag);
     assert!(lag.check_sampling(30.0).is_ok());
     assert!(lag.check_sampling(600.0).is_ok());
+    // The bound the message states is the one the rule applies: 619.9 Hz runs, 620 Hz does not.
+    assert!(lag.check_sampling(619.9).is_ok());
+    assert!(lag.check_sampling(620.0).is_err());
     let e = lag.check_sampling(700.0).unwrap_err();
     assert_eq!(e.name, "fs");
-    assert!(e.allowed.contains("600 Hz"), "{e}");
+    assert!(e.allowed.starts_with("< 620 Hz"), "{e}");
     // Through the simulator: a typed error before the run, not a starved actuator.
     let cfg = SampledConfig::<f64, 2>::new(1.0, 1000.0).unwrap();
     let err = run_sampled(

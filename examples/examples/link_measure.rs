@@ -38,7 +38,7 @@ fn main() {
     println!("| rate | samples | held (reply later than 0.9 period) | round trip p50 | p99 | max | send lateness p50 | p99 | max |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for (fs, t_end) in [(30.0, 10.0), (1000.0, 5.0)] {
-        // The gain actuator: the lag model's delay line holds at most 600 Hz of commands.
+        // The gain actuator: the lag model's delay line admits rates below 620 Hz.
         let mut spec = RunSpec::paper(Scenario::Constant, ActuatorMode::Gain, 1);
         spec.fs = fs;
         spec.t_end = t_end;

@@ -103,14 +103,13 @@ fn bf12_with_the_lag_fails_within_0_2_s_at_every_rate_up_to_600_hz() {
     for fs in [30, 100, 300] {
         bf12_fails(fs, false, 0.2, &SEEDS[..1]);
     }
-    // Faster than the delay line admits: refused, naming the rate and the rule. (The rule
-    // refuses `floor(0.05 fs) + 2 > 32`, i.e. from 620 Hz; 601-619 Hz are still accepted
-    // although the message says `<= 600 Hz`.)
+    // Faster than the delay line admits: refused, naming the rate and the rule
+    // (`floor(0.05 fs) + 2 > 32`, i.e. from 620 Hz).
     let out = asmc("bf12", "constant", 650, false, 1);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("`fs` = 650") && err.contains("<= 600 Hz"),
+        err.contains("`fs` = 650") && err.contains("< 620 Hz"),
         "{err}"
     );
 }

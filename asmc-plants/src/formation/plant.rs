@@ -267,9 +267,11 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
             return Err(ParamError::new(
                 "fs",
                 fs,
+                // Accepted iff floor(delay fs) <= cap - 2, i.e. fs < (cap - 1) / delay.
                 format!(
-                    "<= {} Hz: the actuator's {delay} s delay line holds {cap} commands",
-                    ((cap - 2.0) / delay).floor()
+                    "< {:.0} Hz (floor(delay * fs) + 2 <= {cap}): the actuator's {delay} s delay \
+                     line holds {cap} commands",
+                    (cap - 1.0) / delay
                 ),
             ));
         }
