@@ -4,10 +4,15 @@
 //!
 //! The search runs over the unit cube `[0, 1]^d`; [`perturbation_search`] maps a point of the
 //! cube onto the initial state and the perturbation of a base case, so that every point the
-//! search visits is an admissible case (Assumption 1 holds by construction). The optimiser is
-//! Nelder-Mead with projection onto the cube and random restarts (a splitmix64 generator seeded
-//! by the caller): the same seed and budget give the same result. [`random_search`] samples
-//! the same cube uniformly (the baseline the falsification literature measures a falsifier
+//! search visits is an admissible case (Assumption 1 holds by construction). [`minimize`]
+//! descends from the start with Nelder-Mead (projected onto the cube) and, once that descent
+//! stalls, restarts from uniform random points with a (1+1) evolution strategy; the restart
+//! rule is fitted to the budget (a stall is a fixed fraction of the budget without
+//! progress, [`FIRST_STALL_FRACTION`] and [`RESTART_STALL_FRACTION`]), so that it fires within
+//! any budget in any dimension, and the first descent is given at most a quarter of the budget
+//! ([`FIRST_DESCENT_FRACTION`]). The random points come from a splitmix64 generator seeded by
+//! the caller: the same seed and budget give the same result. [`random_search`] samples the
+//! same cube uniformly (the baseline the falsification literature measures a falsifier
 //! against) and [`FirstViolation`] counts the evaluations to a search's first violation;
 //! `examples/falsify_bench` measures both on planted failures (`scripts/falsify-bench.sh`).
 
@@ -106,171 +111,257 @@ const DESIGN_STREAM: u64 = 0xD1B5_4A32_D192_ED03;
 /// Mixed into the seed of [`random_search`]'s stream.
 const RANDOM_STREAM: u64 = 0x8CB9_2BA7_2F3D_8DD7;
 
-/// Minimises `f` over `[0, 1]^d` from `z0` with Nelder-Mead (projected) and random restarts,
-/// within `cfg.budget` evaluations. NaN objectives count as `+inf`.
-pub fn minimize(z0: &[f64], mut f: impl FnMut(&[f64]) -> f64, cfg: &SearchConfig) -> SearchResult {
+/// The first descent (Nelder-Mead from the start) ends once its best value has not improved
+/// by a relative [`SIGNIFICANT_IMPROVEMENT`] for this fraction of the budget (at least
+/// `d + 1` evaluations), once it has used [`FIRST_DESCENT_FRACTION`] of the budget, or once
+/// its simplex has shrunk below `1e-4`.
+pub const FIRST_STALL_FRACTION: f64 = 0.2;
+
+/// The most of the budget the first descent may use (its own evaluations, the simplex's
+/// construction included; at least `2 (d + 1)`): the rest is the restarts'.
+pub const FIRST_DESCENT_FRACTION: f64 = 0.25;
+
+/// A restart ends once it has not improved its own best for this fraction of the budget (at
+/// least one evaluation), or its step has fallen below `1e-3`.
+pub const RESTART_STALL_FRACTION: f64 = 0.03;
+
+/// The initial step of a restart's evolution strategy, in cube units (per coordinate, the
+/// standard deviation of its Gaussian steps).
+pub const RESTART_STEP: f64 = 0.5;
+
+/// The relative improvement that counts as progress for the first descent's stall rule.
+pub const SIGNIFICANT_IMPROVEMENT: f64 = 1e-3;
+
+/// The evaluations allowed without progress: `fraction` of `budget`, at least `floor`.
+fn stall_limit(fraction: f64, budget: usize, floor: usize) -> usize {
+    ((fraction * budget as f64).ceil() as usize).max(floor)
+}
+
+/// The objective with its evaluations counted and the best point kept; NaN counts as `+inf`.
+struct Tracker<F> {
+    f: F,
+    evals: usize,
+    best: f64,
+    best_z: Vec<f64>,
+}
+
+impl<F: FnMut(&[f64]) -> f64> Tracker<F> {
+    fn eval(&mut self, z: &[f64]) -> f64 {
+        self.evals += 1;
+        let v = (self.f)(z);
+        let v = if v.is_nan() { f64::INFINITY } else { v };
+        if v < self.best {
+            self.best = v;
+            self.best_z = z.to_vec();
+        }
+        v
+    }
+}
+
+/// Minimises `f` over `[0, 1]^d` from `z0` within `cfg.budget` evaluations, stopping early once
+/// the objective is `< cfg.target`. NaN objectives count as `+inf`.
+///
+/// After the start (and `cfg.initial_design` uniform points, if any), Nelder-Mead (projected
+/// onto the cube, initial edge `cfg.step`) descends from the best point seen until it stalls
+/// ([`FIRST_STALL_FRACTION`]) or has used a quarter of the budget ([`FIRST_DESCENT_FRACTION`]);
+/// then, until the budget is spent, restarts: each a (1+1)
+/// evolution strategy from a uniform random point (Gaussian steps of [`RESTART_STEP`],
+/// reflected at the cube's faces, the step grown by 1.5 on success and shrunk by `1.5^(-1/4)`
+/// on failure, the one-fifth rule), ended by its own stall ([`RESTART_STALL_FRACTION`]).
+/// Deterministic in `cfg.seed`.
+///
+/// ```
+/// use asmc_verify::falsify::{minimize, SearchConfig};
+/// // A local minimum at the start (value 0.1), the violation (value < 0) far away.
+/// let f = |z: &[f64]| {
+///     let near: f64 = z.iter().map(|v| (v - 0.2) * (v - 0.2)).sum();
+///     let far: f64 = z.iter().map(|v| (v - 0.8) * (v - 0.8)).sum();
+///     (near + 0.1).min(far - 0.05)
+/// };
+/// let r = minimize(&[0.2; 3], f, &SearchConfig::new(300, 1).until_below(0.0));
+/// assert!(r.best_value < 0.0 && r.restarts >= 1 && r.evaluations <= 300);
+/// ```
+pub fn minimize(z0: &[f64], f: impl FnMut(&[f64]) -> f64, cfg: &SearchConfig) -> SearchResult {
     let d = z0.len();
     let mut rng = SplitMix64::new(cfg.seed);
-    let mut evals = 0usize;
-    let mut eval = |z: &[f64], evals: &mut usize| {
-        *evals += 1;
-        let v = f(z);
-        if v.is_nan() {
-            f64::INFINITY
-        } else {
-            v
-        }
-    };
     let mut start: Vec<f64> = z0.to_vec();
     clamp01(&mut start);
-    let mut best_z = start.clone();
-    let mut best = eval(&start, &mut evals);
-    let start_value = best;
+    let mut t = Tracker {
+        f,
+        evals: 0,
+        best: f64::INFINITY,
+        best_z: start.clone(),
+    };
+    let start_value = t.eval(&start);
     let mut design_rng = SplitMix64::new(cfg.seed ^ DESIGN_STREAM);
     for _ in 0..cfg.initial_design {
-        if evals >= cfg.budget || best < cfg.target {
+        if t.evals >= cfg.budget || t.best < cfg.target {
             break;
         }
         let z: Vec<f64> = (0..d).map(|_| design_rng.next_f64()).collect();
-        let v = eval(&z, &mut evals);
-        if v < best {
-            best = v;
-            best_z = z;
-        }
+        t.eval(&z);
     }
-    let start = best_z.clone();
+    if t.evals < cfg.budget && t.best >= cfg.target && d > 0 {
+        let (centre, value) = (t.best_z.clone(), t.best);
+        nelder_mead(&mut t, centre, value, cfg);
+    }
     let mut restarts = 0usize;
-    let mut first = true;
-    while evals < cfg.budget && best >= cfg.target {
-        // Restart point: the start, then half the time near the best, half uniform.
-        let centre: Vec<f64> = if first {
-            start.clone()
-        } else if rng.next_f64() < 0.5 {
-            best_z
-                .iter()
-                .map(|v| (v + 0.2 * (rng.next_f64() - 0.5)).clamp(0.0, 1.0))
-                .collect()
-        } else {
-            (0..d).map(|_| rng.next_f64()).collect()
-        };
-        if !first {
-            restarts += 1;
-        }
-        let centre_value = if first {
-            best
-        } else {
-            eval(&centre, &mut evals)
-        };
-        first = false;
-        let mut simplex: Vec<(Vec<f64>, f64)> = vec![(centre.clone(), centre_value)];
-        for i in 0..d {
-            if evals >= cfg.budget {
-                break;
-            }
-            let mut z = centre.clone();
-            z[i] = if z[i] + cfg.step <= 1.0 {
-                z[i] + cfg.step
-            } else {
-                z[i] - cfg.step
-            };
-            let v = eval(&z, &mut evals);
-            simplex.push((z, v));
-        }
-        if simplex.len() < d + 1 {
-            break;
-        }
-        let mut stall = 0usize;
-        while evals < cfg.budget {
-            simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
-            if simplex[0].1 < best {
-                best = simplex[0].1;
-                best_z = simplex[0].0.clone();
-                stall = 0;
-            } else {
-                stall += 1;
-            }
-            if best < cfg.target {
-                break;
-            }
-            let spread = simplex[d].1 - simplex[0].1;
-            let size: f64 = simplex[1..]
-                .iter()
-                .map(|(z, _)| {
-                    z.iter()
-                        .zip(&simplex[0].0)
-                        .map(|(a, b)| (a - b).abs())
-                        .fold(0.0, f64::max)
-                })
-                .fold(0.0, f64::max);
-            if size < 1e-4 || stall > 20 * d || (spread.abs() < 1e-12 && stall > 2 * d) {
-                break;
-            }
-            let mut centroid = vec![0.0; d];
-            for (z, _) in &simplex[..d] {
-                for k in 0..d {
-                    centroid[k] += z[k] / d as f64;
-                }
-            }
-            let worst = simplex[d].clone();
-            let along = |t: f64| {
-                let mut z: Vec<f64> = (0..d)
-                    .map(|k| centroid[k] + t * (worst.0[k] - centroid[k]))
-                    .collect();
-                clamp01(&mut z);
-                z
-            };
-            let zr = along(-1.0);
-            let vr = eval(&zr, &mut evals);
-            if vr < simplex[0].1 && evals < cfg.budget {
-                let ze = along(-2.0);
-                let ve = eval(&ze, &mut evals);
-                simplex[d] = if ve < vr { (ze, ve) } else { (zr, vr) };
-            } else if vr < simplex[d - 1].1 {
-                simplex[d] = (zr, vr);
-            } else if evals < cfg.budget {
-                let (zc, vc) = if vr < worst.1 {
-                    let z = along(-0.5);
-                    let v = eval(&z, &mut evals);
-                    (z, v)
-                } else {
-                    let z = along(0.5);
-                    let v = eval(&z, &mut evals);
-                    (z, v)
-                };
-                if vc < worst.1.min(vr) {
-                    simplex[d] = (zc, vc);
-                } else {
-                    // Shrink towards the best vertex.
-                    let b = simplex[0].0.clone();
-                    for item in simplex.iter_mut().skip(1) {
-                        if evals >= cfg.budget {
-                            break;
-                        }
-                        let z: Vec<f64> = item
-                            .0
-                            .iter()
-                            .zip(&b)
-                            .map(|(a, c)| c + 0.5 * (a - c))
-                            .collect();
-                        let v = eval(&z, &mut evals);
-                        *item = (z, v);
-                    }
-                }
-            }
-        }
-        for (z, v) in &simplex {
-            if *v < best {
-                best = *v;
-                best_z = z.clone();
-            }
-        }
+    while t.evals < cfg.budget && t.best >= cfg.target && d > 0 {
+        restarts += 1;
+        evolution_strategy(&mut t, &mut rng, d, cfg);
     }
     SearchResult {
-        best_z,
-        best_value: best,
+        best_z: t.best_z,
+        best_value: t.best,
         start_value,
-        evaluations: evals,
+        evaluations: t.evals,
         restarts,
+    }
+}
+
+/// One (1+1) evolution strategy from a uniform random point, until it stalls, the budget is
+/// spent or the target is met.
+fn evolution_strategy<F: FnMut(&[f64]) -> f64>(
+    t: &mut Tracker<F>,
+    rng: &mut SplitMix64,
+    d: usize,
+    cfg: &SearchConfig,
+) {
+    let mut x: Vec<f64> = (0..d).map(|_| rng.next_f64()).collect();
+    let mut fx = t.eval(&x);
+    let limit = stall_limit(RESTART_STALL_FRACTION, cfg.budget, 1);
+    let mut sigma = RESTART_STEP;
+    let mut since = 0usize;
+    while t.evals < cfg.budget && t.best >= cfg.target && since < limit && sigma > 1e-3 {
+        let y: Vec<f64> = x
+            .iter()
+            .map(|v| {
+                // Box-Muller: a standard normal from two uniforms.
+                let (u1, u2) = (rng.next_f64().max(f64::MIN_POSITIVE), rng.next_f64());
+                let g = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+                let w = v + sigma * g;
+                // Reflected at the faces (once; a longer step is clamped).
+                let w = if w < 0.0 {
+                    -w
+                } else if w > 1.0 {
+                    2.0 - w
+                } else {
+                    w
+                };
+                w.clamp(0.0, 1.0)
+            })
+            .collect();
+        let fy = t.eval(&y);
+        if fy < fx {
+            x = y;
+            fx = fy;
+            sigma *= 1.5;
+            since = 0;
+        } else {
+            sigma *= 1.5f64.powf(-0.25);
+            since += 1;
+        }
+    }
+}
+
+/// Nelder-Mead (projected onto the cube) from `centre` (whose value is `value`), until it
+/// stalls ([`FIRST_STALL_FRACTION`]), reaches its share of the budget
+/// ([`FIRST_DESCENT_FRACTION`]), the budget is spent or the target is met.
+fn nelder_mead<F: FnMut(&[f64]) -> f64>(
+    t: &mut Tracker<F>,
+    centre: Vec<f64>,
+    value: f64,
+    cfg: &SearchConfig,
+) {
+    let d = centre.len();
+    let cap = t.evals + stall_limit(FIRST_DESCENT_FRACTION, cfg.budget, 2 * (d + 1));
+    let met = |t: &Tracker<F>| t.evals >= cfg.budget || t.best < cfg.target;
+    let mut simplex: Vec<(Vec<f64>, f64)> = vec![(centre.clone(), value)];
+    for i in 0..d {
+        if met(t) {
+            return;
+        }
+        let mut z = centre.clone();
+        z[i] = if z[i] + cfg.step <= 1.0 {
+            z[i] + cfg.step
+        } else {
+            z[i] - cfg.step
+        };
+        let v = t.eval(&z);
+        simplex.push((z, v));
+    }
+    let limit = stall_limit(FIRST_STALL_FRACTION, cfg.budget, d + 1);
+    let mut local_best = f64::INFINITY;
+    let mut improved_at = t.evals;
+    while !met(t) {
+        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+        if simplex[0].1 < local_best - SIGNIFICANT_IMPROVEMENT * local_best.abs().min(f64::MAX) {
+            local_best = simplex[0].1;
+            improved_at = t.evals;
+        }
+        let stalled = t.evals - improved_at;
+        let spread = simplex[d].1 - simplex[0].1;
+        let size: f64 = simplex[1..]
+            .iter()
+            .map(|(z, _)| {
+                z.iter()
+                    .zip(&simplex[0].0)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        if size < 1e-4
+            || stalled >= limit
+            || t.evals >= cap
+            || (spread.abs() < 1e-12 && stalled > 2 * d)
+        {
+            return;
+        }
+        let mut centroid = vec![0.0; d];
+        for (z, _) in &simplex[..d] {
+            for k in 0..d {
+                centroid[k] += z[k] / d as f64;
+            }
+        }
+        let worst = simplex[d].clone();
+        let along = |s: f64| {
+            let mut z: Vec<f64> = (0..d)
+                .map(|k| centroid[k] + s * (worst.0[k] - centroid[k]))
+                .collect();
+            clamp01(&mut z);
+            z
+        };
+        let zr = along(-1.0);
+        let vr = t.eval(&zr);
+        if vr < simplex[0].1 && !met(t) {
+            let ze = along(-2.0);
+            let ve = t.eval(&ze);
+            simplex[d] = if ve < vr { (ze, ve) } else { (zr, vr) };
+        } else if vr < simplex[d - 1].1 {
+            simplex[d] = (zr, vr);
+        } else if !met(t) {
+            let zc = along(if vr < worst.1 { -0.5 } else { 0.5 });
+            let vc = t.eval(&zc);
+            if vc < worst.1.min(vr) {
+                simplex[d] = (zc, vc);
+            } else {
+                // Shrink towards the best vertex.
+                let b = simplex[0].0.clone();
+                for item in simplex.iter_mut().skip(1) {
+                    if met(t) {
+                        return;
+                    }
+                    let z: Vec<f64> = item
+                        .0
+                        .iter()
+                        .zip(&b)
+                        .map(|(a, c)| c + 0.5 * (a - c))
+                        .collect();
+                    let v = t.eval(&z);
+                    *item = (z, v);
+                }
+            }
+        }
     }
 }
 

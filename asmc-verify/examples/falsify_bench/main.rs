@@ -1,8 +1,9 @@
 //! The falsifier measured as the falsification literature measures one (ARCH-COMP's
 //! falsification category, FalStar, Breach): on planted failures with a known cause
 //! ([`planted`]), the success rate and the mean and median number of simulations to the first
-//! violation over many seeds at a fixed budget, for the repository's falsifier (Nelder-Mead with
-//! restarts from the base case, [`minimize`]), the same after a uniform initial design, and
+//! violation over many seeds at a fixed budget, for the repository's falsifier ([`minimize`]:
+//! Nelder-Mead from the base case, then (1+1)-ES restarts from uniform random points, the
+//! restart rule fitted to the budget), the same after a uniform initial design, and
 //! uniform random search ([`random_search`]) over the same cube with the same budget.
 //!
 //! ```text
@@ -24,9 +25,9 @@ use std::sync::Mutex;
 /// A search method of the table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Method {
-    /// Nelder-Mead with restarts, from the base case.
+    /// Nelder-Mead from the base case, then evolution-strategy restarts.
     NelderMead,
-    /// A uniform initial design, then Nelder-Mead with restarts from its best point.
+    /// A uniform initial design, then the falsifier from its best point.
     DesignNelderMead,
     /// Uniform random search.
     Random,
@@ -37,8 +38,8 @@ const METHODS: [Method; 3] = [Method::NelderMead, Method::DesignNelderMead, Meth
 impl Method {
     fn name(self, design: usize) -> String {
         match self {
-            Method::NelderMead => "Nelder-Mead + restarts (the falsifier)".into(),
-            Method::DesignNelderMead => format!("{design} uniform points, then Nelder-Mead"),
+            Method::NelderMead => "Nelder-Mead, then (1+1)-ES restarts (the falsifier)".into(),
+            Method::DesignNelderMead => format!("{design} uniform points, then the falsifier"),
             Method::Random => "uniform random".into(),
         }
     }
