@@ -35,8 +35,9 @@
 //!   ([`conformance::check_map`]).
 //! - [`case`]: serializable cases and the paper's laws verified on them ([`verify_law9`],
 //!   [`verify_law19`], [`verify_law21`]); a [`Report`] carries its case, which replays it.
-//! - [`falsify`]: a deterministic budgeted Nelder-Mead search with restarts (optionally after a
-//!   uniform initial design) that minimises a claim's margin over the perturbation and the
+//! - [`falsify`]: a deterministic budgeted search (optionally after a uniform initial design):
+//!   Nelder-Mead from the start, then (1+1)-ES restarts from uniform random points, the restart
+//!   rule fitted to the budget; it minimises a claim's margin over the perturbation and the
 //!   initial state; uniform [`random_search`] over the same cube as its baseline, and
 //!   [`FirstViolation`] to count the simulations to a search's first violation.
 //! - [`guide`]: "verify your own controller", step by step (doctested).
