@@ -4,6 +4,10 @@
 //! missing, duplicate, foreign or malformed line is refused with status 2, naming the file and
 //! line. Tiny campaigns (a few short cases), in temporary directories removed afterwards.
 
+use asmc_verify::check::CheckConfig;
+use asmc_verify::{case::*, strategy::*};
+use proptest::test_runner::{Config, RngSeed, TestRunner};
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
@@ -270,4 +274,55 @@ fn options_are_checked() {
     assert_eq!(conflict.status.code(), Some(2));
     let conflict = campaign(&["falsify", "--merge", "a.jsonl", "--shard", "0/2"]);
     assert_eq!(conflict.status.code(), Some(2));
+}
+
+/// `campaign verify --seed S` checks the cases a proptest of the same strategy draws with
+/// `PROPTEST_RNG_SEED=S` (`tests/theorem1.rs`'s for law (9)), in its order: each line's steps,
+/// points and every claim's worst margin are those of `verify_law9` on the test's case.
+#[test]
+fn verify_checks_the_cases_the_tests_draw_for_the_seed() {
+    let strat = cases::<2, _>(
+        &CaseSpace::standard(),
+        leakage_gains::<2>(&LeakageGainSpace::informative()),
+    );
+    let mut runner = TestRunner::new(Config {
+        cases: 5,
+        rng_seed: RngSeed::Fixed(3),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let drawn = RefCell::new(Vec::new());
+    runner
+        .run(&strat, |case| {
+            drawn.borrow_mut().push(case);
+            Ok(())
+        })
+        .unwrap();
+    let drawn = drawn.into_inner();
+    assert_eq!(drawn.len(), 5);
+    let out = single(VERIFY9, "2");
+    let cfg = CheckConfig::<f64, 2>::new(20.0, 0.1);
+    for (i, (line, case)) in out.lines().zip(&drawn).enumerate() {
+        let got: serde_json::Value = serde_json::from_str(line).unwrap();
+        let r = verify_law9(case, &cfg).unwrap().trajectory;
+        assert_eq!(got["index"], i, "{line}");
+        assert_eq!(got["steps"], r.steps, "case {i}");
+        assert_eq!(got["points"], r.points, "case {i}");
+        let claims = got["claims"].as_array().unwrap();
+        assert_eq!(claims.len(), r.claims.len());
+        for (c, want) in claims.iter().zip(&r.claims) {
+            assert_eq!(c["name"], want.name.as_str());
+            if let Some(m) = c["worst_margin"].as_f64() {
+                let tol = 1e-14 * want.worst_margin.abs().max(1e-300);
+                assert!(
+                    (m - want.worst_margin).abs() <= tol,
+                    "case {i}, {}: {m} against {}",
+                    want.name,
+                    want.worst_margin
+                );
+            } else {
+                assert_eq!(want.evaluations(), 0, "case {i}, {}", want.name);
+            }
+        }
+    }
 }

@@ -4,8 +4,9 @@
 use asmc_core::sim::Integrator;
 use asmc_verify::check::{CheckConfig, TrajectoryReport, Verdict};
 use asmc_verify::{case::*, strategy::*, ClaimOutcome};
+use proptest::prelude::Rng;
 use proptest::strategy::{Strategy, ValueTree};
-use proptest::test_runner::{Config, RngAlgorithm, RngSeed, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, RngSeed, TestRng, TestRunner};
 use serde::{Deserialize, Serialize};
 
 /// Everything a verification campaign's results depend on.
@@ -68,8 +69,9 @@ pub struct CaseLine {
     pub claims: Vec<ClaimLine>,
 }
 
-/// The cases `0..=last` of a proptest runner seeded with `seed`: the first draws of a test
-/// that runs `strategy` with `PROPTEST_RNG_SEED=seed` (and no persisted regression to replay).
+/// The cases `0..=last` of a proptest runner seeded with `seed`, drawn as `TestRunner::run`
+/// draws them: the cases of a test that runs `strategy` with `PROPTEST_RNG_SEED=seed` (and no
+/// persisted regression to replay), in its order.
 fn draw<S: Strategy>(strategy: &S, seed: u64, last: usize) -> Vec<S::Value> {
     let config = Config {
         rng_seed: RngSeed::Fixed(seed),
@@ -79,7 +81,13 @@ fn draw<S: Strategy>(strategy: &S, seed: u64, last: usize) -> Vec<S::Value> {
     };
     let mut runner = TestRunner::new(config);
     (0..=last)
-        .map(|_| strategy.new_tree(&mut runner).expect("a case").current())
+        .map(|_| {
+            // As `TestRunner::run` does before each case: reseed from the runner's own stream
+            // (a ChaCha seed of 32 `u8` draws). `tests/campaign.rs` checks the equality.
+            let seed: [u8; 32] = std::array::from_fn(|_| runner.rng().next_u32() as u8);
+            *runner.rng() = TestRng::from_seed(RngAlgorithm::ChaCha, &seed);
+            strategy.new_tree(&mut runner).expect("a case").current()
+        })
         .collect()
 }
 
