@@ -157,7 +157,7 @@ fn layer_base() -> Case<2, asmc_core::LeakageLawParams<f64, 2>> {
     base
 }
 
-/// The falsifier (Nelder-Mead over the perturbation and x(0), 300 runs, seed 7) drives the
+/// The falsifier (Nelder-Mead, then (1+1)-ES restarts, over the perturbation and x(0); 300 runs, seed 7) drives the
 /// printed (17) below zero inside the boundary layer; on the case it finds, the corrected
 /// inequalities hold.
 #[test]

@@ -394,7 +394,8 @@ def falsify(
 ) -> Dict[str, Any]:
     """Search for a counterexample to ``claim`` (e.g. ``"T1.17.printed"``): minimise its worst
     margin over the initial state and the perturbation of the base ``case`` with ``budget``
-    closed-loop runs (Nelder-Mead with seeded restarts). Returns ``search`` (best value, runs),
+    closed-loop runs (Nelder-Mead from the base case, then seeded (1+1)-ES restarts from random
+    points). Returns ``search`` (best value, runs),
     ``counterexample`` (whether the margin went below 0), ``case`` (the case found, plain data
     that :func:`verify_case` replays) and its ``report``."""
     c, reported = _case_of(case)
