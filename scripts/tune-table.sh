@@ -4,31 +4,104 @@
 # time-varying-gain (`gain`) actuators, against the paper's gains. Tuning on seeds 1-3,
 # validation on the held-out seeds 101-110, certification by the falsifier (200 cases per
 # design and scenario, the same attack on the paper's gains for comparison). Writes
-# docs/tuning/law<L>-<scenario>-<actuator>/{report.json,report.md,gains.json} (gains.json only
-# for a certified result) and docs/tuning/table.md, and prints the table. Extra arguments go to
-# every `asmc tune` run (e.g. `--iterations 20`). About a minute in release mode on this
-# machine (2 shared cores).
+# $TUNE_OUT/law<L>-<scenario>-<actuator>/{report.json,report.md,gains.json} (gains.json only
+# for a certified result; TUNE_OUT defaults to docs/tuning) and $TUNE_OUT/table.md, and prints
+# the table. Extra arguments go to every `asmc tune` run (e.g. `--iterations 20`, which
+# replaces the table's 60). About a
+# minute in release mode on this machine (2 shared cores). ASMC names the binary (default: build
+# target/release/asmc).
+#
+# Sharded (a cluster's array job; each row is one deterministic `asmc tune` process):
+#   scripts/tune-table.sh --shard K/N [ARGS]   runs the rows i (0..7, law-major) with i % N == K
+#   scripts/tune-table.sh --merge              writes and prints the table from all rows' reports
+# The merged table and reports equal the unsharded run's byte for byte (scripts/ci-tune-shards.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --quiet --bin asmc
-asmc="${CARGO_TARGET_DIR:-target}/release/asmc"
-out=docs/tuning
+shard_k=0
+shard_n=1
+mode=all
+case "${1:-}" in
+  --shard)
+    spec="${2:?--shard K/N}"
+    shard_k="${spec%%/*}"
+    shard_n="${spec##*/}"
+    if ! [[ "$shard_k" =~ ^[0-9]+$ && "$shard_n" =~ ^[0-9]+$ ]] || [ "$shard_n" -lt 1 ] || [ "$shard_k" -ge "$shard_n" ]; then
+      echo "--shard $spec: must be K/N with 0 <= K < N" >&2
+      exit 2
+    fi
+    mode=shard
+    shift 2
+    ;;
+  --merge)
+    mode=merge
+    shift
+    [ "$#" -eq 0 ] || { echo "--merge takes no other arguments (the rows' options are in their reports)" >&2; exit 2; }
+    ;;
+esac
+out="${TUNE_OUT:-docs/tuning}"
 mkdir -p "$out"
+if [ "$mode" != merge ]; then
+  if [ -z "${ASMC:-}" ]; then
+    cargo build --release --quiet --bin asmc
+    asmc="${CARGO_TARGET_DIR:-target}/release/asmc"
+  else
+    asmc="$ASMC"
+  fi
+  # The table's settings, each unless the extra arguments give it (clap refuses a repeat).
+  defaults=()
+  for pair in "--tune-seeds 1-3" "--validation-seeds 101-110" "--iterations 60" "--certify-budget 200"; do
+    opt="${pair%% *}"
+    given=no
+    for a in "$@"; do
+      [ "$a" = "$opt" ] || [[ "$a" == "$opt="* ]] && given=yes
+    done
+    [ "$given" = yes ] || defaults+=("$opt" "${pair#* }")
+  done
+  row=0
+  for law in 9 21; do
+    for scenario in constant varying; do
+      for actuator in lag gain; do
+        if [ $((row % shard_n)) -eq "$shard_k" ]; then
+          dir="$out/law$law-$scenario-$actuator"
+          mkdir -p "$dir"
+          rm -f "$dir/gains.json"
+          "$asmc" tune --law "$law" --scenario "$scenario" --actuator "$actuator" \
+            "${defaults[@]}" --report "$dir" --out "$dir/gains.json" --quiet "$@" > /dev/null
+        fi
+        row=$((row + 1))
+      done
+    done
+  done
+fi
+[ "$mode" = shard ] && exit 0
 for law in 9 21; do
   for scenario in constant varying; do
     for actuator in lag gain; do
-      dir="$out/law$law-$scenario-$actuator"
-      mkdir -p "$dir"
-      rm -f "$dir/gains.json"
-      "$asmc" tune --law "$law" --scenario "$scenario" --actuator "$actuator" \
-        --tune-seeds 1-3 --validation-seeds 101-110 --iterations 60 --certify-budget 200 \
-        --report "$dir" --out "$dir/gains.json" --quiet "$@" > /dev/null
+      [ -f "$out/law$law-$scenario-$actuator/report.json" ] || {
+        echo "$out/law$law-$scenario-$actuator/report.json: missing (run its shard first)" >&2
+        exit 2
+      }
     done
   done
 done
-python3 - "$out" > "$out/table.md" <<'PY'
+python3 - "$out" > "$out/table.md.tmp" <<'PY'
 import json, os, sys
 out = sys.argv[1]
+# Rows from different runs (other seeds, objective or budgets) do not make one table.
+def settings(r):
+    attack = [(c["budget"], c["neighbourhood"]) for c in r["certification"]]
+    return (r["objective"], r["seeds"], r["optimiser"]["config"], attack)
+rows = {}
+for law in ["9", "21"]:
+    for scenario in ["constant", "varying"]:
+        for actuator in ["lag", "gain"]:
+            name = f"law{law}-{scenario}-{actuator}"
+            rows[name] = json.load(open(os.path.join(out, name, "report.json")))
+first = next(iter(rows))
+for name, r in rows.items():
+    if settings(r) != settings(rows[first]):
+        sys.exit(f"{out}/{name}/report.json: made with other options than {out}/{first} "
+                 "(seeds, objective, optimiser or certification budget differ)")
 def f(x, d=2):
     return "—" if x is None else f"{x:.{d}f}"
 def effort(a):
@@ -44,7 +117,7 @@ print("|---|---|---|---|---|---|---|---|---|---|")
 for law in ["9", "21"]:
     for scenario in ["constant", "varying"]:
         for actuator in ["lag", "gain"]:
-            r = json.load(open(os.path.join(out, f"law{law}-{scenario}-{actuator}", "report.json")))
+            r = rows[f"law{law}-{scenario}-{actuator}"]
             t, v = r["tuning"], r["validation"]
             held = "kept" if v["result"]["feasible"] else "; ".join(v["result"]["violations"])
             print(f"| ({law}) | {scenario} | {actuator} | {r['status'].replace('_', ' ')} "
@@ -54,4 +127,5 @@ for law in ["9", "21"]:
                   f"| {f(effort(v['paper']), 3)} → {f(effort(v['result']), 3)} "
                   f"| {held} | {cert(r['paper_certification'])} |")
 PY
+mv "$out/table.md.tmp" "$out/table.md"
 cat "$out/table.md"

@@ -5,6 +5,8 @@
 #   CAMPAIGN=table1   "$ASMC" table1 $ARGS --jobs C --shard K/N          (ARGS default --seeds 5)
 #   CAMPAIGN=verify   "$CAMPAIGN_BIN" verify $ARGS --threads C --shard K/N   (default --cases 200)
 #   CAMPAIGN=falsify  "$CAMPAIGN_BIN" falsify $ARGS --threads C --shard K/N  (default --restarts 50)
+#   CAMPAIGN=tune     scripts/tune-table.sh --shard K/N $ARGS (the 8 rows of the tuning table;
+#                     each row's report directory under $OUT; no JSON lines)
 #
 # C is SLURM_CPUS_PER_TASK (default 1). ASMC defaults to target/release/asmc
 # (`cargo build --release --bin asmc`), CAMPAIGN_BIN to target/release/examples/campaign
@@ -33,6 +35,7 @@ case "$CAMPAIGN" in
   table1) "${ASMC:-target/release/asmc}" table1 ${ARGS:---seeds 5} --jobs "$cpus" --shard "$shard" > "$tmp" ;;
   verify) "${CAMPAIGN_BIN:-target/release/examples/campaign}" verify ${ARGS:---cases 200} --threads "$cpus" --shard "$shard" > "$tmp" ;;
   falsify) "${CAMPAIGN_BIN:-target/release/examples/campaign}" falsify ${ARGS:---restarts 50} --threads "$cpus" --shard "$shard" > "$tmp" ;;
-  *) echo "CAMPAIGN=$CAMPAIGN: must be table1, verify or falsify" >&2; exit 2 ;;
+  tune) ASMC="${ASMC:-target/release/asmc}" TUNE_OUT="$OUT" scripts/tune-table.sh --shard "$shard" ${ARGS:-}; exit 0 ;;
+  *) echo "CAMPAIGN=$CAMPAIGN: must be table1, verify, falsify or tune" >&2; exit 2 ;;
 esac
 mv "$tmp" "$OUT/shard-$SLURM_ARRAY_TASK_ID.jsonl"

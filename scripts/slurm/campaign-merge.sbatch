@@ -19,5 +19,7 @@ case "$CAMPAIGN" in
   verify | falsify)
     "${CAMPAIGN_BIN:-target/release/examples/campaign}" "$CAMPAIGN" --merge "$OUT"/shard-*.jsonl > "$OUT/$CAMPAIGN.jsonl"
     tail -n 1 "$OUT/$CAMPAIGN.jsonl" ;;
-  *) echo "CAMPAIGN=$CAMPAIGN: must be table1, verify or falsify" >&2; exit 2 ;;
+  tune)
+    TUNE_OUT="$OUT" scripts/tune-table.sh --merge ;;
+  *) echo "CAMPAIGN=$CAMPAIGN: must be table1, verify, falsify or tune" >&2; exit 2 ;;
 esac
