@@ -44,7 +44,7 @@ pub use frame::{DecodeError, EncodeError, Frame, Kind, MAX_FRAME_LEN, MAX_VALUES
 pub use plant::{send_raw, Clock, PlantLinkConfig, PlantLinkReport, RemoteController, SafeStop};
 pub use wire::{
     decode_control_error, encode_control_error, GAIN_LAW_UNNAMED, INADMISSIBLE_RULE,
-    INADMISSIBLE_WHAT, NON_FINITE_WHAT, STEP_RULE,
+    INADMISSIBLE_WHAT, NON_FINITE_FALLBACK, NON_FINITE_WHAT, STEP_RULE,
 };
 
 /// A failure of the link itself (not a fault it tolerates).

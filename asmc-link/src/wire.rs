@@ -13,9 +13,11 @@
 
 use asmc_core::ControlError;
 
-/// The signal names a `NonFinite` error can carry across the link (an unknown one travels as
-/// the last, `"controller signal"`).
-pub const NON_FINITE_WHAT: [&str; 8] = [
+/// The signal names a `NonFinite` error can carry across the link: every name asmc-core,
+/// asmc-constraints and asmc-plants use. An unknown one travels as [`NON_FINITE_FALLBACK`],
+/// `"controller signal"` (index 7; the first eight entries are version 1's and keep their
+/// indices).
+pub const NON_FINITE_WHAT: [&str; 17] = [
     "controller state",
     "barrier error e",
     "funnel rho(t)",
@@ -24,15 +26,28 @@ pub const NON_FINITE_WHAT: [&str; 8] = [
     "actuator mode",
     "scenario",
     "controller signal",
+    "measurement x",
+    "control u",
+    "controller state derivative",
+    "model alpha0(x)",
+    "gain K",
+    "external known drift",
+    "model known drift a_k(x,t)",
+    "cascade reference r",
+    "cascade reference rate r_dot",
 ];
+
+/// The index in [`NON_FINITE_WHAT`] of the name an unknown `NonFinite` signal travels as.
+pub const NON_FINITE_FALLBACK: usize = 7;
 
 /// The states and gains an `InadmissibleState` error can name across the link (asmc-core's
 /// adaptive gains; an unknown one travels as the last, `"controller state"`).
-pub const INADMISSIBLE_WHAT: [&str; 5] = [
+pub const INADMISSIBLE_WHAT: [&str; 6] = [
     "adaptive gain Kbar",
     "adaptive gain Khat",
     "adaptive gain gamma_a",
     "gain K",
+    "adaptive gain Kbar_k",
     "controller state",
 ];
 
@@ -42,10 +57,12 @@ pub const INADMISSIBLE_RULE: [&str; 2] = [">= 0", "in the law's admissible set"]
 /// The rules a `StepRefused` error can carry: asmc-core's two (a non-positive or non-finite
 /// `dt`, and a step longer than the controller's `check_step` allows); an unknown one travels
 /// as the last.
-pub const STEP_RULE: [&str; 3] = [
+pub const STEP_RULE: [&str; 4] = [
     "finite and > 0",
     "short enough that a forward-Euler step keeps the adaptive states \
      admissible (see the controller's check_step, which names the bound)",
+    "finite, > 0 and short enough that a forward-Euler step keeps the \
+     adaptive states admissible (see the controller's check_step)",
     "what the controller's step allows",
 ];
 
@@ -82,7 +99,11 @@ pub fn encode_control_error(e: &ControlError) -> [f64; 6] {
             rcond_min,
         } => [1.0, t, det, rcond, rcond_min, 0.0],
         ControlError::NonFinite { t, what } => {
-            [2.0, t, index_of(&NON_FINITE_WHAT, what), 0.0, 0.0, 0.0]
+            let i = NON_FINITE_WHAT
+                .iter()
+                .position(|w| *w == what)
+                .unwrap_or(NON_FINITE_FALLBACK);
+            [2.0, t, i as f64, 0.0, 0.0, 0.0]
         }
         ControlError::BarrierExceeded {
             t,
@@ -110,13 +131,13 @@ pub fn encode_control_error(e: &ControlError) -> [f64; 6] {
             0.0,
         ],
         // A variant a later asmc-core adds: the time and the fact of an error still travel.
-        _ => [2.0, e.time(), 7.0, 0.0, 0.0, 0.0],
+        _ => [2.0, e.time(), NON_FINITE_FALLBACK as f64, 0.0, 0.0, 0.0],
     };
     if p.iter().all(|v| v.is_finite()) {
         p
     } else {
         let t = if p[1].is_finite() { p[1] } else { 0.0 };
-        [2.0, t, 7.0, 0.0, 0.0, 0.0]
+        [2.0, t, NON_FINITE_FALLBACK as f64, 0.0, 0.0, 0.0]
     }
 }
 

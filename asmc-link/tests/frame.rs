@@ -241,3 +241,94 @@ fn core_refusals_survive_the_wire_as_they_are() {
         })
     );
 }
+
+/// The errors of the parts added for the lab's PLASMC (per-channel gain, external known drift,
+/// a model's known drift) and the controller's own finite checks survive the wire as they are.
+#[test]
+fn new_parts_refusals_survive_the_wire_as_they_are() {
+    use asmc_constraints::ChannelFunnel;
+    use asmc_core::{
+        ControlError, Controller, ControllerParams, ExternalDrift, FeedbackController, FnModel,
+        InputScaling, PerChannelLeakageGain, PerChannelSaturation, PiSurface, WithKnownDrift,
+    };
+    use asmc_link::{decode_control_error, encode_control_error};
+    use nalgebra::{Matrix3, Vector3};
+    let funnel = ChannelFunnel::log_barrier(
+        Vector3::new(1.0, 0.8, 0.6),
+        Vector3::new(0.1, 0.2, 0.05),
+        Vector3::new(0.5, 1.0, 2.0),
+    )
+    .unwrap();
+    let build = |drift_scale: f64| {
+        let model = WithKnownDrift::new(
+            FnModel::new(
+                |_x: &Vector3<f64>| -Matrix3::identity(),
+                |_x: &Vector3<f64>| 0.0,
+                1.0,
+            )
+            .unwrap(),
+            move |x: &Vector3<f64>, _t: f64| x * drift_scale,
+        );
+        Controller::builder(model, funnel)
+            .surface(PiSurface::new(Vector3::new(0.5, 0.7, 0.9), 1.0).unwrap())
+            .gain(
+                PerChannelLeakageGain::new(
+                    Vector3::new(1.0, 2.0, 0.5),
+                    Vector3::new(0.1, 0.05, 0.2),
+                    Vector3::repeat(0.5),
+                )
+                .unwrap(),
+            )
+            .switching(PerChannelSaturation::new(Vector3::new(0.1, 0.2, 0.3)).unwrap())
+            .params(ControllerParams::new().with_scaling(InputScaling::Unit))
+            .build()
+            .unwrap()
+    };
+    let law = build(0.3);
+    let x = Vector3::new(0.1, -0.1, 0.05);
+    let s0 = law.initial_state(0.0, &x).unwrap();
+    let mut seen = Vec::new();
+    let mut negative = s0;
+    negative.gain[1] = -0.5;
+    seen.push(law.evaluate(0.0, &x, &negative).unwrap_err());
+    seen.push(
+        law.step_with_drift(0.0, &x, &s0, &Vector3::zeros(), 0.0)
+            .unwrap_err(),
+    );
+    seen.push(
+        law.evaluate_with_drift(0.0, &x, &s0, &Vector3::new(0.0, f64::NAN, 0.0), 0.01)
+            .unwrap_err(),
+    );
+    seen.push(build(f64::INFINITY).evaluate(0.0, &x, &s0).unwrap_err());
+    seen.push(
+        law.evaluate(0.0, &Vector3::new(f64::NAN, 0.0, 0.0), &s0)
+            .unwrap_err(),
+    );
+    assert!(
+        matches!(seen[0], ControlError::InadmissibleState { what, .. } if what == "adaptive gain Kbar_k"),
+        "{}",
+        seen[0]
+    );
+    assert!(
+        matches!(seen[1], ControlError::StepRefused { .. }),
+        "{}",
+        seen[1]
+    );
+    for (e, what) in seen[2..].iter().zip([
+        "external known drift",
+        "model known drift a_k(x,t)",
+        "measurement x",
+    ]) {
+        assert!(
+            matches!(e, ControlError::NonFinite { what: w, .. } if *w == what),
+            "{e}"
+        );
+    }
+    for e in seen {
+        assert_eq!(
+            decode_control_error(&encode_control_error(&e)),
+            Some(e),
+            "{e}"
+        );
+    }
+}
