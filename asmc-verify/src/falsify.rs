@@ -132,6 +132,12 @@ pub const RESTART_STEP: f64 = 0.5;
 /// The relative improvement that counts as progress for the first descent's stall rule.
 pub const SIGNIFICANT_IMPROVEMENT: f64 = 1e-3;
 
+/// The search's version: raised whenever [`minimize`] or [`random_search`] would visit other
+/// points for the same inputs (1: Nelder-Mead with stall restarts; 2: the budget-fitted first
+/// descent, then (1+1)-ES restarts). Campaigns put it in their fingerprint, so results of two
+/// searches never merge as one.
+pub const SEARCH_VERSION: u32 = 2;
+
 /// The evaluations allowed without progress: `fraction` of `budget`, at least `floor`.
 fn stall_limit(fraction: f64, budget: usize, floor: usize) -> usize {
     ((fraction * budget as f64).ceil() as usize).max(floor)

@@ -63,7 +63,9 @@ struct TempDir(PathBuf);
 
 impl TempDir {
     fn new(name: &str) -> Self {
-        let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("campaign-{name}"));
+        // The process id too: two test runs of one build (CI and a developer) must not share it.
+        let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("campaign-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         Self(d)
@@ -269,6 +271,10 @@ fn options_are_checked() {
     refused(
         &campaign(&["falsify", "--restarts", "1", "--family", "none"]),
         "--family none",
+    );
+    refused(
+        &campaign(&["verify", "--cases", "1", "--threads", "0"]),
+        "--threads",
     );
     let conflict = campaign(&["verify", "--merge", "a.jsonl", "--cases", "3"]);
     assert_eq!(conflict.status.code(), Some(2));

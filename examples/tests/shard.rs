@@ -24,10 +24,28 @@ fn stdout(o: &Output) -> String {
     String::from_utf8(o.stdout.clone()).expect("UTF-8 output")
 }
 
-fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+/// A temporary directory under the target's, named by the test and the process (two test runs
+/// of one build must not share it), removed when dropped.
+struct TempDir(PathBuf);
+
+impl std::ops::Deref for TempDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn dir(name: &str) -> TempDir {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    TempDir(d)
 }
 
 /// Runs shard `k` of `n` of `table1 ARGS` into `dir/shard-k.jsonl`.
@@ -89,7 +107,8 @@ fn more_shards_than_runs_and_one_shard_work() {
     single.extend(["--format", "json"]);
     let expected = stdout(&asmc(&single));
     assert_eq!(stdout(&merge(&refs, "json")), expected);
-    let one = shard(&dir("shards-one"), args, 0, 1);
+    let one_dir = dir("shards-one");
+    let one = shard(&one_dir, args, 0, 1);
     assert_eq!(stdout(&merge(&[&one], "json")), expected);
 }
 

@@ -69,9 +69,12 @@ pub struct ShardLine<S> {
 
 /// The campaign fingerprint of `settings` (FNV-1a, 16 hex digits; the same on every machine).
 pub fn fingerprint<S: Serialize>(settings: &S) -> String {
+    // The algorithms' own version as well as the crate's: the falsifier's search changed at
+    // 0.1.0 (its restart rule), so shards of the old search must not merge with the new.
     let canonical = format!(
-        "asmc-verify {} {}",
+        "asmc-verify {} search {} {}",
         env!("CARGO_PKG_VERSION"),
+        asmc_verify::falsify::SEARCH_VERSION,
         serde_json::to_string(settings).expect("settings serialize")
     );
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;

@@ -72,9 +72,9 @@ struct Sharding {
     /// Merge shard files into the unsharded run's output.
     #[arg(long, value_name = "FILE", num_args = 1.., conflicts_with = "shard")]
     merge: Option<Vec<PathBuf>>,
-    /// Worker threads (the output does not depend on it); default: the available cores.
-    #[arg(long)]
-    threads: Option<usize>,
+    /// Worker threads, 1 to 1024 (the output does not depend on it); default: the available cores.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    threads: Option<u16>,
 }
 
 #[derive(Debug, Args)]
@@ -139,10 +139,10 @@ fn campaign<S: Serialize + DeserializeOwned + Clone + PartialEq>(
     }
     let s = settings.expect("settings unless merging");
     let n = items(&s);
-    let threads = sharding
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
+    let threads = sharding.threads.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        usize::from,
+    );
     let spec = sharding.shard.unwrap_or(ShardSpec { index: 0, count: 1 });
     let mine: Vec<usize> = (0..n).filter(|&i| spec.holds(i)).collect();
     let t = Instant::now();
