@@ -283,8 +283,18 @@ fn the_per_channel_parts_and_the_cascade_allocate_nothing() {
         )
         .build()
         .unwrap();
-    // The path of allocations_of leaves this funnel's narrow v walls: some steps clamp.
     assert_eq!(allocations_of(&law, 5_000), 0, "PLASMC-like composition");
+    // allocations_of's path leaves this funnel's narrowing walls, so the clamp path was measured:
+    // count the clamped evaluations along the same path (clamping depends on x and t only).
+    let s0 = law.initial_state(0.0, &Vector2::new(0.18, 0.04)).unwrap();
+    let clamped = (0..5_000)
+        .filter(|&k| {
+            let t = k as f64 / 30.0;
+            let x = Vector2::new(0.18, 0.04 * (0.1 * t).cos()) * (-t / 10.0).exp();
+            law.evaluate(t, &x, &s0).unwrap().signals.clamped
+        })
+        .count();
+    assert!(clamped > 100 && clamped < 5_000, "{clamped} clamped evaluations");
     let mut st = law.initial_state(0.0, &Vector2::new(0.1, 0.01)).unwrap();
     let cascade = Cascade::new(
         law,
