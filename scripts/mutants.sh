@@ -3,7 +3,7 @@
 #
 #   scripts/mutants.sh SCOPE [cargo-mutants options, e.g. --shard 0/2 or --re REGEX]
 #
-# SCOPE is one of: gains, laws, monitor-stop, locate, logistic, funnel. The mutants are made
+# SCOPE is one of: signals, gains, laws, monitor-stop, locate, logistic, funnel, issue15. The mutants are made
 # in a copy of HEAD (target/mutants-tree, its own target dir), so the work tree is never
 # mutated; the copy builds its test profile at opt-level 1 (a mutant rebuilds in ~10-25 s
 # instead of ~80 s at opt-level 2, and the tests still run in seconds) and the central
@@ -14,6 +14,13 @@ root=$(git rev-parse --show-toplevel)
 scope=${1:?usage: scripts/mutants.sh SCOPE [cargo-mutants options]}
 shift
 case $scope in
+signals)
+    pkg=asmc-core files='asmc-core/src/signals.rs'
+    tests='signals parts smoke comparison' ;;
+issue15)
+    # The parts added for the lab's PLASMC (not run yet: see the README's Testing section).
+    pkg=asmc-core files='asmc-core/src/gain/per_channel.rs asmc-core/src/controller/cascade.rs asmc-core/src/known_drift.rs'
+    tests='per_channel cascade known_drift constraint_policy no_alloc' ;;
 gains)
     pkg=asmc-core files='asmc-core/src/gain/*.rs'
     tests='parts composition serde_validation barrier comparison preflight gains' ;;
