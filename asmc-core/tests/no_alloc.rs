@@ -294,7 +294,10 @@ fn the_per_channel_parts_and_the_cascade_allocate_nothing() {
             law.evaluate(t, &x, &s0).unwrap().signals.clamped
         })
         .count();
-    assert!(clamped > 100 && clamped < 5_000, "{clamped} clamped evaluations");
+    assert!(
+        clamped > 100 && clamped < 5_000,
+        "{clamped} clamped evaluations"
+    );
     let mut st = law.initial_state(0.0, &Vector2::new(0.1, 0.01)).unwrap();
     let cascade = Cascade::new(
         law,

@@ -118,7 +118,7 @@ const VERIFY21: &[&str] = &[
 /// 3 searches of 12 simulations on the narrow barrier.
 const FALSIFY: &[&str] = &[
     "falsify",
-    "--restarts",
+    "--searches",
     "3",
     "--budget",
     "12",
@@ -185,6 +185,12 @@ fn output_does_not_depend_on_the_thread_count() {
         sharded.extend(["--shard", "1/2"]);
         assert_eq!(single(&sharded, "3"), single(&sharded, "1"));
     }
+    // `--restarts`, the first name of `--searches`, is the same option.
+    let alias: Vec<&str> = FALSIFY
+        .iter()
+        .map(|a| if *a == "--searches" { "--restarts" } else { a })
+        .collect();
+    assert_eq!(single(&alias, "1"), single(FALSIFY, "1"));
 }
 
 fn refused(o: &Output, needle: &str) {
@@ -269,7 +275,7 @@ fn options_are_checked() {
         "--rtol 0",
     );
     refused(
-        &campaign(&["falsify", "--restarts", "1", "--family", "none"]),
+        &campaign(&["falsify", "--searches", "1", "--family", "none"]),
         "--family none",
     );
     refused(

@@ -4,7 +4,7 @@
 #
 #   CAMPAIGN=table1   "$ASMC" table1 $ARGS --jobs C --shard K/N          (ARGS default --seeds 5)
 #   CAMPAIGN=verify   "$CAMPAIGN_BIN" verify $ARGS --threads C --shard K/N   (default --cases 200)
-#   CAMPAIGN=falsify  "$CAMPAIGN_BIN" falsify $ARGS --threads C --shard K/N  (default --restarts 50)
+#   CAMPAIGN=falsify  "$CAMPAIGN_BIN" falsify $ARGS --threads C --shard K/N  (default --searches 50)
 #   CAMPAIGN=tune     scripts/tune-table.sh --shard K/N $ARGS (the 8 rows of the tuning table;
 #                     each row's report directory under $OUT; no JSON lines)
 #
@@ -34,7 +34,7 @@ tmp="$OUT/shard-$SLURM_ARRAY_TASK_ID.jsonl.tmp"
 case "$CAMPAIGN" in
   table1) "${ASMC:-target/release/asmc}" table1 ${ARGS:---seeds 5} --jobs "$cpus" --shard "$shard" > "$tmp" ;;
   verify) "${CAMPAIGN_BIN:-target/release/examples/campaign}" verify ${ARGS:---cases 200} --threads "$cpus" --shard "$shard" > "$tmp" ;;
-  falsify) "${CAMPAIGN_BIN:-target/release/examples/campaign}" falsify ${ARGS:---restarts 50} --threads "$cpus" --shard "$shard" > "$tmp" ;;
+  falsify) "${CAMPAIGN_BIN:-target/release/examples/campaign}" falsify ${ARGS:---searches 50} --threads "$cpus" --shard "$shard" > "$tmp" ;;
   tune) ASMC="${ASMC:-target/release/asmc}" TUNE_OUT="$OUT" scripts/tune-table.sh --shard "$shard" ${ARGS:-}; exit 0 ;;
   *) echo "CAMPAIGN=$CAMPAIGN: must be table1, verify, falsify or tune" >&2; exit 2 ;;
 esac

@@ -1,7 +1,8 @@
-//! The falsification campaign: independent searches ("restarts" of the campaign) on one of the
-//! benchmark's planted failures ([`planted`](super::planted)), restart `i` with search seed
-//! `seed + i` (so `--seed 0` repeats `falsify_bench`'s seeds), each counted to its first
-//! violation ([`FirstViolation`]); one result line per restart, and the summary.
+//! The falsification campaign: independent searches on one of the benchmark's planted failures
+//! ([`planted`](super::planted)), search `i` with seed `seed + i` (so `--seed 0` repeats
+//! `falsify_bench`'s seeds), each counted to its first violation ([`FirstViolation`]); one
+//! result line per search, and the summary. (A search's own restarts are the falsifier's,
+//! inside it.)
 
 use super::planted::{Family, DIM, FAMILIES};
 use asmc_verify::falsify::{minimize, random_search, FirstViolation, SearchConfig};
@@ -15,19 +16,19 @@ pub struct FalsifySettings {
     pub family: String,
     /// `falsifier` ([`minimize`] from the base case) or `random` ([`random_search`]).
     pub method: String,
-    /// Restarts (independent searches).
-    pub restarts: usize,
-    /// Restart `i` searches with seed `seed + i`.
+    /// Independent searches.
+    pub searches: usize,
+    /// Search `i` runs with seed `seed + i`.
     pub seed: u64,
-    /// Simulations allowed per restart.
+    /// Simulations allowed per search.
     pub budget: usize,
 }
 
-/// One restart's result line.
+/// One search's result line.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RestartLine {
-    /// The restart's index.
+pub struct SearchLine {
+    /// The search's index.
     pub index: usize,
     /// Its search seed.
     pub seed: u64,
@@ -49,7 +50,7 @@ pub fn family(id: &str) -> Result<Family, String> {
     })
 }
 
-/// Runs the restarts `items` and returns their result lines as JSON, in order.
+/// Runs the searches `items` and returns their result lines as JSON, in order.
 pub fn run(s: &FalsifySettings, items: &[usize], threads: usize) -> Result<Vec<String>, String> {
     let fam = family(&s.family)?;
     if !matches!(s.method.as_str(), "falsifier" | "random") {
@@ -68,7 +69,7 @@ pub fn run(s: &FalsifySettings, items: &[usize], threads: usize) -> Result<Vec<S
         } else {
             minimize(&fam.base_point(), |z| seen.observe(z, f(z)), &cfg);
         }
-        let line = RestartLine {
+        let line = SearchLine {
             index: i,
             seed,
             evaluations: seen.evaluations,
@@ -86,7 +87,7 @@ pub fn run(s: &FalsifySettings, items: &[usize], threads: usize) -> Result<Vec<S
 pub struct FalsifySummary {
     /// The settings.
     pub settings: FalsifySettings,
-    /// Restarts that found a violation.
+    /// Searches that found a violation.
     pub successes: usize,
     /// Their mean simulations to the first violation.
     pub mean_to_first: Option<f64>,
@@ -101,7 +102,7 @@ pub fn summary(s: &FalsifySettings, lines: &[String]) -> Result<String, String> 
     let mut firsts = Vec::new();
     let mut simulations = 0;
     for (k, text) in lines.iter().enumerate() {
-        let l: RestartLine = serde_json::from_str(text).map_err(|e| format!("line {k}: {e}"))?;
+        let l: SearchLine = serde_json::from_str(text).map_err(|e| format!("line {k}: {e}"))?;
         simulations += l.evaluations;
         firsts.extend(l.first_violation);
     }

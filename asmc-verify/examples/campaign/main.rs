@@ -4,7 +4,7 @@
 //! campaign verify  [--law 9|21] [--cases 2000] [--seed S] [--rtol 1e-7] [--atol RTOL/100]
 //!                  [--record-dt 0.02] [--threads T] [--shard K/N | --merge FILE...]
 //! campaign falsify [--family narrow_barrier|strong_leakage|slow_sampling]
-//!                  [--method falsifier|random] [--restarts 50] [--seed 0] [--budget 300]
+//!                  [--method falsifier|random] [--searches 50] [--seed 0] [--budget 300]
 //!                  [--threads T] [--shard K/N | --merge FILE...]
 //! campaign compare REFERENCE OTHER      # two `verify` outputs of the same cases
 //! ```
@@ -13,10 +13,10 @@
 //! (law (21), Theorem 2) draw them with `PROPTEST_RNG_SEED=S`, checks every claim of the
 //! theorem's certificate, the box and the horizon on each (Dopri5 at `--rtol`/`--atol`, claims
 //! every `--record-dt`), and prints one JSON line per case (its index, verdict and every
-//! claim's outcome and worst margin), then a summary line. `falsify` runs `--restarts`
-//! independent searches on a planted failure of `examples/falsify_bench` (restart `i` with
-//! search seed `S + i`), one line per restart (simulations to the first violation and its
-//! point), then a summary line.
+//! claim's outcome and worst margin), then a summary line. `falsify` runs `--searches`
+//! independent searches on a planted failure of `examples/falsify_bench` (search `i` with
+//! seed `S + i`), one line per search (simulations to the first violation and its point),
+//! then a summary line.
 //!
 //! `--shard K/N` runs only the items `i` with `i % N == K` and prints them as shard lines (the
 //! campaign's fingerprint and settings, `K`, `N`, the index and the result line); `--merge
@@ -106,13 +106,18 @@ struct FalsifyArgs {
     /// The planted failure.
     #[arg(long, default_value = "narrow_barrier", conflicts_with = "merge")]
     family: String,
-    /// falsifier (Nelder-Mead with restarts from the base case) or random (uniform).
+    /// falsifier (Nelder-Mead from the base case, then (1+1)-ES restarts) or random (uniform).
     #[arg(long, default_value = "falsifier", conflicts_with = "merge")]
     method: String,
-    /// Independent searches.
-    #[arg(long, default_value_t = 50, conflicts_with = "merge")]
-    restarts: usize,
-    /// Restart i searches with seed SEED + i.
+    /// Independent searches (`--restarts`, the first name, is an alias).
+    #[arg(
+        long,
+        alias = "restarts",
+        default_value_t = 50,
+        conflicts_with = "merge"
+    )]
+    searches: usize,
+    /// Search i runs with seed SEED + i.
     #[arg(long, default_value_t = 0, conflicts_with = "merge")]
     seed: u64,
     /// Simulations per search.
@@ -248,14 +253,14 @@ fn main() -> ExitCode {
             let s = (!merging).then(|| falsify::FalsifySettings {
                 family: a.family.clone(),
                 method: a.method.clone(),
-                restarts: a.restarts,
+                searches: a.searches,
                 seed: a.seed,
                 budget: a.budget,
             });
             campaign(
                 "falsify",
                 s,
-                |s| s.restarts,
+                |s| s.searches,
                 &a.sharding,
                 falsify::run,
                 falsify::summary,
