@@ -11,7 +11,8 @@
 //! in `claim.rs` and their sink in `sink.rs`: [`ClaimSpec`] with its [`Coverage`], the three-valued
 //! [`ClaimOutcome`] in every [`ClaimReport`], [`ClaimSink`]; and the shared helpers [`sigma_rate`], [`lambda_min`] and
 //! [`PerturbationScale`]; the paper's claims as [`PaperClaim`] in `claims.rs`); the paper's two certificates live in their own files and are
-//! re-exported here: Theorem 1 for the leakage laws (9)/(19) (`theorem1.rs`: [`Theorem1`],
+//! re-exported here (and the per-channel leakage certificate of PLASMC's optic-flow stage,
+//! `per_channel.rs`: [`PerChannelLeakage`], [`PER_CHANNEL_CLAIMS`]): Theorem 1 for the leakage laws (9)/(19) (`theorem1.rs`: [`Theorem1`],
 //! [`Theorem1Constants`], [`THEOREM1_CLAIMS`], [`Theorem1Memory`], [`LeakageComposition`]; the
 //! stock law's type is `asmc_core::LeakageLaw<f64, ..>`)
 //! and Theorem 2 for the barrier law (21) (`theorem2.rs`: [`Theorem2`], [`Theorem2Constants`],
@@ -27,12 +28,17 @@ use nalgebra::{DMatrix, SMatrix, SVector};
 
 mod claim;
 mod claims;
+mod per_channel;
 mod sink;
 mod theorem1;
 mod theorem2;
 
 pub use claim::{ClaimOutcome, ClaimReport, ClaimSpec, Coverage};
 pub use claims::{ClaimForm, PaperClaim};
+pub use per_channel::{
+    PerChannelAssumptions, PerChannelComposition, PerChannelConstants, PerChannelLeakage,
+    PerChannelMemory, PerChannelState, PER_CHANNEL_CLAIMS,
+};
 pub use sink::{ClaimIndexError, ClaimSink};
 pub use theorem1::{
     LeakageComposition, Theorem1, Theorem1Constants, Theorem1Memory, THEOREM1_CLAIMS,
@@ -162,6 +168,15 @@ impl<T: Real, const N: usize> PerturbationScale for asmc_constraints::FunnelMap<
     fn perturbation_scale(&self) -> f64 {
         let width = (self.lower_scale() + self.upper_scale()).min() * self.rho_inf();
         1.0 / to_f64(width)
+    }
+}
+
+impl<T: Real, const N: usize> PerturbationScale for asmc_constraints::ChannelFunnel<T, N> {
+    /// `1/min_k (2 min(p0_k, pinf_k))`: `J_k g_k = 2 p_k(t)` and `p_k(t)` moves monotonically
+    /// from `p0_k` to `pinf_k` (either [`BarrierForm`](asmc_constraints::BarrierForm)).
+    fn perturbation_scale(&self) -> f64 {
+        let floor = self.p0().inf(&self.p_inf()).min();
+        1.0 / (2.0 * to_f64(floor))
     }
 }
 
