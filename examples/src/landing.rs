@@ -37,7 +37,8 @@ pub use lin2022::{
 };
 
 pub use plasmc::{
-    FlowStage, Plasmc, PlasmcGains, PlasmcOutput, PlasmcState, StateUpdate, FUNNEL_CLAMP,
+    FlowStage, FlowUpdate, FlowUpdateState, Plasmc, PlasmcGains, PlasmcOutput, PlasmcState,
+    StateUpdate, VisibilityStage, VisibilityState, FUNNEL_CLAMP,
 };
 
 use asmc_plants::landing::{BodyIntegrator, LandingParams, LandingPlant, QuadState};

@@ -13,10 +13,13 @@
 //!   zd zeta'` (the derivative by [`DifferenceFilter::smooth4`]), mapped back through the
 //!   map's Jacobian and time derivative, `s_d' = J zeta_d' + partial_t x`; the reference
 //!   `h_d = [s_d'; 0] + w x s + (h_rd - (w x s)_z) s` and its rate `h_d'` by
-//!   [`DifferenceFilter::smooth4`] (lag `1.5 dt`). The outer PID with its derivative term is
-//!   not a sliding-mode [`Controller`], so the cascade is wired here rather than through
-//!   [`asmc_core::controller::cascade::Cascade`] (which needs a [`asmc_core::FeedbackController`] outer
-//!   loop).
+//!   [`DifferenceFilter::smooth4`] (lag `1.5 dt`). The two stages run through
+//!   [`Cascade`]: the outer PID is the [`asmc_core::FeedbackController`] [`VisibilityStage`]
+//!   (a sampled stage with its own update), the link forms `h_d` from its `s_d'` and the
+//!   sample's features and rate (the cascade is formed around that link at each sample; its
+//!   parts are `Copy`), the cascade's rate method is the filter above and the inner stage is
+//!   [`FlowUpdate`] (the composed stage with its [`StateUpdate`]), which the cascade hands
+//!   the known drift `c + h_d'` minus `h_d'`.
 //! - **Known drift** of the flow error, `c = w' x s + w x (w x s) + 2 w x h - (h + w x s)_z h -
 //!   h_d'` (`w'` is zero: see [`crate::landing`]).
 //!
@@ -26,13 +29,19 @@
 //! the advanced value used in the same sample's command) and asmc's own
 //! ([`ExternalDrift::step_with_drift`]: forward Euler, the current `kappa` in the command).
 
-use asmc_constraints::{ChannelFunnel, ConstraintMap};
+mod stages;
+
+pub use stages::{FlowUpdate, FlowUpdateState, VisibilityStage, VisibilityState};
+
+use asmc_constraints::ChannelFunnel;
+#[cfg(doc)]
+use asmc_core::ExternalDrift;
 use asmc_core::{
-    ConstraintPolicy, Controller, ControllerParams, ControllerState, DifferenceFilter,
-    DifferenceState, ExternalDrift, FnModel, InputScaling, PerChannelLeakageGain,
-    PerChannelSaturation, PiSurface, ReferenceRate, ZeroReference,
+    Cascade, CascadeState, ConstraintPolicy, Controller, ControllerParams, DifferenceFilter,
+    DifferenceState, FnModel, InputScaling, PerChannelLeakageGain, PerChannelSaturation, PiSurface,
+    ZeroReference,
 };
-use asmc_plants::landing::{integrate_step, BodyIntegrator, VirtualView};
+use asmc_plants::landing::VirtualView;
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// The clamp margin of both funnels: `S = e/p` is kept in `[-1 + 1e-6, 1 - 1e-6]`.
@@ -125,8 +134,6 @@ pub type FlowStage = Controller<
     ControllerParams<f64, 3>,
 >;
 
-type FlowState = ControllerState<Vector3<f64>, (), Vector3<f64>>;
-
 fn minus_identity(_x: &Vector3<f64>) -> Matrix3<f64> {
     -Matrix3::identity()
 }
@@ -135,22 +142,21 @@ fn no_uncertainty_bound(_x: &Vector3<f64>) -> f64 {
     0.0
 }
 
-/// PLASMC's memory between samples.
+/// The cascade's state: the visibility stage's, the optic-flow stage's, `h_d`'s filter.
+type PlasmcCascadeState =
+    CascadeState<VisibilityState, FlowUpdateState, DifferenceState<f64, 3, 4>>;
+
+/// PLASMC's memory between samples: the cascade's state from the first sample on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlasmcState {
-    started: bool,
-    zeta1: Vector2<f64>,
-    izeta1: Vector2<f64>,
-    dzeta1: DifferenceState<f64, 2, 4>,
-    zeta2: Vector3<f64>,
-    dh_d: DifferenceState<f64, 3, 4>,
-    flow: FlowState,
+    kappa0: Vector3<f64>,
+    cascade: Option<PlasmcCascadeState>,
 }
 
 impl PlasmcState {
     /// The per-axis adaptive gain `kappa`.
     pub fn kappa(&self) -> Vector3<f64> {
-        self.flow.gain
+        self.cascade.map_or(self.kappa0, |c| c.inner.flow.gain)
     }
 }
 
@@ -181,12 +187,11 @@ pub struct PlasmcOutput {
 #[derive(Debug, Clone, Copy)]
 pub struct Plasmc {
     gains: PlasmcGains,
-    flow: FlowStage,
+    visibility: VisibilityStage,
+    flow: FlowUpdate,
     filter: DifferenceFilter<f64, 4>,
     s_star: Vector2<f64>,
     gravity: f64,
-    dt: f64,
-    update: StateUpdate,
 }
 
 fn nonneg(name: &str, v: &[f64]) -> Result<(), String> {
@@ -232,52 +237,43 @@ impl Plasmc {
             )
             .build()
             .map_err(e)?;
+        let filter = DifferenceFilter::smooth4();
         Ok(Self {
             gains,
-            flow,
-            filter: DifferenceFilter::smooth4(),
+            visibility: VisibilityStage {
+                funnel: gains.visibility,
+                zp: gains.zp,
+                zi: gains.zi,
+                zd: gains.zd,
+                filter,
+                dt,
+            },
+            flow: FlowUpdate {
+                flow,
+                update,
+                decay: gains.rate.component_mul(&gains.leakage),
+            },
+            filter,
             s_star,
             gravity,
-            dt,
-            update,
         })
     }
 
     /// The composed inner stage.
     pub fn flow_stage(&self) -> &FlowStage {
-        &self.flow
+        &self.flow.flow
     }
 
     /// The state before the first sample.
     pub fn initial_state(&self) -> PlasmcState {
         PlasmcState {
-            started: false,
-            zeta1: Vector2::zeros(),
-            izeta1: Vector2::zeros(),
-            dzeta1: self.filter.initial_state(0.0, &Vector2::zeros()),
-            zeta2: Vector3::zeros(),
-            dh_d: self.filter.initial_state(0.0, &Vector3::zeros()),
-            flow: ControllerState {
-                surface: Vector3::zeros(),
-                reference: (),
-                gain: self.gains.kappa0,
-            },
+            kappa0: self.gains.kappa0,
+            cascade: None,
         }
     }
 
-    /// The outer stage's `zeta_1` of `e_1` at `t`, clamped as the inner stage's policy clamps.
-    fn outer_zeta(&self, e1: &Vector2<f64>, t: f64) -> (Vector2<f64>, bool) {
-        let f = &self.gains.visibility;
-        let wall = f.p(t) * (1.0 - FUNNEL_CLAMP);
-        let x = Vector2::from_fn(|k, _| e1[k].clamp(-wall[k], wall[k]));
-        let zeta = f
-            .to_unconstrained(&x, t)
-            .expect("a point inside the shrunk funnel maps");
-        (zeta, x != *e1)
-    }
-
     /// One sample at `t` from the virtual view (features `s`, flow `h`, rate `w`, frame
-    /// `R_V`); `Err` is the composed stage's refusal.
+    /// `R_V`); `Err` is a stage's refusal.
     pub fn step(
         &self,
         state: &PlasmcState,
@@ -285,96 +281,41 @@ impl Plasmc {
         view: &VirtualView,
     ) -> Result<(PlasmcOutput, PlasmcState), asmc_core::ControlError> {
         let k = &self.gains;
-        let dt = self.dt;
-        let mut next = *state;
         let s = view.features.xyz();
         let (h, w) = (view.flow, view.rate);
         let w_dot = Vector3::zeros();
-        // Outer (visibility) stage.
-        let vis = &k.visibility;
         let e1 = view.features.xy() - self.s_star;
-        let (zeta1, outer_clamped) = self.outer_zeta(&e1, t);
-        let (dzeta1, dzeta1_state) = if state.started {
-            next.izeta1 = state.izeta1 + (state.zeta1 + zeta1) * (dt / 2.0);
-            self.filter.rate(t, &zeta1, &state.dzeta1, dt)
-        } else {
-            next.izeta1 = zeta1 * dt;
-            let first = self.filter.initial_state(t, &zeta1);
-            self.filter.rate(t, &zeta1, &first, dt)
-        };
-        next.dzeta1 = dzeta1_state;
-        next.zeta1 = zeta1;
-        let zeta1_rate = -k.zp.component_mul(&zeta1)
-            - k.zi.component_mul(&next.izeta1)
-            - k.zd.component_mul(&dzeta1);
-        let ds =
-            vis.jacobian(&zeta1, t).component_mul(&zeta1_rate) + vis.time_derivative(&zeta1, t);
         let ws = w.cross(&s);
-        let h_d = Vector3::new(ds.x, ds.y, 0.0) + ws + s * (k.h_rd - ws.z);
-        // Inner (optic-flow) stage: the composed controller on e_2 = h - h_d.
-        let e2 = h - h_d;
-        let (dh_d, dh_state) = if state.started {
-            self.filter.rate(t, &h_d, &state.dh_d, dt)
-        } else {
-            let first = self.filter.initial_state(t, &h_d);
-            self.filter.rate(t, &h_d, &first, dt)
+        let h_rd = k.h_rd;
+        // The desired flow from the outer stage's s_d' and this sample's features and rate.
+        let link = move |_t: f64, ds: &Vector2<f64>, _h: &Vector3<f64>| {
+            Vector3::new(ds.x, ds.y, 0.0) + ws + s * (h_rd - ws.z)
         };
-        next.dh_d = dh_state;
-        let c = w_dot.cross(&s) + w.cross(&ws) + w.cross(&h) * 2.0 - h * (h + ws).z - dh_d;
-        let ev = match self.update {
-            StateUpdate::Asmc => {
-                let (evaluation, after) = self.flow.step_with_drift(t, &e2, &state.flow, &c, dt)?;
-                next.flow = after;
-                evaluation
-            }
-            StateUpdate::Lab => {
-                // zeta_2 at this sample (the surface's state does not change it).
-                let probe = self
-                    .flow
-                    .evaluate_with_drift(t, &e2, &state.flow, &c, 0.0)?;
-                let zeta2 = probe.signals.zeta;
-                let integral = if state.started {
-                    state.flow.surface + (state.zeta2 + zeta2) * (dt / 2.0)
-                } else {
-                    zeta2 * dt
-                };
-                next.zeta2 = zeta2;
-                let here = ControllerState {
-                    surface: integral,
-                    ..state.flow
-                };
-                // kappa' = a - b kappa with a, b frozen over the period: RK5 as the lab.
-                let rates = self.flow.evaluate_with_drift(t, &e2, &here, &c, 0.0)?;
-                let decay = k.rate.component_mul(&k.leakage);
-                let drive = rates.derivative.gain + decay.component_mul(&here.gain);
-                let kappa = integrate_step(
-                    BodyIntegrator::Rk5,
-                    |kap: &Vector3<f64>| drive - decay.component_mul(kap),
-                    &here.gain,
-                    dt,
-                );
-                next.flow = ControllerState {
-                    gain: kappa,
-                    ..here
-                };
-                self.flow.evaluate_with_drift(t, &e2, &next.flow, &c, 0.0)?
-            }
+        let cascade = Cascade::new(self.visibility, self.flow, link, self.filter);
+        let current = match &state.cascade {
+            Some(c) => *c,
+            None => cascade.initial_state(t, &e1, &h)?,
         };
-        let a_cd = view.r_v * ev.u - Vector3::new(0.0, 0.0, self.gravity);
-        next.started = true;
+        // The known drift of h without the reference's rate (the cascade subtracts h_d').
+        let drift = w_dot.cross(&s) + w.cross(&ws) + w.cross(&h) * 2.0 - h * (h + ws).z;
+        let st = cascade.step(t, &e1, &h, &drift, &current, self.visibility.dt)?;
+        let a_cd = view.r_v * st.inner.u - Vector3::new(0.0, 0.0, self.gravity);
         Ok((
             PlasmcOutput {
                 a_cd,
-                p1: vis.p(t),
+                p1: k.visibility.p(t),
                 e1,
                 p2: k.flow.p(t),
-                e2,
-                h_d,
-                sigma: ev.signals.sigma,
-                outer_clamped,
-                inner_clamped: ev.signals.clamped,
+                e2: h - st.reference,
+                h_d: st.reference,
+                sigma: st.inner.signals.sigma,
+                outer_clamped: st.outer.signals.clamped,
+                inner_clamped: st.inner.signals.clamped,
             },
-            next,
+            PlasmcState {
+                kappa0: state.kappa0,
+                cascade: Some(st.next),
+            },
         ))
     }
 }
