@@ -322,3 +322,40 @@ impl ExternalDrift<f64, 3> for FlowUpdate {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::landing::PlasmcGains;
+
+    fn stage() -> VisibilityStage {
+        let g = PlasmcGains::lab();
+        VisibilityStage {
+            funnel: g.visibility,
+            zp: g.zp,
+            zi: g.zi,
+            zd: g.zd,
+            filter: DifferenceFilter::smooth4(),
+            dt: 0.01,
+        }
+    }
+
+    /// `evaluate` gives the command `step` gives; `step` refuses another period, and a
+    /// measurement outside the funnel is clamped and reported.
+    #[test]
+    fn the_visibility_stage_steps_at_its_own_period_only() {
+        let v = stage();
+        let e1 = Vector2::new(0.3, -0.2);
+        let s0 = v.initial_state(0.0, &e1).unwrap();
+        let (ev, next) = v.step(0.0, &e1, &s0, 0.01).unwrap();
+        assert_eq!(ev.u, v.evaluate(0.0, &e1, &s0).unwrap().u);
+        assert_ne!(next, s0);
+        assert!(!ev.signals.clamped);
+        assert!(matches!(
+            v.step(0.01, &e1, &next, 0.02),
+            Err(ControlError::StepRefused { .. })
+        ));
+        let far = Vector2::new(5.0, 0.0);
+        assert!(v.step(0.01, &far, &next, 0.01).unwrap().0.signals.clamped);
+    }
+}
