@@ -64,7 +64,9 @@ pub struct PerChannelConstants<const N: usize> {
 /// and `V = sum_k V_k`.
 ///
 /// Claims (index: name), each checked channel by channel:
-/// 0 `PC.invariance`: `|x_k| < p_k(t)` (the map's bounds) and no clamp at the point;
+/// 0 `PC.invariance`: `|x_k| < p_k(t)` (the map's bounds) and no clamp at the point (a map
+///   without bounds leaves it unevaluated, which fails the verdict: the certificate is for
+///   constrained compositions);
 /// 1 `PC.gain_positive`: `Kbar_k > 0`;
 /// 2 `PC.Vdot.outside_layer`: `V_k' <= -omega_k V_k + c_k` where `|sigma_k| >= E_k`
 ///   (conditional: a run may never leave the layer);
