@@ -95,6 +95,10 @@ pub enum LandingStop {
     NonFinite,
     /// The composed controller refused the sample (a non-finite signal).
     ControllerRefused,
+    /// The pad is not in front of the camera (its depth in the virtual plane, `Z + z_f`, is
+    /// not `> 0`, or a feature is not finite): the image the controller would read is
+    /// meaningless, so the run stops before using it.
+    PadNotInView,
 }
 
 /// The report of a landing run.
@@ -177,6 +181,17 @@ pub fn simulate_landing(
         let t = k as f64 * p.dt;
         last_t = t;
         let view = p.camera.virtual_view(&quad, &p.target, t);
+        // `!(> 0)` also refuses a NaN depth.
+        if !(view.depth > 0.0
+            && view
+                .features
+                .iter()
+                .chain(&view.flow)
+                .all(|v| v.is_finite()))
+        {
+            stop = LandingStop::PadNotInView;
+            break;
+        }
         let Ok((out, cs_next)) = ctrl.step(&cs, t, &view) else {
             stop = LandingStop::ControllerRefused;
             break;

@@ -64,7 +64,8 @@ const LAB_FINAL_STATE: [f64; 13] = [
 ];
 
 /// The composed PLASMC with the lab's state update reproduces the lab's run: the same landing
-/// sample, the final state within 1e-10, the report's figures within their printed rounding.
+/// sample, the final state within 5e-11 (the largest difference over the run is 8.1e-12, a body
+/// rate), the report's figures within their printed rounding.
 #[test]
 fn the_lab_update_reproduces_the_labs_own_run() {
     let run = run_with(|_| ());
@@ -72,7 +73,7 @@ fn the_lab_update_reproduces_the_labs_own_run() {
     assert_eq!(r.samples, 654);
     assert!((r.landing_time_s.unwrap() - 6.53).abs() < 1e-12);
     for (k, (a, b)) in run.final_state.iter().zip(LAB_FINAL_STATE).enumerate() {
-        assert!((a - b).abs() < 1e-10, "state[{k}]: {a} vs the lab's {b}");
+        assert!((a - b).abs() < 5e-11, "state[{k}]: {a} vs the lab's {b}");
     }
     for (ours, lab) in [
         (r.final_distance_m, 0.099095),
@@ -144,8 +145,9 @@ fn the_report_agrees_with_the_csv() {
     assert_eq!(last[col("tx")], 0.5 * last[col("t")]);
 }
 
-/// RK4 instead of the lab's RK5 changes the landing by rounding-level amounts only: one step
-/// per 10 ms period, the rigid body's rates are slow enough for both.
+/// RK4 instead of the lab's RK5 changes the landing by little: the same landing sample, every
+/// state component within 5e-7 over the run (1.2e-7 measured: the two methods' truncation
+/// errors at one step per 10 ms period, not rounding).
 #[test]
 fn the_integrators_agree() {
     let a = run_with(|_| ());
@@ -157,7 +159,7 @@ fn the_integrators_agree() {
         .zip(&b.trace)
         .flat_map(|(x, y)| x.state.iter().zip(&y.state).map(|(u, v)| (u - v).abs()))
         .fold(0.0, f64::max);
-    assert!(worst > 0.0 && worst < 1e-6, "{worst}");
+    assert!(worst > 1e-8 && worst < 5e-7, "{worst}");
 }
 
 /// asmc's own state update (forward Euler of the surface integral and of `kappa`, the
