@@ -16,6 +16,25 @@ pub trait StateSpace<T: Real>: Clone + core::fmt::Debug {
     /// `self + h * d` on the continuous part; the discrete part is kept from `self`.
     fn axpy(&self, h: T, d: &Self) -> Self;
 
+    /// `self <- self + h * d` in place: [`axpy`](StateSpace::axpy) without a new value, so a
+    /// state with a large discrete part (a delay line) is not copied. The arithmetic is
+    /// `axpy`'s, bit for bit. The default is `*self = self.axpy(h, d)`; a state with a large
+    /// discrete part overrides it to write its continuous part only.
+    #[inline]
+    fn axpy_assign(&mut self, h: T, d: &Self) {
+        *self = self.axpy(h, d);
+    }
+
+    /// `self <- base.axpy(h, d)` where `self` already holds `base`'s discrete part (the
+    /// integrators clone one scratch state from a step's start and set every stage into it):
+    /// an implementation may then write the continuous part only, as `base + h * d`, bit for
+    /// bit `axpy`'s arithmetic. The default is `*self = base.axpy(h, d)`, right whatever
+    /// `self` holds.
+    #[inline]
+    fn set_axpy(&mut self, base: &Self, h: T, d: &Self) {
+        *self = base.axpy(h, d);
+    }
+
     /// Adds, for every continuous component, `(err_i / (atol + rtol * max(|a_i|, |b_i|)))^2`
     /// to `acc.0` and one to `acc.1`: the scaled error of an embedded Runge-Kutta pair.
     fn accumulate_error(&self, err: &Self, other: &Self, atol: T, rtol: T, acc: &mut (T, usize));
@@ -82,6 +101,16 @@ impl<T: Real, A: StateSpace<T>, B: StateSpace<T>> StateSpace<T> for (A, B) {
         (self.0.axpy(h, &d.0), self.1.axpy(h, &d.1))
     }
     #[inline]
+    fn axpy_assign(&mut self, h: T, d: &Self) {
+        self.0.axpy_assign(h, &d.0);
+        self.1.axpy_assign(h, &d.1);
+    }
+    #[inline]
+    fn set_axpy(&mut self, base: &Self, h: T, d: &Self) {
+        self.0.set_axpy(&base.0, h, &d.0);
+        self.1.set_axpy(&base.1, h, &d.1);
+    }
+    #[inline]
     fn accumulate_error(&self, err: &Self, other: &Self, atol: T, rtol: T, acc: &mut (T, usize)) {
         self.0.accumulate_error(&err.0, &other.0, atol, rtol, acc);
         self.1.accumulate_error(&err.1, &other.1, atol, rtol, acc);
@@ -100,6 +129,18 @@ impl<T: Real, A: StateSpace<T>, B: StateSpace<T>, C: StateSpace<T>> StateSpace<T
             self.1.axpy(h, &d.1),
             self.2.axpy(h, &d.2),
         )
+    }
+    #[inline]
+    fn axpy_assign(&mut self, h: T, d: &Self) {
+        self.0.axpy_assign(h, &d.0);
+        self.1.axpy_assign(h, &d.1);
+        self.2.axpy_assign(h, &d.2);
+    }
+    #[inline]
+    fn set_axpy(&mut self, base: &Self, h: T, d: &Self) {
+        self.0.set_axpy(&base.0, h, &d.0);
+        self.1.set_axpy(&base.1, h, &d.1);
+        self.2.set_axpy(&base.2, h, &d.2);
     }
     #[inline]
     fn accumulate_error(&self, err: &Self, other: &Self, atol: T, rtol: T, acc: &mut (T, usize)) {

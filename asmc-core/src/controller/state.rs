@@ -31,6 +31,18 @@ impl<T: Real, SS: StateSpace<T>, RS: StateSpace<T>, GS: StateSpace<T>> StateSpac
             gain: self.gain.axpy(h, &d.gain),
         }
     }
+    #[inline]
+    fn axpy_assign(&mut self, h: T, d: &Self) {
+        self.surface.axpy_assign(h, &d.surface);
+        self.reference.axpy_assign(h, &d.reference);
+        self.gain.axpy_assign(h, &d.gain);
+    }
+    #[inline]
+    fn set_axpy(&mut self, base: &Self, h: T, d: &Self) {
+        self.surface.set_axpy(&base.surface, h, &d.surface);
+        self.reference.set_axpy(&base.reference, h, &d.reference);
+        self.gain.set_axpy(&base.gain, h, &d.gain);
+    }
     fn accumulate_error(&self, err: &Self, other: &Self, atol: T, rtol: T, acc: &mut (T, usize)) {
         self.surface
             .accumulate_error(&err.surface, &other.surface, atol, rtol, acc);

@@ -94,31 +94,35 @@ impl<T: Real> Tableau<T> {
         let (a51, a52, a53, a54) = self.a5;
         let (a61, a62, a63, a64, a65) = self.a6;
         let (b1, b3, b4, b5, b6) = self.b;
-        let y2 = y.axpy(hs * self.a21, k1);
-        let k2 = f(t + hs * c2, &y2)?;
-        let y3 = y.axpy(hs * a31, k1).axpy(hs * a32, &k2);
-        let k3 = f(t + hs * c3, &y3)?;
-        let y4 = y.axpy(hs * a41, k1).axpy(hs * a42, &k2).axpy(hs * a43, &k3);
-        let k4 = f(t + hs * c4, &y4)?;
-        let y5 = y
-            .axpy(hs * a51, k1)
-            .axpy(hs * a52, &k2)
-            .axpy(hs * a53, &k3)
-            .axpy(hs * a54, &k4);
-        let k5 = f(t + hs * c5, &y5)?;
-        let y6 = y
-            .axpy(hs * a61, k1)
-            .axpy(hs * a62, &k2)
-            .axpy(hs * a63, &k3)
-            .axpy(hs * a64, &k4)
-            .axpy(hs * a65, &k5);
-        let k6 = f(t + hs, &y6)?;
-        let y_new = y
-            .axpy(hs * b1, k1)
-            .axpy(hs * b3, &k3)
-            .axpy(hs * b4, &k4)
-            .axpy(hs * b5, &k5)
-            .axpy(hs * b6, &k6);
+        // One scratch state holds every stage (a discrete part is copied once, not per stage);
+        // each stage is `y + hs a_i1 k1 + ...`, summed left to right as `axpy` chains do.
+        let mut ys = y.clone();
+        ys.set_axpy(y, hs * self.a21, k1);
+        let k2 = f(t + hs * c2, &ys)?;
+        ys.set_axpy(y, hs * a31, k1);
+        ys.axpy_assign(hs * a32, &k2);
+        let k3 = f(t + hs * c3, &ys)?;
+        ys.set_axpy(y, hs * a41, k1);
+        ys.axpy_assign(hs * a42, &k2);
+        ys.axpy_assign(hs * a43, &k3);
+        let k4 = f(t + hs * c4, &ys)?;
+        ys.set_axpy(y, hs * a51, k1);
+        ys.axpy_assign(hs * a52, &k2);
+        ys.axpy_assign(hs * a53, &k3);
+        ys.axpy_assign(hs * a54, &k4);
+        let k5 = f(t + hs * c5, &ys)?;
+        ys.set_axpy(y, hs * a61, k1);
+        ys.axpy_assign(hs * a62, &k2);
+        ys.axpy_assign(hs * a63, &k3);
+        ys.axpy_assign(hs * a64, &k4);
+        ys.axpy_assign(hs * a65, &k5);
+        let k6 = f(t + hs, &ys)?;
+        let mut y_new = ys;
+        y_new.set_axpy(y, hs * b1, k1);
+        y_new.axpy_assign(hs * b3, &k3);
+        y_new.axpy_assign(hs * b4, &k4);
+        y_new.axpy_assign(hs * b5, &k5);
+        y_new.axpy_assign(hs * b6, &k6);
         let k7 = f(t_new, &y_new)?;
         Ok(Trial {
             k3,
@@ -141,14 +145,13 @@ impl<T: Real> Tableau<T> {
     ) -> T {
         let (e1, e3, e4, e5, e6, e7) = self.e;
         // Built on a zero state, so that it is state-shaped.
-        let zero = y.axpy(-T::one(), y);
-        let err = zero
-            .axpy(hs * e1, k1)
-            .axpy(hs * e3, &tr.k3)
-            .axpy(hs * e4, &tr.k4)
-            .axpy(hs * e5, &tr.k5)
-            .axpy(hs * e6, &tr.k6)
-            .axpy(hs * e7, &tr.k7);
+        let mut err = y.axpy(-T::one(), y);
+        err.axpy_assign(hs * e1, k1);
+        err.axpy_assign(hs * e3, &tr.k3);
+        err.axpy_assign(hs * e4, &tr.k4);
+        err.axpy_assign(hs * e5, &tr.k5);
+        err.axpy_assign(hs * e6, &tr.k6);
+        err.axpy_assign(hs * e7, &tr.k7);
         let mut acc = (T::zero(), 0usize);
         y.accumulate_error(&err, &tr.y_new, s.atol, s.rtol, &mut acc);
         if acc.1 == 0 {

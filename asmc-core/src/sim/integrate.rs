@@ -280,10 +280,16 @@ where
     if let Some(halt) = stalled(t0, h, &y0) {
         return Err(halt);
     }
-    let mut y = y0;
+    // Two buffers, the state and the next one, whose roles swap at each accepted step: a
+    // step writes its stages and result into the other buffer, which holds the state's
+    // discrete part (StateSpace::set_axpy), so a state with a large discrete part (a delay
+    // line) is not copied per step. Re-synchronised only when `after` changed the state.
+    let mut buf = [y0.clone(), y0];
+    let mut cur = 1;
     for i in 0..n {
         let t = t0 + h * c::<T>(i as f64);
-        if let Some(halt) = budget_stop(seg, stats, t, &y) {
+        let (y, next) = current_and_next(&mut buf, cur);
+        if let Some(halt) = budget_stop(seg, stats, t, y) {
             return Err(halt);
         }
         let t_next = if i + 1 == n {
@@ -291,36 +297,48 @@ where
         } else {
             t0 + h * c::<T>((i + 1) as f64)
         };
-        let failed = match rk4_step(f, t, &y, h) {
-            Ok(mut y_next) => {
+        let failed = match rk4_step(f, t, y, h, next) {
+            Ok(()) => {
                 stats.accepted += 1;
-                match after(t_next, &mut y_next) {
-                    Ok(_) => {
-                        y = y_next;
+                match after(t_next, next) {
+                    Ok(changed) => {
+                        if changed {
+                            // The old state (the next step's buffer) must hold the new
+                            // state's discrete part.
+                            y.clone_from(next);
+                        }
+                        cur = 1 - cur;
                         continue;
                     }
-                    Err(e) => (e, Some(y_next)),
+                    Err(e) => (e, Some(next.clone())),
                 }
             }
             Err(e) => (e, None),
         };
+        let y = y.clone();
         let probe = |ts: T, ys: &S, s: T| -> Probe<S, E> {
-            let y_end = rk4_step(f, ts, ys, s).map_err(|e| (e, None))?;
+            let mut y_end = ys.clone();
+            rk4_step(f, ts, ys, s, &mut y_end).map_err(|e| (e, None))?;
             match check(ts + s, &y_end) {
                 Ok(()) => Ok(y_end),
                 Err(e) => Err((e, Some(y_end))),
             }
         };
-        return Err(locate(
-            seg.event_tol,
-            t,
-            y.clone(),
-            t_next - t,
-            failed,
-            probe,
-        ));
+        return Err(locate(seg.event_tol, t, y, t_next - t, failed, probe));
     }
-    Ok(y)
+    let [a, b] = buf;
+    Ok(if cur == 0 { a } else { b })
+}
+
+/// The state (`buf[cur]`) and the other buffer, mutably.
+#[inline]
+fn current_and_next<S>(buf: &mut [S; 2], cur: usize) -> (&mut S, &mut S) {
+    let (a, b) = buf.split_at_mut(1);
+    if cur == 0 {
+        (&mut a[0], &mut b[0])
+    } else {
+        (&mut b[0], &mut a[0])
+    }
 }
 
 fn num_steps<T: Real>(span: T, max_step: T) -> usize {
@@ -332,22 +350,32 @@ fn num_steps<T: Real>(span: T, max_step: T) -> usize {
     (n.max(1.0)) as usize
 }
 
+/// One RK4 step from `(t, y)` into `out`, which holds `y`'s discrete part (a clone of `y`,
+/// or of a state with the same discrete part): every stage and then the result are set into
+/// it ([`StateSpace::set_axpy`], [`StateSpace::axpy_assign`]), so a state's discrete part (a
+/// delay line) is not copied. The arithmetic is that of
+/// `y + h/6 k1 + h/3 k2 + h/3 k3 + h/6 k4`, summed left to right.
 #[inline]
 fn rk4_step<T: Real, S: StateSpace<T>, E, F: FnMut(T, &S) -> Result<S, E>>(
     f: &mut F,
     t: T,
     y: &S,
     h: T,
-) -> Result<S, E> {
+    out: &mut S,
+) -> Result<(), E> {
     let half = c::<T>(0.5);
     let k1 = f(t, y)?;
-    let k2 = f(t + h * half, &y.axpy(h * half, &k1))?;
-    let k3 = f(t + h * half, &y.axpy(h * half, &k2))?;
-    let k4 = f(t + h, &y.axpy(h, &k3))?;
+    out.set_axpy(y, h * half, &k1);
+    let k2 = f(t + h * half, out)?;
+    out.set_axpy(y, h * half, &k2);
+    let k3 = f(t + h * half, out)?;
+    out.set_axpy(y, h, &k3);
+    let k4 = f(t + h, out)?;
     let sixth = h / c::<T>(6.0);
     let third = h / c::<T>(3.0);
-    Ok(y.axpy(sixth, &k1)
-        .axpy(third, &k2)
-        .axpy(third, &k3)
-        .axpy(sixth, &k4))
+    out.set_axpy(y, sixth, &k1);
+    out.axpy_assign(third, &k2);
+    out.axpy_assign(third, &k3);
+    out.axpy_assign(sixth, &k4);
+    Ok(())
 }

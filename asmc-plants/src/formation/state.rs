@@ -153,6 +153,28 @@ impl<T: Real> StateSpace<T> for FormationState<T> {
         }
     }
 
+    /// The continuous part only: the delay line (768 bytes) and the other discrete parts stay.
+    fn axpy_assign(&mut self, h: T, d: &Self) {
+        self.leader = self.leader.axpy(h, &d.leader);
+        self.follower = self.follower.axpy(h, &d.follower);
+        self.velocity += d.velocity * h;
+    }
+
+    /// The continuous part only, from `base`; `self` holds `base`'s discrete part (the
+    /// integrators' scratch state, cloned from `base`).
+    fn set_axpy(&mut self, base: &Self, h: T, d: &Self) {
+        debug_assert!(
+            self.queue == base.queue
+                && self.active == base.active
+                && self.last_command == base.last_command
+                && self.leader_stepped == base.leader_stepped,
+            "set_axpy on a state whose discrete part is not base's"
+        );
+        self.leader = base.leader.axpy(h, &d.leader);
+        self.follower = base.follower.axpy(h, &d.follower);
+        self.velocity = base.velocity + d.velocity * h;
+    }
+
     fn accumulate_error(&self, err: &Self, other: &Self, atol: T, rtol: T, acc: &mut (T, usize)) {
         let parts = |s: &Self| {
             [
