@@ -207,8 +207,13 @@ where
         check_finite(t, &known, "model known drift a_k(x,t)")?;
         let map_rate = self.map.time_derivative(&zeta, t);
         // ||Theta||_F, Theta = [w, I_N], w = a_k + d - partial_t x + J drift (GainContext).
-        let w = known - map_rate + jac.component_mul(&drift);
-        let regressor_norm = (w.norm_squared() + crate::real::c::<T>(N as f64)).sqrt();
+        // Formed only for a gain law that reads it (GainLaw::USES_REGRESSOR_NORM).
+        let regressor_norm = if G::USES_REGRESSOR_NORM {
+            let w = known - map_rate + jac.component_mul(&drift);
+            (w.norm_squared() + crate::real::c::<T>(N as f64)).sqrt()
+        } else {
+            crate::real::c::<T>(f64::NAN)
+        };
 
         let mut st = *state;
         let mut restarted = false;

@@ -78,7 +78,8 @@ pub struct GainContext<T: Real, const N: usize> {
     /// `partial_t x` the map's motion, `drift` the surface's): `sqrt(||w||^2 + N)`. The regressor
     /// of a design that bounds its uncertainty as `Theta theta` with unknown `theta` (PLASMC's
     /// `Theta`, whose first column is `-w`); a gain scaled by it grows with the term it must
-    /// dominate. `sqrt(N)` at least.
+    /// dominate. `sqrt(N)` at least. NaN (not formed) when the controller's gain law declares
+    /// that it does not read it ([`GainLaw::USES_REGRESSOR_NORM`] `= false`).
     pub regressor_norm: T,
 }
 
@@ -175,6 +176,11 @@ pub trait GainLaw<T: Real, const N: usize> {
     /// What [`gain`](GainLaw::gain) returns when it cannot form the gain; converted into a
     /// [`ControlError`] by the controller.
     type Error: Into<ControlError>;
+    /// Whether the law reads [`GainContext::regressor_norm`]. The default `true` has the
+    /// controller form it at every evaluation; a law that never reads it sets `false` and the
+    /// controller skips that norm and square root, leaving the field NaN (not formed). The
+    /// library's gains other than [`PerChannelLeakageGain`] set `false`.
+    const USES_REGRESSOR_NORM: bool = true;
     /// The state at the start of a run.
     fn initial_state(&self) -> Self::State;
     /// Discrete transitions taken at an evaluation before the gain is formed (a one-shot phase

@@ -156,6 +156,7 @@ impl<T: Real, const N: usize> From<ObeidGain<T, N>> for ObeidGainSpec<T, N> {
 }
 
 impl<T: Real, const N: usize> GainLaw<T, N> for ObeidGain<T, N> {
+    const USES_REGRESSOR_NORM: bool = false;
     type State = ObeidState<T, N>;
     type Error = ControlError;
     fn initial_state(&self) -> Self::State {

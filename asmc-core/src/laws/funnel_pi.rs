@@ -197,7 +197,11 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
         let jac = self.map.jacobian(&zeta, t);
         // This law cancels no known term: w = -partial_t x in ||Theta||_F (GainContext).
         let map_rate = self.map.time_derivative(&zeta, t);
-        let regressor_norm = (map_rate.norm_squared() + crate::real::c::<T>(N as f64)).sqrt();
+        let regressor_norm = if G::USES_REGRESSOR_NORM {
+            (map_rate.norm_squared() + crate::real::c::<T>(N as f64)).sqrt()
+        } else {
+            crate::real::c::<T>(f64::NAN)
+        };
         let ctx = GainContext {
             t,
             dt,
