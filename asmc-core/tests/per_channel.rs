@@ -264,3 +264,48 @@ fn per_channel_parameters_are_checked() {
     let r = ((x * 0.2).norm_squared() + 3.0).sqrt();
     assert_eq!(ev.signals.gain, Gain::PerChannel(Vector3::repeat(r)));
 }
+
+/// A gain that declares it does not read the regressor norm (as the library's gains other
+/// than the per-channel leakage gain do) and returns it as its gain.
+#[derive(Debug, Clone, Copy)]
+struct BlindProbe;
+
+impl GainLaw<f64, 3> for BlindProbe {
+    const USES_REGRESSOR_NORM: bool = false;
+    type State = ();
+    type Error = asmc_core::ControlError;
+    fn initial_state(&self) {}
+    fn gain(&self, ctx: &GainContext<f64, 3>, _s: &()) -> Result<Gain<f64, 3>, Self::Error> {
+        Ok(Gain::Scalar(ctx.regressor_norm))
+    }
+    fn state_derivative(&self, _ctx: &GainContext<f64, 3>, _s: &()) {}
+}
+
+/// The controller forms the regressor norm only for a gain that reads it: the per-channel
+/// leakage gain declares it does (and the default is to form it), the gains that ignore it
+/// do not, and a gain that declares it does not sees NaN there (refused as a gain).
+#[test]
+fn the_regressor_norm_is_formed_only_for_a_gain_that_reads_it() {
+    assert!(<PerChannelLeakageGain<f64, 3> as GainLaw<f64, 3>>::USES_REGRESSOR_NORM);
+    assert!(<Probe as GainLaw<f64, 3>>::USES_REGRESSOR_NORM);
+    assert!(!<LeakageGain<f64> as GainLaw<f64, 3>>::USES_REGRESSOR_NORM);
+    let law = Controller::builder(
+        FnModel::new(minus_identity, |_x: &Vector3<f64>| 0.0, 1.0).unwrap(),
+        IdentityMap,
+    )
+    .surface(PiSurface::new(Vector3::new(0.5, 0.7, 0.9), 1.0).unwrap())
+    .gain(BlindProbe)
+    .switching(Saturation::new(0.1).unwrap())
+    .build()
+    .unwrap();
+    let x = Vector3::new(0.1, -0.2, 0.3);
+    let st = law.initial_state(0.0, &x).unwrap();
+    let err = law.evaluate(0.0, &x, &st).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            asmc_core::ControlError::NonFinite { what: "gain K", .. }
+        ),
+        "{err:?}"
+    );
+}

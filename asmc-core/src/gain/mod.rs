@@ -39,7 +39,8 @@ pub use per_channel::{PerChannelLeakageGain, PerChannelLeakageGainSpec};
 
 /// What a gain law sees at one evaluation.
 ///
-/// The controller fills every field at each evaluation; a test or a hand-written design builds
+/// The controller fills every field at each evaluation (the regressor norm only for a gain
+/// law that reads it, [`GainLaw::USES_REGRESSOR_NORM`]); a test or a hand-written design builds
 /// one with [`GainContext::new`] and the `with_*` setters (the fields are public to read and
 /// write, but the struct is `#[non_exhaustive]`: a later field does not break a literal
 /// outside this crate, because there is none).

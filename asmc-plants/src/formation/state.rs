@@ -210,6 +210,78 @@ impl<T: Real> StateSpace<T> for FormationState<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    fn state(c: &[f64; 8], queued: usize, stepped: bool) -> FormationState<f64> {
+        let mut queue = CommandQueue::new();
+        for k in 0..queued {
+            queue.push(k as f64 * 0.05 + c[0], v(c[1] + k as f64));
+        }
+        FormationState {
+            leader: Pose {
+                x: c[0],
+                y: c[1],
+                theta: c[2],
+            },
+            follower: Pose {
+                x: c[3],
+                y: c[4],
+                theta: c[5],
+            },
+            velocity: Vector2::new(c[6], c[7]),
+            active: v(c[7]),
+            last_command: v(c[6]),
+            queue,
+            leader_stepped: stepped,
+        }
+    }
+
+    fn bits(s: &FormationState<f64>) -> [u64; 8] {
+        [
+            s.leader.x,
+            s.leader.y,
+            s.leader.theta,
+            s.follower.x,
+            s.follower.y,
+            s.follower.theta,
+            s.velocity[0],
+            s.velocity[1],
+        ]
+        .map(f64::to_bits)
+    }
+
+    proptest! {
+        /// The in-place forms the integrators use are `axpy` bit for bit, discrete part
+        /// included (a delay line of any length, either phase).
+        #[test]
+        fn in_place_axpy_is_axpy_bit_for_bit(
+            c in prop::array::uniform8(-1e3..1e3f64),
+            dc in prop::array::uniform8(-1e3..1e3f64),
+            h in -1.0..1.0f64,
+            queued in 0usize..5,
+            stepped in any::<bool>(),
+        ) {
+            let y = state(&c, queued, stepped);
+            let d = state(&dc, 0, false);
+            let expected = y.axpy(h, &d);
+            let mut set = y;
+            set.set_axpy(&y, h, &d);
+            prop_assert_eq!(bits(&set), bits(&expected));
+            prop_assert_eq!(set, expected);
+            let mut assigned = y;
+            assigned.axpy_assign(h, &d);
+            prop_assert_eq!(bits(&assigned), bits(&expected));
+            prop_assert_eq!(assigned, expected);
+            // A chain, as RK4's final combination sums it.
+            let chain = y.axpy(h, &d).axpy(0.5 * h, &y).axpy(h / 3.0, &d);
+            let mut acc = y;
+            acc.set_axpy(&y, h, &d);
+            acc.axpy_assign(0.5 * h, &y);
+            acc.axpy_assign(h / 3.0, &d);
+            prop_assert_eq!(bits(&acc), bits(&chain));
+            prop_assert_eq!(acc, chain);
+        }
+    }
 
     fn v(a: f64) -> Vector2<f64> {
         Vector2::new(a, -a)
