@@ -286,9 +286,11 @@ impl GainLaw<f64, 3> for BlindProbe {
 /// do not, and a gain that declares it does not sees NaN there (refused as a gain).
 #[test]
 fn the_regressor_norm_is_formed_only_for_a_gain_that_reads_it() {
-    assert!(<PerChannelLeakageGain<f64, 3> as GainLaw<f64, 3>>::USES_REGRESSOR_NORM);
-    assert!(<Probe as GainLaw<f64, 3>>::USES_REGRESSOR_NORM);
-    assert!(!<LeakageGain<f64> as GainLaw<f64, 3>>::USES_REGRESSOR_NORM);
+    const {
+        assert!(<PerChannelLeakageGain<f64, 3> as GainLaw<f64, 3>>::USES_REGRESSOR_NORM);
+        assert!(<Probe as GainLaw<f64, 3>>::USES_REGRESSOR_NORM);
+        assert!(!<LeakageGain<f64> as GainLaw<f64, 3>>::USES_REGRESSOR_NORM);
+    }
     let law = Controller::builder(
         FnModel::new(minus_identity, |_x: &Vector3<f64>| 0.0, 1.0).unwrap(),
         IdentityMap,
