@@ -39,7 +39,8 @@ pub use per_channel::{PerChannelLeakageGain, PerChannelLeakageGainSpec};
 
 /// What a gain law sees at one evaluation.
 ///
-/// The controller fills every field at each evaluation; a test or a hand-written design builds
+/// The controller fills every field at each evaluation (the regressor norm only for a gain
+/// law that reads it, [`GainLaw::USES_REGRESSOR_NORM`]); a test or a hand-written design builds
 /// one with [`GainContext::new`] and the `with_*` setters (the fields are public to read and
 /// write, but the struct is `#[non_exhaustive]`: a later field does not break a literal
 /// outside this crate, because there is none).
@@ -78,7 +79,8 @@ pub struct GainContext<T: Real, const N: usize> {
     /// `partial_t x` the map's motion, `drift` the surface's): `sqrt(||w||^2 + N)`. The regressor
     /// of a design that bounds its uncertainty as `Theta theta` with unknown `theta` (PLASMC's
     /// `Theta`, whose first column is `-w`); a gain scaled by it grows with the term it must
-    /// dominate. `sqrt(N)` at least.
+    /// dominate. `sqrt(N)` at least. NaN (not formed) when the controller's gain law declares
+    /// that it does not read it ([`GainLaw::USES_REGRESSOR_NORM`] `= false`).
     pub regressor_norm: T,
 }
 
@@ -175,6 +177,11 @@ pub trait GainLaw<T: Real, const N: usize> {
     /// What [`gain`](GainLaw::gain) returns when it cannot form the gain; converted into a
     /// [`ControlError`] by the controller.
     type Error: Into<ControlError>;
+    /// Whether the law reads [`GainContext::regressor_norm`]. The default `true` has the
+    /// controller form it at every evaluation; a law that never reads it sets `false` and the
+    /// controller skips that norm and square root, leaving the field NaN (not formed). The
+    /// library's gains other than [`PerChannelLeakageGain`] set `false`.
+    const USES_REGRESSOR_NORM: bool = true;
     /// The state at the start of a run.
     fn initial_state(&self) -> Self::State;
     /// Discrete transitions taken at an evaluation before the gain is formed (a one-shot phase
