@@ -133,3 +133,45 @@ fn a_clamped_run_reports_its_clamps_and_a_stopped_run_stops() {
     assert!(json.contains("\"clamps\":{\"count\":"), "{json}");
     assert!(!serde_json::to_string(&o_stop).unwrap().contains("clamps"));
 }
+
+/// A margin below the walls' float spacing (here `f64::MIN_POSITIVE` and the guide's
+/// `f64::EPSILON`) would round the clamped point onto the wall, which the map refuses: the
+/// clamp widens it until the map takes the point, so the run continues, clamped, with a finite
+/// command, instead of stopping under a clamp policy. The widened point is the nearest one the
+/// map accepts on the doubling grid: inside, and within a few float spacings of the wall.
+#[test]
+fn a_margin_below_the_float_spacing_still_clamps() {
+    let f = funnel();
+    let law = leakage_law(common::identity_model(), f, &common::fast_params()).unwrap();
+    for margin in [f64::MIN_POSITIVE, 1e-300, f64::EPSILON / 4.0, f64::EPSILON] {
+        let clamp = law.with_params(clamping(margin)).unwrap();
+        let st = clamp.initial_state(0.0, &Vector2::zeros()).unwrap();
+        for t in [0.0, 0.7, 3.0, 30.0] {
+            for x in [
+                Vector2::new(5.0, -5.0),
+                Vector2::new(-2.0, 0.0),
+                Vector2::new(0.0, 9.0),
+            ] {
+                let ev = clamp
+                    .evaluate(t, &x, &st)
+                    .unwrap_or_else(|e| panic!("margin {margin}, t {t}, x {x}: {e}"));
+                assert!(ev.signals.clamped);
+                assert!(ev.u.iter().all(|v| v.is_finite()), "{:?}", ev.u);
+                // The point evaluated: back through the map, strictly inside, near the wall.
+                let xc = f.to_constrained(&ev.signals.zeta, t);
+                assert!(f.contains(&xc, t), "{xc}");
+                let p = f.p(t);
+                for k in 0..2 {
+                    if x[k].abs() > p[k] {
+                        assert!(
+                            p[k] - xc[k].abs() <= 1e-14 * p[k],
+                            "k {k}: {} vs {}",
+                            xc[k],
+                            p[k]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -314,18 +314,32 @@ where
                 ConstraintPolicy::Stop => Err(err),
                 ConstraintPolicy::Clamp { margin } => {
                     let (lo, hi) = self.map.bounds(t).ok_or(err)?;
-                    let clamped = SVector::from_fn(|k, _| {
-                        let w = (hi[k] - lo[k]) * crate::real::c::<T>(0.5) * margin;
-                        let (a, b) = (lo[k] + w, hi[k] - w);
-                        if x[k] < a {
-                            a
-                        } else if x[k] > b {
-                            b
-                        } else {
-                            x[k]
+                    let clamp = |m: T| {
+                        SVector::from_fn(|k, _| {
+                            let w = (hi[k] - lo[k]) * crate::real::c::<T>(0.5) * m;
+                            let (a, b) = (lo[k] + w, hi[k] - w);
+                            if x[k] < a {
+                                a
+                            } else if x[k] > b {
+                                b
+                            } else {
+                                x[k]
+                            }
+                        })
+                    };
+                    // A margin below the walls' float spacing rounds the clamped point onto a
+                    // wall, which the map refuses: widen it by doubling (at most to 1, the
+                    // middle of the set, which every map accepts) until the map takes it.
+                    let mut m = margin;
+                    loop {
+                        match self.map.to_unconstrained(&clamp(m), t) {
+                            Ok(zeta) => return Ok((zeta, true)),
+                            Err(ControlError::OutsideConstraint { .. }) if m < T::one() => {
+                                m = (m + m).min(T::one());
+                            }
+                            Err(e) => return Err(e),
                         }
-                    });
-                    Ok((self.map.to_unconstrained(&clamped, t)?, true))
+                    }
                 }
             },
             Err(err) => Err(err),
