@@ -7,8 +7,8 @@ mod common;
 use asmc_constraints::{ChannelFunnel, ConstraintMap, IdentityMap};
 use asmc_core::{
     Controller, ControllerParams, FeedbackController, FnModel, Gain, GainContext, GainLaw,
-    InputScaling, LeakageGain, PerChannelLeakageGain, PerChannelSaturation, PiSurface, Saturation,
-    Switching, WithKnownDrift,
+    InputMap, InputScaling, LeakageGain, PerChannelLeakageGain, PerChannelSaturation, PiSurface,
+    Saturation, Switching, WithKnownDrift,
 };
 use nalgebra::{Matrix3, SMatrix, Vector1, Vector3};
 use proptest::prelude::*;
@@ -89,6 +89,19 @@ proptest! {
         let w = c_dyn(&x, t) - f.time_derivative(&zeta, t) + jac.component_mul(&omega.component_mul(&zeta));
         let expected = (w.norm_squared() + 3.0).sqrt();
         match ev.signals.gain {
+            Gain::Scalar(r) => prop_assert!((r - expected).abs() <= 1e-12 * expected, "{r} vs {expected}"),
+            g => prop_assert!(false, "{g:?}"),
+        }
+        // With the inverse input map, v enters x through 1/J: the context carries 1/J and
+        // forms w with it.
+        let inverse = |probe| build(probe)
+            .with_params(ControllerParams::new().with_input_map(InputMap::InverseJacobian))
+            .unwrap();
+        let inv = jac.map(|j| 1.0 / j);
+        prop_assert_eq!(inverse(Probe::Jacobian).evaluate(t, &x, &st).unwrap().signals.gain, Gain::PerChannel(inv));
+        let w = c_dyn(&x, t) - f.time_derivative(&zeta, t) + inv.component_mul(&omega.component_mul(&zeta));
+        let expected = (w.norm_squared() + 3.0).sqrt();
+        match inverse(Probe::RegressorNorm).evaluate(t, &x, &st).unwrap().signals.gain {
             Gain::Scalar(r) => prop_assert!((r - expected).abs() <= 1e-12 * expected, "{r} vs {expected}"),
             g => prop_assert!(false, "{g:?}"),
         }

@@ -206,10 +206,16 @@ where
         let known = self.model.known_drift(x, t) + external;
         check_finite(t, &known, "model known drift a_k(x,t)")?;
         let map_rate = self.map.time_derivative(&zeta, t);
-        // ||Theta||_F, Theta = [w, I_N], w = a_k + d - partial_t x + J drift (GainContext).
+        // The factor by which v enters x (below): J, or 1/J with the inverse input map. The
+        // gain context carries this one, so that a law scaled by it sees the loop it acts on.
+        let j_in = match self.params.input_map {
+            InputMap::Jacobian => jac,
+            InputMap::InverseJacobian => jac.map(|j| T::one() / j),
+        };
+        // ||Theta||_F, Theta = [w, I_N], w = a_k + d - partial_t x + j_in drift (GainContext).
         // Formed only for a gain law that reads it (GainLaw::USES_REGRESSOR_NORM).
         let regressor_norm = if G::USES_REGRESSOR_NORM {
-            let w = known - map_rate + jac.component_mul(&drift);
+            let w = known - map_rate + j_in.component_mul(&drift);
             (w.norm_squared() + crate::real::c::<T>(N as f64)).sqrt()
         } else {
             crate::real::c::<T>(f64::NAN)
@@ -227,7 +233,7 @@ where
             e: sigma - kappa,
             h,
             f_norm,
-            jacobian: jac,
+            jacobian: j_in,
             regressor_norm,
         };
         if transitions {

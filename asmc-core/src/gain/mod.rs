@@ -70,8 +70,10 @@ pub struct GainContext<T: Real, const N: usize> {
     pub h: T,
     /// `||f||` with `f = [g, -drift]`, in the Frobenius norm (reading 6 of `docs/readings.md`).
     pub f_norm: T,
-    /// The diagonal of the map's Jacobian `J = dx/dzeta` at `(zeta, t)` (all ones over the
-    /// identity map), by which the controller maps `v` into `x` coordinates.
+    /// The diagonal of the factor by which the controller maps `v` into `x` coordinates: the
+    /// map's Jacobian `J = dx/dzeta` at `(zeta, t)` with [`InputMap::Jacobian`](crate::InputMap::Jacobian)
+    /// (the default), its reciprocal `1/J` with [`InputMap::InverseJacobian`](crate::InputMap::InverseJacobian);
+    /// all ones over the identity map.
     pub jacobian: SVector<T, N>,
     /// The norm of the known-term regressor, `||Theta||_F` with `Theta = [w, I_N]` and
     /// `w = a_k(x,t) + d - partial_t x + J drift` the known term the controller's equivalent
