@@ -17,8 +17,10 @@ pub trait Model<T: Real, const N: usize> {
     /// The known part `a_k(x, t)` of the drift, in `x` coordinates: the plant is then
     /// `xdot = a_k(x,t) + alpha(x,t) + beta(x,t) Phi(x) u` with `alpha` the unknown rest that
     /// Assumption 1 bounds. The composed [`Controller`](crate::Controller) cancels it where it
-    /// enters (`u = c Phi^{-1} (J v + partial_t x - a_k)`). Default: zero (no known drift, the
-    /// paper's model (1)); [`WithKnownDrift`](crate::WithKnownDrift) adds one to any model.
+    /// enters (`u = c Phi^{-1} (J v + partial_t x - a_k)`); the funnel PI laws of \[1\] and
+    /// \[31\] ([`FunnelPi`](crate::FunnelPi)) do not (they are printed without one). Default: zero
+    /// (no known drift, the paper's model (1)); [`WithKnownDrift`](crate::WithKnownDrift) adds
+    /// one to any model.
     #[inline]
     fn known_drift(&self, x: &SVector<T, N>, t: T) -> SVector<T, N> {
         let _ = (x, t);

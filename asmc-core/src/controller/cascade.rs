@@ -323,6 +323,12 @@ impl<O, I, L, D> Cascade<O, I, L, D> {
     /// The state at `t0` for the first measurements: the outer controller's, the inner
     /// reference `r0` from the outer command at `t0` (evaluated once, its state kept), the
     /// inner controller's at `y_i - r0` and the rate method's at `r0`.
+    ///
+    /// `r0` comes from the outer controller's continuous-time evaluation
+    /// ([`FeedbackController::evaluate`], the gain context's `dt = 0`), the first
+    /// [`step`](Cascade::step)'s reference from its sampled one: for an outer law whose command
+    /// reads `dt` the two can differ at `t0`, and the rate method's first difference is then
+    /// not zero. asmc's laws do not read `dt` in their command.
     #[allow(clippy::type_complexity)]
     pub fn initial_state<T: Real, const NO: usize, const NI: usize>(
         &self,

@@ -16,7 +16,10 @@
 //! 3. **the state's one-step move**: over the hold the state moves at most
 //!    `m_i = dt (max(alpha0(x_k), 1) alpha_bar + max_{beta in {beta_lo, beta_hi}} |a_i + beta
 //!    (Phi(x_k) u_k)_i|)` on channel `i`, with `a = a_k(x_k, t_k)` the model's known drift
-//!    ([`Model::known_drift`], zero by default, when `m_i` is `dt (.. + beta_hi |(Phi u)_i|)`),
+//!    ([`Model::known_drift`], zero by default, when `m_i` is `dt (.. + beta_hi |(Phi u)_i|)`;
+//!    an external known drift given at evaluation, [`ExternalDrift`](crate::ExternalDrift), as a
+//!    cascade's `-r_dot` is, is not seen: the pre-flight steps the controller with `d = 0`, so
+//!    for such a loop it checks the loop without that term),
 //!    held against the distance to the walls `d_i = min(x_i - lower_i, upper_i - x_i)` in the
 //!    map's coordinates, with the box of the whole hold: on every wall the tighter of
 //!    `bounds(t_k)` and `bounds(t_k + dt)` (a funnel's box moves). `m_i >= d_i` (the hold can

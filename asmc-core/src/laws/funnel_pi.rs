@@ -64,7 +64,11 @@ pub enum ProportionalForm {
 ///
 /// No `beta_lo` normalisation (`InputScaling::Unit`): neither design uses one. The funnel's
 /// own motion `partial x/partial t` is not fed forward (neither design does; it acts as part of
-/// the perturbation).
+/// the perturbation). Nor is a model's known drift ([`Model::known_drift`](crate::Model::known_drift),
+/// [`WithKnownDrift`](crate::WithKnownDrift)) cancelled, and there is no
+/// [`ConstraintPolicy`](crate::ConstraintPolicy): these laws are printed without them, so a
+/// known drift acts as perturbation here and a state outside the funnel stops the run; compose a
+/// [`Controller`](crate::Controller) for either.
 ///
 /// The [`Signals`] it reports: `zeta = eps`, `chi = sigma = e = eps - origin` (`= eps` for a
 /// funnel), `kappa = 0`, `gain = K`, `h = max(alpha0, 1)`, `f_norm = ||g||` (the map's
