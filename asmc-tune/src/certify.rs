@@ -8,8 +8,10 @@ use crate::error::TuneError;
 use asmc_verify::falsify::{minimize, SearchConfig};
 use serde::{Deserialize, Serialize};
 
-/// One parameter of the neighbourhood: `[lo, hi]` with the nominal value inside.
+/// One parameter of the neighbourhood: `[lo, hi]` with the nominal value inside. Read from
+/// JSON through [`Dimension::new`] (and [`Dimension::whole`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "DimensionSpec")]
 pub struct Dimension {
     /// Its name (in the report and the counterexample).
     pub name: String,
@@ -101,8 +103,33 @@ impl Dimension {
     }
 }
 
-/// The neighbourhood: the parameters the falsifier varies.
+/// [`Dimension`] as JSON writes it, before the checks.
+#[derive(Deserialize)]
+struct DimensionSpec {
+    name: String,
+    lo: f64,
+    hi: f64,
+    nominal: f64,
+    #[serde(default)]
+    integer: bool,
+}
+
+impl TryFrom<DimensionSpec> for Dimension {
+    type Error = TuneError;
+    fn try_from(s: DimensionSpec) -> Result<Self, TuneError> {
+        let d = Dimension::new(s.name, s.lo, s.hi, s.nominal)?;
+        if s.integer {
+            d.whole()
+        } else {
+            Ok(d)
+        }
+    }
+}
+
+/// The neighbourhood: the parameters the falsifier varies. Read from JSON through
+/// [`Neighbourhood::new`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "NeighbourhoodSpec")]
 pub struct Neighbourhood {
     /// The parameters, in the cube's order.
     pub dims: Vec<Dimension>,
@@ -136,6 +163,19 @@ impl Neighbourhood {
     }
 }
 
+/// [`Neighbourhood`] as JSON writes it, before the checks.
+#[derive(Deserialize)]
+struct NeighbourhoodSpec {
+    dims: Vec<Dimension>,
+}
+
+impl TryFrom<NeighbourhoodSpec> for Neighbourhood {
+    type Error = TuneError;
+    fn try_from(s: NeighbourhoodSpec) -> Result<Self, TuneError> {
+        Neighbourhood::new(s.dims)
+    }
+}
+
 /// What one attacked case gave: its robustness margin (`< 0`: violated) and, if violated,
 /// what.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -157,12 +197,19 @@ pub trait Attack {
 pub struct Counterexample {
     /// The case's parameters.
     pub params: Vec<(String, f64)>,
-    /// Its margin (negative).
+    /// Its margin: negative, or NaN when the case gave no number (written as JSON `null`,
+    /// read back as NaN).
+    #[serde(deserialize_with = "nan_if_null")]
     pub margin: f64,
     /// What was violated.
     pub violated: String,
     /// The 1-based index of the falsifier's evaluation that found it.
     pub evaluation: usize,
+}
+
+/// JSON has no NaN: serde_json writes it as `null`, read back here as NaN.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// The certification's result.
@@ -196,6 +243,8 @@ impl Certification {
 
 /// Attacks with the falsifier: [`minimize`] over the neighbourhood's cube from the nominal
 /// point, `budget` cases, restarts seeded by `seed`, stopping at the first negative margin.
+/// A NaN margin is a counterexample too (the case could not be judged), reported as
+/// "the margin is not a number (NaN)"; `+inf` is a case the design does not answer for.
 ///
 /// ```
 /// use asmc_tune::certify::{certify, Attack, Dimension, Neighbourhood, Verdict};
@@ -233,18 +282,30 @@ pub fn certify(
             evaluations += 1;
             let params = neighbourhood.point(z);
             let v = attack.verdict(&params);
-            if worst.as_ref().is_none_or(|(m, _)| v.margin < *m) {
+            let unjudged = v.margin.is_nan();
+            if !unjudged && worst.as_ref().is_none_or(|(m, _)| v.margin < *m) {
                 worst = Some((v.margin, params.clone()));
             }
-            if first.is_none() && v.margin < 0.0 {
+            if first.is_none() && (unjudged || v.margin < 0.0) {
+                let violated = match (unjudged, v.violated) {
+                    (true, Some(what)) => format!("the margin is not a number (NaN); {what}"),
+                    (true, None) => "the margin is not a number (NaN)".into(),
+                    (false, Some(what)) => what,
+                    (false, None) => "a constraint".into(),
+                };
                 first = Some(Counterexample {
                     params,
                     margin: v.margin,
-                    violated: v.violated.unwrap_or_else(|| "a constraint".into()),
+                    violated,
                     evaluation: evaluations,
                 });
             }
-            v.margin
+            // The falsifier reads NaN as safe; a NaN case is a counterexample and ends the search.
+            if unjudged {
+                f64::NEG_INFINITY
+            } else {
+                v.margin
+            }
         },
         &cfg,
     );

@@ -55,8 +55,11 @@ impl RunMeasure {
     }
 }
 
-/// The objective's weight and the constraints' limits.
+/// The objective's weight and the constraints' limits. Read from JSON through
+/// [`ObjectiveSpec::new`], [`ObjectiveSpec::with_command_margin`] and
+/// [`ObjectiveSpec::with_penalty`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ObjectiveSpecSpec")]
 pub struct ObjectiveSpec {
     /// `w`: mm of RMSE per unit of effort, `>= 0`.
     pub effort_weight: f64,
@@ -129,6 +132,21 @@ impl ObjectiveSpec {
         Ok(self)
     }
 
+    /// The same with the cost `penalty` (finite, `> 0`) of an infeasible point before its
+    /// violation is added.
+    ///
+    /// ```
+    /// use asmc_tune::ObjectiveSpec;
+    /// let spec = ObjectiveSpec::new(1.0, 0.05, [0.3, 0.6])?;
+    /// assert_eq!(spec.with_penalty(1e3)?.penalty, 1e3);
+    /// assert!(spec.with_penalty(0.0).is_err() && spec.with_penalty(f64::NAN).is_err());
+    /// # Ok::<(), asmc_tune::TuneError>(())
+    /// ```
+    pub fn with_penalty(mut self, penalty: f64) -> Result<Self, TuneError> {
+        self.penalty = positive("penalty", penalty)?;
+        Ok(self)
+    }
+
     /// The limits the runs must keep: `(1 - command_margin) [B, W]`.
     pub fn command_limit(&self) -> [f64; 2] {
         self.command_bound.map(|b| (1.0 - self.command_margin) * b)
@@ -136,6 +154,26 @@ impl ObjectiveSpec {
 
     /// The default penalty: far above any objective of a run that holds the formation.
     pub const PENALTY: f64 = 1e6;
+}
+
+/// [`ObjectiveSpec`] as JSON writes it, before the checks.
+#[derive(Deserialize)]
+struct ObjectiveSpecSpec {
+    effort_weight: f64,
+    box_margin: f64,
+    command_bound: [f64; 2],
+    #[serde(default)]
+    command_margin: f64,
+    penalty: f64,
+}
+
+impl TryFrom<ObjectiveSpecSpec> for ObjectiveSpec {
+    type Error = TuneError;
+    fn try_from(s: ObjectiveSpecSpec) -> Result<Self, TuneError> {
+        ObjectiveSpec::new(s.effort_weight, s.box_margin, s.command_bound)?
+            .with_command_margin(s.command_margin)?
+            .with_penalty(s.penalty)
+    }
 }
 
 /// The objective and the constraints over a set of runs.

@@ -12,8 +12,12 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
-    /// The search improved on the paper's gains and the result was certified.
+    /// The search improved on the paper's gains, the result keeps every constraint on the
+    /// tuning seeds and it was certified.
     Tuned,
+    /// The result breaks a constraint on the tuning seeds (the search only made it less
+    /// infeasible, or the paper's gains were kept and break one): no gains file is written.
+    Infeasible,
     /// The search did not improve on the paper's gains; they were certified and are kept.
     PaperKept,
     /// The falsifier broke the result: its gains are not reported as tuned.
@@ -21,14 +25,22 @@ pub enum Status {
 }
 
 impl Status {
-    /// The status from the search and the certification.
+    /// The status from the search and the certification: [`Status::Infeasible`] first if the
+    /// result breaks a constraint on the tuning seeds (a lower cost alone only means less
+    /// infeasible), then [`Status::NotCertified`], then [`Status::Tuned`] if the search improved.
     pub fn of(outcome: &TuneOutcome, certification: &[CertificationRecord]) -> Self {
         let certified = certification.iter().all(|c| c.result.is_certified());
-        match (certified, outcome.improved) {
-            (false, _) => Status::NotCertified,
-            (true, true) => Status::Tuned,
-            (true, false) => Status::PaperKept,
+        match (outcome.best.feasible, certified, outcome.improved) {
+            (false, _, _) => Status::Infeasible,
+            (true, false, _) => Status::NotCertified,
+            (true, true, true) => Status::Tuned,
+            (true, true, false) => Status::PaperKept,
         }
+    }
+
+    /// Whether a gains file may be written: the result is feasible and certified.
+    pub fn writes_gains(self) -> bool {
+        matches!(self, Status::Tuned | Status::PaperKept)
     }
 
     /// In words, as the Markdown report says it.
@@ -36,6 +48,7 @@ impl Status {
         match self {
             Status::Tuned => "tuned and certified",
             Status::PaperKept => "not improved: the paper's gains are kept (certified)",
+            Status::Infeasible => "infeasible: the result breaks a constraint on the tuning seeds",
             Status::NotCertified => "not certified: the falsifier found a violation",
         }
     }
@@ -171,6 +184,7 @@ impl TuneReport {
         match self.status {
             Status::Tuned => "tuned",
             Status::PaperKept => "result (= paper)",
+            Status::Infeasible => "candidate (infeasible)",
             Status::NotCertified => "candidate (not certified)",
         }
     }
@@ -181,6 +195,12 @@ impl TuneReport {
         let result = self.result_label();
         let mut s = format!("# Gain tuning: {} — {}\n\n", self.design, self.setting);
         s.push_str(&format!("**Status: {}.**\n\n", self.status.words()));
+        if self.status == Status::Infeasible {
+            s.push_str(&format!(
+                "Constraints broken on the tuning seeds: {}.\n\n",
+                self.tuning.result.violations.join("; ")
+            ));
+        }
         s.push_str(&format!(
             "Objective `J = mean RMSE (mm) + {} x (mean ‖b_cmd‖ + mean ‖w_cmd‖)` over the runs \
              (Table 1's measures over the final window). Constraints, as penalties (an \

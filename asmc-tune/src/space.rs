@@ -6,7 +6,9 @@ use crate::error::{positive, TuneError};
 use serde::{Deserialize, Serialize};
 
 /// One positive gain: its name, the paper's value and the bounds `0 < lo <= paper <= hi`.
+/// Read from JSON through [`GainBound::new`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "GainBoundSpec")]
 pub struct GainBound {
     /// The gain's name, as the gains file names it.
     pub name: String,
@@ -77,8 +79,26 @@ impl GainBound {
     }
 }
 
-/// The gains tuned, in order.
+/// [`GainBound`] as JSON writes it, before the checks.
+#[derive(Deserialize)]
+struct GainBoundSpec {
+    name: String,
+    paper: f64,
+    lo: f64,
+    hi: f64,
+}
+
+impl TryFrom<GainBoundSpec> for GainBound {
+    type Error = TuneError;
+    fn try_from(s: GainBoundSpec) -> Result<Self, TuneError> {
+        Self::new(s.name, s.paper, s.lo, s.hi)
+    }
+}
+
+/// The gains tuned, in order. Read from JSON through [`GainSpace::new`] (each bound through
+/// [`GainBound::new`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "GainSpaceSpec")]
 pub struct GainSpace {
     bounds: Vec<GainBound>,
 }
@@ -109,6 +129,13 @@ impl GainSpace {
     }
 
     /// The number of gains.
+    ///
+    /// ```
+    /// use asmc_tune::GainSpace;
+    /// let twice = r#"{"bounds": [{"name": "rho", "paper": 1.0, "lo": 0.5, "hi": 2.0},
+    ///                            {"name": "rho", "paper": 1.0, "lo": 0.5, "hi": 2.0}]}"#;
+    /// assert!(serde_json::from_str::<GainSpace>(twice).is_err());
+    /// ```
     pub fn dim(&self) -> usize {
         self.bounds.len()
     }
@@ -201,5 +228,18 @@ impl GainSpace {
             simplex.push(v);
         }
         Ok(simplex)
+    }
+}
+
+/// [`GainSpace`] as JSON writes it, before the checks.
+#[derive(Deserialize)]
+struct GainSpaceSpec {
+    bounds: Vec<GainBound>,
+}
+
+impl TryFrom<GainSpaceSpec> for GainSpace {
+    type Error = TuneError;
+    fn try_from(s: GainSpaceSpec) -> Result<Self, TuneError> {
+        Self::new(s.bounds)
     }
 }

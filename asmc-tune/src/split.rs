@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 
 /// Tuning seeds and validation seeds: both non-empty, without repeats, and disjoint, so that
 /// the validation figures come from runs the optimiser never saw.
+/// Read from JSON through [`SeedSplit::new`]: overlapping or repeated seeds are refused.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "SeedSplitSpec")]
 pub struct SeedSplit {
     tuning: Vec<u64>,
     validation: Vec<u64>,
@@ -42,6 +44,12 @@ impl SeedSplit {
     }
 
     /// The seeds the optimiser sees.
+    ///
+    /// ```
+    /// use asmc_tune::SeedSplit;
+    /// let overlapping = r#"{"tuning": [1, 2], "validation": [2, 3]}"#;
+    /// assert!(serde_json::from_str::<SeedSplit>(overlapping).is_err());
+    /// ```
     pub fn tuning(&self) -> &[u64] {
         &self.tuning
     }
@@ -49,5 +57,19 @@ impl SeedSplit {
     /// The held-out seeds.
     pub fn validation(&self) -> &[u64] {
         &self.validation
+    }
+}
+
+/// [`SeedSplit`] as JSON writes it, before the checks.
+#[derive(Deserialize)]
+struct SeedSplitSpec {
+    tuning: Vec<u64>,
+    validation: Vec<u64>,
+}
+
+impl TryFrom<SeedSplitSpec> for SeedSplit {
+    type Error = TuneError;
+    fn try_from(s: SeedSplitSpec) -> Result<Self, TuneError> {
+        Self::new(s.tuning, s.validation)
     }
 }

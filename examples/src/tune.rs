@@ -611,9 +611,9 @@ pub fn tune(a: &TuneArgs) -> Result<(), ProgramError> {
         }
     }
     if let Some(path) = &a.out {
-        if status == Status::NotCertified {
+        if !status.writes_gains() {
             if policy.shows_notes() {
-                eprintln!("not certified: {} not written", path.display());
+                eprintln!("{}: {} not written", status.words(), path.display());
             }
         } else {
             let file = gains_file(&design, &result);
