@@ -5,8 +5,8 @@
 # validation on the held-out seeds 101-110, certification by the falsifier (200 cases per
 # design and scenario, the same attack on the paper's gains for comparison). Writes
 # $TUNE_OUT/law<L>-<scenario>-<actuator>/{report.json,report.md,gains.json} (gains.json only
-# for a certified result; TUNE_OUT defaults to docs/tuning) and $TUNE_OUT/table.md, and prints
-# the table. Extra arguments go to every `asmc tune` run (e.g. `--iterations 20`, which
+# for a feasible, certified result; TUNE_OUT defaults to docs/tuning) and $TUNE_OUT/table.md
+# (with the default TUNE_OUT also the README's copy of it), and prints the table. Extra arguments go to every `asmc tune` run (e.g. `--iterations 20`, which
 # replaces the table's 60). About a
 # minute in release mode on this machine (2 shared cores). ASMC names the binary (default: build
 # target/release/asmc).
@@ -106,21 +106,24 @@ def f(x, d=2):
     return "—" if x is None else f"{x:.{d}f}"
 def effort(a):
     return None if a["effort_b"] is None else a["effort_b"] + a["effort_w"]
+def kept(a):
+    return "kept" if a["feasible"] else "; ".join(a["violations"]) or "a run did not complete"
 def cert(records):
     bad = [r for r in records if r["result"]["result"] != "certified"]
     if not bad:
         return "certified"
     ce = bad[0]["result"]["counterexample"]
     return f"not certified ({ce['violated']})"
-print("| law | scenario | actuator | status | J tuning seeds: paper → result | J held-out: paper → result | RMSE (mm) held-out: paper → result | ‖b‖+‖w‖ held-out: paper → result | held-out constraints (result) | paper's gains under the attack |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+print("| law | scenario | actuator | status | tuning-seed constraints: paper | tuning-seed constraints: result | J tuning seeds: paper → result | J held-out: paper → result | RMSE (mm) held-out: paper → result | ‖b‖+‖w‖ held-out: paper → result | held-out constraints (result) | paper's gains under the attack |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for law in ["9", "21"]:
     for scenario in ["constant", "varying"]:
         for actuator in ["lag", "gain"]:
             r = rows[f"law{law}-{scenario}-{actuator}"]
             t, v = r["tuning"], r["validation"]
-            held = "kept" if v["result"]["feasible"] else "; ".join(v["result"]["violations"])
+            held = kept(v["result"])
             print(f"| ({law}) | {scenario} | {actuator} | {r['status'].replace('_', ' ')} "
+                  f"| {kept(t['paper'])} | {kept(t['result'])} "
                   f"| {f(t['paper']['objective'])} → {f(t['result']['objective'])} "
                   f"| {f(v['paper']['objective'])} → {f(v['result']['objective'])} "
                   f"| {f(v['paper']['rmse_mm'])} → {f(v['result']['rmse_mm'])} "
@@ -128,4 +131,16 @@ for law in ["9", "21"]:
                   f"| {held} | {cert(r['paper_certification'])} |")
 PY
 mv "$out/table.md.tmp" "$out/table.md"
+# The README's copy (between <!-- tune-table:begin/end -->), when the table is the committed one;
+# scripts/ci-readme-tables.sh checks that the two agree.
+if [ "$out" = docs/tuning ]; then
+  python3 - <<'PY'
+p, t = "README.md", open("docs/tuning/table.md").read()
+s = open(p).read()
+begin, end = "<!-- tune-table:begin -->", "<!-- tune-table:end -->"
+head, rest = s.split(begin, 1)
+tail = rest.split(end, 1)[1]
+open(p, "w").write(head + begin + "\n" + t + end + tail)
+PY
+fi
 cat "$out/table.md"

@@ -196,9 +196,14 @@ impl TuneReport {
         let mut s = format!("# Gain tuning: {} — {}\n\n", self.design, self.setting);
         s.push_str(&format!("**Status: {}.**\n\n", self.status.words()));
         if self.status == Status::Infeasible {
+            let broken = &self.tuning.result.violations;
             s.push_str(&format!(
                 "Constraints broken on the tuning seeds: {}.\n\n",
-                self.tuning.result.violations.join("; ")
+                if broken.is_empty() {
+                    "a run did not complete".to_string()
+                } else {
+                    broken.join("; ")
+                }
             ));
         }
         s.push_str(&format!(

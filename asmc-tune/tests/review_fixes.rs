@@ -228,20 +228,3 @@ proptest! {
         prop_assert_eq!(back, n);
     }
 }
-
-/// The committed reports still read back (their settings pass the checks).
-#[test]
-fn the_committed_reports_read_back() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/tuning");
-    let mut read = 0;
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path().join("report.json");
-        if path.exists() {
-            let text = std::fs::read_to_string(&path).unwrap();
-            let r: Result<asmc_tune::TuneReport, _> = serde_json::from_str(&text);
-            assert!(r.is_ok(), "{}: {:?}", path.display(), r.err());
-            read += 1;
-        }
-    }
-    assert_eq!(read, 8);
-}

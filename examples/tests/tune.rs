@@ -353,6 +353,58 @@ fn an_uncertified_result_writes_no_gains_file() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Through the program: a result that breaks a constraint on the tuning seeds (here every point
+/// does: the command limit is 0.1 of the bound, which the paper's gains exceed at once) is
+/// reported as infeasible, naming the constraint, however much the search lowered its cost, and
+/// no gains file is written.
+#[test]
+fn an_infeasible_result_is_not_tuned_and_writes_no_gains_file() {
+    let dir = scratch("infeasible");
+    let gains = dir.join("gains.json");
+    let out = asmc(&[
+        "tune",
+        "--law",
+        "21",
+        "--scenario",
+        "constant",
+        "--actuator",
+        "lag",
+        "--iterations",
+        "3",
+        "--certify-budget",
+        "2",
+        "--tune-seeds",
+        "1",
+        "--validation-seeds",
+        "2",
+        "-q",
+        "--command-margin",
+        "0.9",
+        "--out",
+        gains.to_str().unwrap(),
+        "--report",
+        dir.join("new").to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r = json(&dir.join("new/report.json"));
+    assert_eq!(r["tuning"]["paper"]["feasible"], false);
+    assert_eq!(r["tuning"]["result"]["feasible"], false);
+    assert_eq!(r["status"], "infeasible");
+    assert!(!gains.exists());
+    let md = std::fs::read_to_string(dir.join("new/report.md")).unwrap();
+    assert!(md.contains("Status: infeasible"), "{md}");
+    assert!(
+        md.contains("Constraints broken on the tuning seeds: max |b_cmd|"),
+        "{md}"
+    );
+    assert!(md.contains("candidate (infeasible)") && !md.contains("| tuned |"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 const FILE: &str = "<a file>";
 const DIR: &str = "<a directory>";
 
