@@ -592,7 +592,8 @@ pub struct TuneArgs {
     /// Parallel runs; results do not depend on it [default: available cores]
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub jobs: Option<u64>,
-    /// Write the gains file here (not written if the result is not certified)
+    /// Write the gains file here (not written if the result is infeasible on the tuning seeds
+    /// or not certified)
     #[arg(long, value_name = "FILE", value_parser = non_empty_path)]
     pub out: Option<PathBuf>,
     /// Write report.json and report.md into DIR

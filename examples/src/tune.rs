@@ -450,8 +450,9 @@ fn output(what: &std::path::Path, e: std::io::Error) -> ProgramError {
 
 /// The `asmc tune` program: tunes the gains on the tuning seeds, assesses the paper's gains
 /// and the result on the held-out seeds, certifies the result on each scenario's
-/// neighbourhood, writes the gains file (`--out`, unless not certified) and the report
-/// (`--report DIR`: `report.json`, `report.md`), and prints the Markdown report.
+/// neighbourhood, writes the gains file (`--out`, unless the result is infeasible on the tuning
+/// seeds or not certified) and the report (`--report DIR`: `report.json`, `report.md`), and
+/// prints the Markdown report.
 pub fn tune(a: &TuneArgs) -> Result<(), ProgramError> {
     let design = tuned_design(a.law);
     let scenarios = tune_scenarios(a).map_err(usage)?;
