@@ -169,6 +169,14 @@ fn a_margin_below_the_float_spacing_still_clamps() {
                             xc[k],
                             p[k]
                         );
+                    } else {
+                        // A channel inside stays where it was (up to the map's round trip).
+                        assert!(
+                            (xc[k] - x[k]).abs() <= 1e-12 * p[k],
+                            "k {k}: {} vs {}",
+                            xc[k],
+                            x[k]
+                        );
                     }
                 }
             }

@@ -320,32 +320,34 @@ where
                 ConstraintPolicy::Stop => Err(err),
                 ConstraintPolicy::Clamp { margin } => {
                     let (lo, hi) = self.map.bounds(t).ok_or(err)?;
-                    let clamp = |m: T| {
-                        SVector::from_fn(|k, _| {
-                            let w = (hi[k] - lo[k]) * crate::real::c::<T>(0.5) * m;
-                            let (a, b) = (lo[k] + w, hi[k] - w);
-                            if x[k] < a {
-                                a
-                            } else if x[k] > b {
-                                b
-                            } else {
-                                x[k]
+                    let clamped = SVector::from_fn(|k, _| {
+                        let (lo, hi) = (lo[k], hi[k]);
+                        let half = (hi - lo) * crate::real::c::<T>(0.5);
+                        // A margin below the walls' float spacing rounds `lo + w` onto the
+                        // wall, which the map refuses: widen this channel's margin by doubling
+                        // until both ends are strictly inside in floating point (at most to 1,
+                        // the middle; bounded: 1 / f64::MIN_POSITIVE is 2^1074).
+                        let mut m = margin;
+                        for _ in 0..1100 {
+                            let w = half * m;
+                            if (lo + w > lo && hi - w < hi) || m >= T::one() {
+                                break;
                             }
-                        })
-                    };
-                    // A margin below the walls' float spacing rounds the clamped point onto a
-                    // wall, which the map refuses: widen it by doubling (at most to 1, the
-                    // middle of the set, which every map accepts) until the map takes it.
-                    let mut m = margin;
-                    loop {
-                        match self.map.to_unconstrained(&clamp(m), t) {
-                            Ok(zeta) => return Ok((zeta, true)),
-                            Err(ControlError::OutsideConstraint { .. }) if m < T::one() => {
-                                m = (m + m).min(T::one());
-                            }
-                            Err(e) => return Err(e),
+                            m = (m + m).min(T::one());
                         }
-                    }
+                        let w = half * m;
+                        let (a, b) = (lo + w, hi - w);
+                        if x[k] < a {
+                            a
+                        } else if x[k] > b {
+                            b
+                        } else {
+                            x[k]
+                        }
+                    });
+                    // One map call: a refusal now is the map's own (its bounds wider than the
+                    // set it accepts), returned as the error, not hidden by more clamping.
+                    Ok((self.map.to_unconstrained(&clamped, t)?, true))
                 }
             },
             Err(err) => Err(err),

@@ -60,9 +60,10 @@ pub enum ConstraintPolicy<T> {
     /// model (`Phi`, `alpha0`, the known drift) still sees the measured `x`; only the map's
     /// inverse sees the clamped one; an initial state outside is clamped too (the first
     /// evaluation at `t0` reports it). `margin` in `(0, 1)`, checked by
-    /// [`Controller::new`](crate::Controller::new); a margin so small that the clamped point
-    /// rounds onto a wall (below the walls' float spacing) is doubled until the map accepts
-    /// the point, so a clamp never stops the run for rounding. A map without bounds (the identity) refuses
+    /// [`Controller::new`](crate::Controller::new); on a channel where the margin is so small
+    /// that the clamped value would round onto a wall (below the walls' float spacing), that
+    /// channel's margin is doubled until both ends are strictly inside, so a clamp never stops
+    /// the run for rounding. A map without bounds (the identity) refuses
     /// no state, and a refused state of a map without bounds is returned as the error.
     Clamp {
         /// The clamp's distance from each wall, as a fraction of the half-width, in `(0, 1)`.

@@ -76,7 +76,8 @@ pub struct GainContext<T: Real, const N: usize> {
     /// all ones over the identity map.
     pub jacobian: SVector<T, N>,
     /// The norm of the known-term regressor, `||Theta||_F` with `Theta = [w, I_N]` and
-    /// `w = a_k(x,t) + d - partial_t x + J drift` the known term the controller's equivalent
+    /// `w = a_k(x,t) + d - partial_t x + j drift` (`j` the [`jacobian`](Self::jacobian) field's
+    /// factor: `J`, or `1/J` with the inverse input map) the known term the controller's equivalent
     /// control cancels, in `x` coordinates (`a_k` the model's known drift, `d` an external one,
     /// `partial_t x` the map's motion, `drift` the surface's): `sqrt(||w||^2 + N)`. The regressor
     /// of a design that bounds its uncertainty as `Theta theta` with unknown `theta` (PLASMC's

@@ -104,7 +104,10 @@ impl<E> From<IntegrationLimit> for IntegrateError<E> {
 }
 
 /// Integrates `y' = f(t, y)` over `[t0, t1]`, calling `after(t, &mut y)` after every accepted
-/// step; `after` may take discrete transitions on `y` and returns whether it changed it.
+/// step; `after` may take discrete transitions on `y` and returns whether it changed it. The
+/// flag must be honest: RK4 and Dopri5 keep the discrete part of their stage buffers from the
+/// last reported change (the stages are written in place by `StateSpace::set_axpy`), so an
+/// `after` that changes it and returns `false` leaves a stale discrete part in the next step.
 /// `h_hint` carries the adaptive step size from one segment to the next.
 ///
 /// Errors of `f` or `after` stop the integration and are returned
