@@ -153,29 +153,46 @@ fn median(v: &mut [usize]) -> Option<f64> {
     })
 }
 
-fn arg(args: &[String], name: &str, default: usize) -> usize {
-    args.iter()
-        .position(|a| a == name)
-        .map(|i| {
-            args.get(i + 1)
-                .and_then(|v| v.parse().ok())
-                .unwrap_or_else(|| panic!("{name} needs a non-negative integer"))
-        })
-        .unwrap_or(default)
+/// The benchmark's options (`--help` prints them; a bad value is refused with exit status 2).
+#[derive(Debug, clap::Parser)]
+#[command(
+    name = "falsify_bench",
+    about = "The falsifier against uniform random search on planted failures"
+)]
+struct Options {
+    /// Seeds per method and planted failure.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(1..))]
+    seeds: u32,
+    /// Simulations per search.
+    #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u32).range(1..))]
+    budget: u32,
+    /// Uniform points that estimate each failure's violation rate.
+    #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u32).range(1..))]
+    sample: u32,
+    /// Uniform points before Nelder-Mead in the "initial design" method.
+    #[arg(long, default_value_t = 50)]
+    design: u32,
+    /// Worker threads (the output does not depend on it) [default: available cores].
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    threads: Option<u16>,
+    /// Write the results as JSON to this file.
+    #[arg(long, value_name = "PATH")]
+    json: Option<String>,
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let seeds = arg(&args, "--seeds", 50);
-    let budget = arg(&args, "--budget", 300);
-    let sample = arg(&args, "--sample", 2000);
-    let design = arg(&args, "--design", 50);
-    let default_threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads = arg(&args, "--threads", default_threads);
-    let json_path = args
-        .iter()
-        .position(|a| a == "--json")
-        .and_then(|i| args.get(i + 1).cloned());
+    let o = <Options as clap::Parser>::parse();
+    let (seeds, budget, sample, design) = (
+        o.seeds as usize,
+        o.budget as usize,
+        o.sample as usize,
+        o.design as usize,
+    );
+    let threads = o.threads.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        usize::from,
+    );
+    let json_path = o.json;
     let mut families = Vec::new();
     for family in FAMILIES {
         let t = std::time::Instant::now();
