@@ -142,6 +142,7 @@ pub mod guide {}
 mod memo;
 pub mod plant;
 pub mod sampled;
+pub mod shard;
 pub mod strategy;
 
 pub use case::{verify_law19, verify_law21, verify_law9, Case, CaseSpace, Report};

@@ -279,7 +279,7 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
     let actuator = a.actuator.map(ActuatorMode::from);
     let campaign = Campaign::new(&designs, &scenarios, &seeds, actuator, &gains);
     let head = table_summary_head(campaign.len(), designs.len(), &scenarios, a);
-    let shard = a.shard.unwrap_or(ShardSpec { index: 0, count: 1 });
+    let shard = a.shard.unwrap_or(ShardSpec::whole());
     let selected = (0..campaign.len()).filter(|&i| shard.holds(i)).count();
     let jobs = requested.min(selected).max(1);
     let size = CampaignSize {

@@ -33,8 +33,9 @@ mod falsify;
 mod lines;
 mod verify;
 
+use asmc_verify::shard::ShardSpec;
 use clap::{Args, Parser, Subcommand};
-use lines::{merge_files, ShardLine, ShardSpec};
+use lines::{merge_files, ShardLine};
 use serde::{de::DeserializeOwned, Serialize};
 use std::io::Write;
 use std::path::PathBuf;
@@ -148,7 +149,7 @@ fn campaign<S: Serialize + DeserializeOwned + Clone + PartialEq>(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         usize::from,
     );
-    let spec = sharding.shard.unwrap_or(ShardSpec { index: 0, count: 1 });
+    let spec = sharding.shard.unwrap_or(ShardSpec::whole());
     let mine: Vec<usize> = (0..n).filter(|&i| spec.holds(i)).collect();
     let t = Instant::now();
     let lines = run(&s, &mine, threads)?;
