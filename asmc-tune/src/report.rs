@@ -137,6 +137,15 @@ pub struct TuneReport {
     pub paper_certification: Vec<CertificationRecord>,
 }
 
+/// `x` to 12 significant digits, in its shortest form: a bound computed as `0.2 * 0.9` prints
+/// as `0.18`, not `0.18000000000000002` (the JSON report keeps the exact value).
+fn short(x: f64) -> String {
+    match format!("{x:.11e}").parse::<f64>() {
+        Ok(r) if r.is_finite() => format!("{r}"),
+        _ => format!("{x}"),
+    }
+}
+
 fn num(x: Option<f64>, digits: usize) -> String {
     match x {
         Some(v) => format!("{v:.digits$}"),
@@ -229,7 +238,11 @@ impl TuneReport {
         for g in &self.gains {
             s.push_str(&format!(
                 "| {} | {} | {:.6} | {:.6} | {:.6} |\n",
-                g.name, g.paper, g.result, g.lo, g.hi
+                g.name,
+                short(g.paper),
+                g.result,
+                g.lo,
+                g.hi
             ));
         }
         s.push('\n');
@@ -295,7 +308,10 @@ fn certification_section(c: &CertificationRecord, result: &str) -> String {
     for d in &c.neighbourhood.dims {
         s.push_str(&format!(
             "| {} | {} | {} | {} |\n",
-            d.name, d.lo, d.hi, d.nominal
+            d.name,
+            short(d.lo),
+            short(d.hi),
+            short(d.nominal)
         ));
     }
     s.push('\n');
@@ -322,4 +338,22 @@ fn certification_section(c: &CertificationRecord, result: &str) -> String {
         )),
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short;
+
+    #[test]
+    fn short_numbers_drop_the_rounding_of_their_computation_only() {
+        assert_eq!(short(0.2 * 0.9), "0.18");
+        assert_eq!(short(0.2 * 1.1), "0.22");
+        assert_eq!(short(1.0 / 3.0), "0.333333333333");
+        assert_eq!(short(-1.25e-7), "-0.000000125");
+        assert_eq!(short(0.0), "0");
+        assert_eq!(short(300.0), "300");
+        // 12 significant digits are kept: two bounds that differ there still differ.
+        assert_ne!(short(0.180000000001), short(0.18));
+        assert_eq!(short(f64::INFINITY), "inf");
+    }
 }

@@ -177,3 +177,25 @@ fn the_readme_command_peaks_are_the_reports() {
         }
     }
 }
+
+/// Each committed report.md is exactly what `TuneReport::markdown` makes of its report.json,
+/// so the two cannot drift apart. `ASMC_BLESS_REPORTS=1` rewrites the Markdown from the JSON
+/// (after a change of the rendering only; a change of the results is regenerated with
+/// scripts/tune-table.sh).
+#[test]
+fn each_committed_markdown_report_renders_its_json() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/tuning");
+    let bless = std::env::var_os("ASMC_BLESS_REPORTS").is_some();
+    for (name, r) in reports() {
+        let path = dir.join(&name).join("report.md");
+        let expected = r.markdown();
+        if bless {
+            std::fs::write(&path, &expected).unwrap();
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text == expected,
+            "{name}/report.md is not the rendering of its report.json"
+        );
+    }
+}
