@@ -93,6 +93,18 @@ pub trait FeedbackController<T: Real, const N: usize> {
         self.evaluate(t, x, state)
     }
 
+    /// Whether [`evaluate`](FeedbackController::evaluate) may take a discrete transition
+    /// (change the state it is given: a phase switch, a restart). The default `true` is always
+    /// safe. A controller whose `evaluate` returns its input state unchanged whatever the
+    /// input returns `false`; the continuous simulator then skips its evaluation after each
+    /// accepted step (there is nothing to take) and evaluates only at record instants. The
+    /// composed [`Controller`](crate::Controller) returns `false` over a gain law without
+    /// transitions ([`GainLaw::HAS_TRANSITIONS`](crate::GainLaw::HAS_TRANSITIONS)) unless its
+    /// barrier policy restarts the reference.
+    fn has_discrete_transitions(&self) -> bool {
+        true
+    }
+
     /// Evaluates for one sample of a sampled loop whose controller state then takes a
     /// forward-Euler step of length `dt` ([`FeedbackController::step`] calls it): as
     /// [`FeedbackController::evaluate`], with the step made known to the law (the composed

@@ -595,6 +595,10 @@ where
         self.evaluate_with(t, x, state, &SVector::zeros(), false, T::zero())
     }
 
+    fn has_discrete_transitions(&self) -> bool {
+        G::HAS_TRANSITIONS || self.params.barrier == BarrierPolicy::RestartReference
+    }
+
     fn check_step(&self, dt: T) -> Result<(), ParamError> {
         self.gain.check_step(dt)?;
         self.reference.check_step(dt)

@@ -113,6 +113,7 @@ impl<T: Real> From<AdaptivePiGain<T>> for AdaptivePiGainSpec<T> {
 
 impl<T: Real, const N: usize> GainLaw<T, N> for AdaptivePiGain<T> {
     const USES_REGRESSOR_NORM: bool = false;
+    const HAS_TRANSITIONS: bool = false;
     type State = T;
     type Error = ControlError;
     fn initial_state(&self) -> T {

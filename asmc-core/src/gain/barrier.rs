@@ -154,6 +154,7 @@ impl<T: Real> From<BarrierGain<T>> for BarrierGainSpec<T> {
 
 impl<T: Real, const N: usize> GainLaw<T, N> for BarrierGain<T> {
     const USES_REGRESSOR_NORM: bool = false;
+    const HAS_TRANSITIONS: bool = false;
     type State = ();
     type Error = ControlError;
     fn initial_state(&self) {}

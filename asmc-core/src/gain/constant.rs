@@ -84,6 +84,7 @@ impl<T: Real, const N: usize> From<ConstantGain<T, N>> for ConstantGainSpec<T, N
 
 impl<T: Real, const N: usize> GainLaw<T, N> for ConstantGain<T, N> {
     const USES_REGRESSOR_NORM: bool = false;
+    const HAS_TRANSITIONS: bool = false;
     type State = ();
     type Error = ControlError;
     fn initial_state(&self) {}

@@ -103,6 +103,7 @@ impl<T: Real> From<LeakageGain<T>> for LeakageGainSpec<T> {
 
 impl<T: Real, const N: usize> GainLaw<T, N> for LeakageGain<T> {
     const USES_REGRESSOR_NORM: bool = false;
+    const HAS_TRANSITIONS: bool = false;
     type State = T;
     type Error = ControlError;
     fn initial_state(&self) -> T {

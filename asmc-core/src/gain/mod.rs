@@ -185,6 +185,13 @@ pub trait GainLaw<T: Real, const N: usize> {
     /// controller skips that norm and square root, leaving the field NaN (not formed). The
     /// library's gains other than [`PerChannelLeakageGain`] set `false`.
     const USES_REGRESSOR_NORM: bool = true;
+    /// Whether [`update`](GainLaw::update) may change the state (take a discrete
+    /// transition). The default `true` is always safe; a law that keeps the default `update`
+    /// (no transitions) sets `false`, and a composed controller over it declares that it has
+    /// none ([`FeedbackController::has_discrete_transitions`](crate::FeedbackController::has_discrete_transitions)),
+    /// so that the continuous simulator skips its evaluation after each accepted step. The
+    /// library's gains other than [`ObeidGain`] set `false`.
+    const HAS_TRANSITIONS: bool = true;
     /// The state at the start of a run.
     fn initial_state(&self) -> Self::State;
     /// Discrete transitions taken at an evaluation before the gain is formed (a one-shot phase

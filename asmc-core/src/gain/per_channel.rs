@@ -134,6 +134,7 @@ impl<T: Real, const N: usize> From<PerChannelLeakageGain<T, N>>
 }
 
 impl<T: Real, const N: usize> GainLaw<T, N> for PerChannelLeakageGain<T, N> {
+    const HAS_TRANSITIONS: bool = false;
     type State = SVector<T, N>;
     type Error = ControlError;
     fn initial_state(&self) -> SVector<T, N> {

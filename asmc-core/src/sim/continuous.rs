@@ -2,7 +2,9 @@
 //! [`run_continuous`].
 
 use super::config::ContinuousConfig;
-use super::integrate::{integrate_segment, Segment, StepStats};
+use super::dopri5;
+use super::integrate::{integrate_segment, Integrator, Segment, StepStats};
+use super::locate::Halt;
 use super::monitor::{output_checked, BoxMonitor};
 use super::observe::{Observer, ObserverRef, Sample};
 use super::progress::{self, GridLoop, Progress, Status};
@@ -85,7 +87,15 @@ where
     /// The evaluation made after the last accepted step, with its time: at a record instant
     /// already, so it is reused there rather than evaluated twice (transitions are idempotent).
     at_step_end: Option<(T, Evaluated<T, N, C::State>)>,
+    /// Dopri5's last stage of the last segment, `f` at its end: the time, the controller state
+    /// it was evaluated with and the stage. The next segment starts from it when it starts
+    /// there with that controller state (first-same-as-last across record instants).
+    carried_stage: Option<CarriedStage<T, P::State, C::State>>,
 }
+
+/// The stage `f(t, (plant, controller))` at a segment's end, with its time and controller
+/// state.
+type CarriedStage<T, PS, CS> = (T, CS, (PS, CS));
 
 /// Evaluates the controller at an accepted point `(t, plant, controller)`, with the true
 /// output, taking its discrete transitions.
@@ -105,6 +115,56 @@ where
     let x = output_checked(plant, monitor, t, ps)?;
     let ev = ctrl.evaluate(t, &x, cs).map_err(Stop::Controller)?;
     Ok((x, ev))
+}
+
+/// [`integrate_segment`] over `[t0, t1]`, with Dopri5's first stage `first` (`f(t0, y0)`,
+/// carried from the previous segment) and its last stage returned for the next one; the other
+/// methods integrate as [`integrate_segment`] does and carry nothing.
+#[allow(clippy::too_many_arguments)]
+fn integrate_carrying<T, S, E, F, A, K>(
+    seg: &Segment<'_, T>,
+    t0: T,
+    t1: T,
+    y0: S,
+    first: Option<S>,
+    h_hint: &mut T,
+    stats: &mut StepStats,
+    f: &mut F,
+    after: &mut A,
+    check: &mut K,
+) -> Result<(S, Option<S>), Halt<T, S, E>>
+where
+    T: Real,
+    S: crate::state::StateSpace<T>,
+    E: From<super::IntegrationLimit>,
+    F: FnMut(T, &S) -> Result<S, E>,
+    A: FnMut(T, &mut S) -> Result<bool, E>,
+    K: FnMut(T, &S) -> Result<(), E>,
+{
+    match *seg.method {
+        Integrator::Dopri5 {
+            rtol,
+            atol,
+            max_step,
+        } if t1 - t0 > T::zero() => dopri5::integrate_carrying(
+            seg,
+            dopri5::Settings {
+                rtol,
+                atol,
+                max_step,
+            },
+            t0,
+            t1,
+            y0,
+            first,
+            h_hint,
+            stats,
+            f,
+            after,
+            check,
+        ),
+        _ => integrate_segment(seg, t0, t1, y0, h_hint, stats, f, after, check).map(|y| (y, None)),
+    }
 }
 
 impl<'a, T, const N: usize, P, C, O> ContinuousSimulator<'a, T, N, P, C, O>
@@ -142,6 +202,7 @@ where
             plant_state: x0,
             ctrl_state: None,
             at_step_end: None,
+            carried_stage: None,
         };
         let t = cfg.t0;
         sim.observer.start(t, &sim.plant_state);
@@ -214,16 +275,26 @@ where
         }
         let t_next = self.progress.grid_time(k + 1);
         let at_step_end = &mut self.at_step_end;
+        // Without discrete transitions there is nothing to take after a step: the record
+        // instants evaluate on their own (the same values; the step's end was already checked
+        // by its last stage, which evaluates the same law at the same point).
+        let transitions = ctrl.has_discrete_transitions();
         let seg = Segment {
             method: &self.cfg.integrator,
             max_steps: self.cfg.budget.max_steps,
             event_tol: Some(self.cfg.event_tolerance),
         };
-        let integrated = integrate_segment(
+        let first = self
+            .carried_stage
+            .take()
+            .filter(|(tc, cc, _)| *tc == t && cc == cs)
+            .map(|(_, _, k)| k);
+        let integrated = integrate_carrying(
             &seg,
             t,
             t_next,
             (self.plant_state.clone(), *cs),
+            first,
             &mut self.progress.h,
             &mut self.progress.stats,
             &mut |tt, s: &(P::State, C::State)| {
@@ -236,6 +307,9 @@ where
             },
             // Discrete transitions (phase switches, restarts) are taken after every step.
             &mut |tt, s: &mut (P::State, C::State)| {
+                if !transitions {
+                    return Ok(false);
+                }
                 let (x, ev) = evaluate_at(plant, ctrl, monitor, tt, &s.0, &s.1)?;
                 // Report a change only when a transition was taken, so that Dopri5 keeps its
                 // first-same-as-last stage otherwise.
@@ -249,7 +323,7 @@ where
                 evaluate_at(plant, ctrl, monitor, tt, &s.0, &s.1).map(|_| ())
             },
         );
-        let (ps, next_cs) = match integrated {
+        let ((ps, next_cs), last_stage) = match integrated {
             Ok(r) => r,
             Err(halt) => {
                 // Stopped inside the segment: at the located point.
@@ -261,6 +335,7 @@ where
         };
         self.plant_state = ps;
         *cs = next_cs;
+        self.carried_stage = last_stage.map(|k| (t_next, next_cs, k));
         self.progress.k = k + 1;
         self.progress.t = t_next;
         Ok(())

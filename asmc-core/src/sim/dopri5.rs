@@ -208,6 +208,37 @@ where
     A: FnMut(T, &mut S) -> Result<bool, E>,
     K: FnMut(T, &S) -> Result<(), E>,
 {
+    integrate_carrying(seg, set, t0, t1, y0, None, h_hint, stats, f, after, check).map(|(y, _)| y)
+}
+
+/// [`integrate`] with the first stage carried across segments (first-same-as-last):
+/// `first`, when given, must be `f(t0, y0)` exactly (the value the previous segment returned,
+/// for the state it ended with); it is used instead of evaluating `f` there. Returns the end
+/// state and `f` at `(t1, y)` (the last step's 7th stage, or its re-evaluation after a
+/// transition; `None` when the loop stopped within the smallest step of `t1`), the next
+/// segment's first stage. The same arithmetic as [`integrate`], one evaluation fewer.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_carrying<T, S, E, F, A, K>(
+    seg: &Segment<'_, T>,
+    set: Settings<T>,
+    t0: T,
+    t1: T,
+    y0: S,
+    first: Option<S>,
+    h_hint: &mut T,
+    stats: &mut StepStats,
+    f: &mut F,
+    after: &mut A,
+    check: &mut K,
+) -> Result<(S, Option<S>), Halt<T, S, E>>
+where
+    T: Real,
+    S: StateSpace<T>,
+    E: From<IntegrationLimit>,
+    F: FnMut(T, &S) -> Result<S, E>,
+    A: FnMut(T, &mut S) -> Result<bool, E>,
+    K: FnMut(T, &S) -> Result<(), E>,
+{
     let tab = Tableau::<T>::new();
     let mut t = t0;
     let mut y = y0;
@@ -219,9 +250,12 @@ where
     };
     let h_min = span * c::<T>(1e-12);
     let unlocated = |reason, t, state| Halt { reason, t, state };
-    let mut k1 = match f(t, &y) {
-        Ok(k) => k,
-        Err(e) => return Err(unlocated(e, t, y)),
+    let mut k1 = match first {
+        Some(k) => k,
+        None => match f(t, &y) {
+            Ok(k) => k,
+            Err(e) => return Err(unlocated(e, t, y)),
+        },
     };
     loop {
         let remaining = t1 - t;
@@ -325,5 +359,6 @@ where
             break;
         }
     }
-    Ok(y)
+    // A loop that stopped within `h_min` of `t1` ends at `t < t1`: its stage is not `f(t1, y)`.
+    Ok((y, (t == t1).then_some(k1)))
 }
