@@ -1,0 +1,51 @@
+//! Instructions per verified case, for `valgrind --tool=callgrind` (a figure that does not move
+//! with the machine's load): runs `CASES` of the `verify` bench's 16 cases (cycling; law (9),
+//! 20 s, every Theorem 1 claim, invariance and the horizon) with Dopri5 at `RTOL`
+//! (`atol = RTOL/100`, `max_step = 0.1`) and claims every `RECORD_DT`, and prints the accepted
+//! steps. `scripts/callgrind-verify.sh` subtracts the count with `CASES = 0` (start-up and
+//! the draw).
+//!
+//! `cargo run --release -p asmc-verify --example verify_instructions -- RTOL RECORD_DT CASES`
+use asmc_core::sim::Integrator;
+use asmc_verify::check::CheckConfig;
+use asmc_verify::{case::*, strategy::*};
+use proptest::strategy::{Strategy, ValueTree};
+use proptest::test_runner::TestRunner;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = "usage: verify_instructions RTOL RECORD_DT CASES";
+    let [rtol, record_dt, n] = args.as_slice() else {
+        eprintln!("{usage}");
+        std::process::exit(2);
+    };
+    let (Ok(rtol), Ok(record_dt), Ok(n)) = (
+        rtol.parse::<f64>(),
+        record_dt.parse::<f64>(),
+        n.parse::<usize>(),
+    ) else {
+        eprintln!("{usage}");
+        std::process::exit(2);
+    };
+    // The bench's draw (benches/verify.rs).
+    let strat = cases::<2, _>(
+        &CaseSpace::standard(),
+        leakage_gains::<2>(&LeakageGainSpace::informative()),
+    );
+    let mut runner = TestRunner::deterministic();
+    let cases: Vec<_> = (0..16)
+        .map(|_| strat.new_tree(&mut runner).unwrap().current())
+        .collect();
+    let cfg = CheckConfig::<f64, 2>::new(20.0, record_dt).with_integrator(Integrator::Dopri5 {
+        rtol,
+        atol: rtol / 100.0,
+        max_step: 0.1,
+    });
+    let (mut steps, mut held) = (0usize, 0usize);
+    for case in cases.iter().cycle().take(n) {
+        let r = verify_law9(case, &cfg).expect("a valid case");
+        steps += r.trajectory.steps;
+        held += r.trajectory.holds() as usize;
+    }
+    println!("{n} cases, {held} held, {steps} accepted steps");
+}
