@@ -24,7 +24,9 @@ fn alpha0(x: &V2) -> f64 {
     2.0 * x.norm()
 }
 
-fn model() -> FnModel<f64, fn(&V2) -> M2, fn(&V2) -> f64> {
+type Model = FnModel<f64, fn(&V2) -> M2, fn(&V2) -> f64>;
+
+fn model() -> Model {
     FnModel::new(phi as fn(&V2) -> M2, alpha0 as fn(&V2) -> f64, 0.5).unwrap()
 }
 

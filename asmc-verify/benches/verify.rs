@@ -41,7 +41,8 @@ fn accuracy(reference: &[TrajectoryReport], got: &[TrajectoryReport]) -> (f64, S
                 .max(a.worst_rhs.abs())
                 .max(f64::MIN_POSITIVE);
             let d = (a.worst_margin - b.worst_margin).abs() / scale;
-            if !(d <= rel) {
+            // A NaN error (a margin that is NaN on one side) counts as the worst.
+            if d > rel || d.is_nan() {
                 rel = d;
                 worst = format!("{} of case {i}", a.name);
             }
@@ -76,7 +77,10 @@ fn bench(c: &mut Criterion) {
             "{name}: against rtol 1e-11, max |margin - reference| / max(|lhs|, |rhs|) = {rel:.2e} ({worst}), claims whose verdict differs: {differ}"
         );
         assert_eq!(differ, 0, "{name}: verdicts differ from the reference");
-        assert!(rel < bound, "{name}: relative error {rel:e} >= {bound:e}");
+        assert!(
+            rel < bound,
+            "{name}: relative error {rel:e}, not below {bound:e}"
+        );
     }
     let mut g = c.benchmark_group("verify");
     g.throughput(Throughput::Elements(cases.len() as u64));

@@ -5,7 +5,10 @@
 //! steps. `scripts/callgrind-verify.sh` subtracts the count with `CASES = 0` (start-up and
 //! the draw).
 //!
-//! `cargo run --release -p asmc-verify --example verify_instructions -- RTOL RECORD_DT CASES`
+//! `cargo run --release -p asmc-verify --example verify_instructions -- RTOL RECORD_DT CASES [MODE]`
+//!
+//! `MODE`: `dense` (Dopri5 with dense output, `CheckConfig::dense_output`) or `segments` (steps
+//! ended at every record instant); default: `CheckConfig::new`'s.
 use asmc_core::sim::Integrator;
 use asmc_verify::check::CheckConfig;
 use asmc_verify::{case::*, strategy::*};
@@ -14,10 +17,14 @@ use proptest::test_runner::TestRunner;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: verify_instructions RTOL RECORD_DT CASES";
-    let [rtol, record_dt, n] = args.as_slice() else {
-        eprintln!("{usage}");
-        std::process::exit(2);
+    let usage = "usage: verify_instructions RTOL RECORD_DT CASES [dense|segments]";
+    let (rtol, record_dt, n, mode) = match args.as_slice() {
+        [r, d, n] => (r, d, n, None),
+        [r, d, n, m] if m == "dense" || m == "segments" => (r, d, n, Some(m == "dense")),
+        _ => {
+            eprintln!("{usage}");
+            std::process::exit(2);
+        }
     };
     let (Ok(rtol), Ok(record_dt), Ok(n)) = (
         rtol.parse::<f64>(),
@@ -36,15 +43,24 @@ fn main() {
     let cases: Vec<_> = (0..16)
         .map(|_| strat.new_tree(&mut runner).unwrap().current())
         .collect();
-    let cfg = CheckConfig::<f64, 2>::new(20.0, record_dt).with_integrator(Integrator::Dopri5 {
+    let mut cfg = CheckConfig::<f64, 2>::new(20.0, record_dt).with_integrator(Integrator::Dopri5 {
         rtol,
         atol: rtol / 100.0,
         max_step: 0.1,
     });
+    if let Some(dense) = mode {
+        cfg = cfg.with_dense_output(dense);
+    }
     let (mut steps, mut held) = (0usize, 0usize);
     for case in cases.iter().cycle().take(n) {
         let r = verify_law9(case, &cfg).expect("a valid case");
         steps += r.trajectory.steps;
+        if std::env::var_os("VERIFY_DEBUG").is_some() {
+            eprintln!(
+                "{} {} {}",
+                r.trajectory.stop_detail, r.trajectory.points, r.trajectory.t_reached
+            );
+        }
         held += r.trajectory.holds() as usize;
     }
     println!("{n} cases, {held} held, {steps} accepted steps");

@@ -137,6 +137,11 @@ pub struct CheckConfig<T: Real, const N: usize> {
     /// instead: `max_step = record_dt/8`) before it is reported: a stiff approach to a wall can
     /// fool the step-size control at loose tolerances into an exit the exact flow does not make.
     pub confirm_exits: bool,
+    /// Dopri5 with dense output ([`ContinuousConfig::dense_output`]): the claims' points are
+    /// interpolated inside the integrator's steps instead of ending a step at each. `false`
+    /// when absent from a file.
+    #[serde(default)]
+    pub dense_output: bool,
 }
 
 /// `max(v, k eps_T)`: a tolerance the scalar `T` can meet.
@@ -187,6 +192,7 @@ impl<T: Real, const N: usize> CheckConfig<T, N> {
             atol,
             rtol,
             confirm_exits: true,
+            dense_output: false,
         }
     }
     /// Checks (and monitors) invariance of `b`.
@@ -197,6 +203,11 @@ impl<T: Real, const N: usize> CheckConfig<T, N> {
     /// Sets the integrator.
     pub fn with_integrator(mut self, i: Integrator<T>) -> Self {
         self.integrator = i;
+        self
+    }
+    /// Sets [`dense_output`](Self::dense_output).
+    pub fn with_dense_output(mut self, dense: bool) -> Self {
+        self.dense_output = dense;
         self
     }
     /// Claims `||u|| <= u_max`.
@@ -385,6 +396,7 @@ where
         monitor,
         budget: asmc_core::sim::WorkBudget::default(),
         event_tolerance: c::<T>(asmc_core::sim::DEFAULT_EVENT_TOLERANCE),
+        dense_output: cfg.dense_output,
     };
     let mut obs = |s: &Sample<'_, T, N, P::State, C::State>| run.observe(plant, cert, s);
     let out = run_continuous(plant, ctrl, &mut obs, x0, &ccfg)?;

@@ -337,6 +337,14 @@ pub struct ContinuousConfig<T: Real, const N: usize> {
     /// Time tolerance (s) to which a stop event inside an integrator step is located.
     #[cfg_attr(feature = "serde", serde(default = "default_event_tolerance"))]
     pub event_tolerance: T,
+    /// Dopri5 with dense output: its steps are not ended at the record instants, which are
+    /// interpolated inside the steps by the pair's continuous extension (the 4th-order
+    /// interpolant of Hairer, Norsett and Wanner); events are located as without it. Taken
+    /// only with [`Integrator::Dopri5`] and a controller without discrete transitions
+    /// ([`FeedbackController::has_discrete_transitions`](crate::FeedbackController::has_discrete_transitions));
+    /// otherwise the steps end at the record instants. `false` when absent from a file.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub dense_output: bool,
 }
 
 impl<T: Real, const N: usize> ContinuousConfig<T, N> {
@@ -371,6 +379,7 @@ impl<T: Real, const N: usize> ContinuousConfig<T, N> {
             monitor: None,
             budget: WorkBudget::default(),
             event_tolerance: c(DEFAULT_EVENT_TOLERANCE),
+            dense_output: false,
         };
         cfg.check()?;
         Ok(cfg)

@@ -7,6 +7,8 @@ use super::locate::{locate, Halt, Probe};
 use crate::real::{c, Real};
 use crate::state::StateSpace;
 
+pub(crate) mod dense;
+
 /// The method's settings.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Settings<T> {
@@ -16,7 +18,7 @@ pub(crate) struct Settings<T> {
 }
 
 /// Dormand & Prince (1980) coefficients.
-struct Tableau<T> {
+pub(super) struct Tableau<T> {
     a21: T,
     a3: (T, T),
     a4: (T, T, T),
@@ -31,17 +33,17 @@ struct Tableau<T> {
 }
 
 /// A trial step's stages `k3..k7` and its 5th-order solution.
-struct Trial<S> {
-    k3: S,
-    k4: S,
-    k5: S,
-    k6: S,
-    y_new: S,
-    k7: S,
+pub(super) struct Trial<S> {
+    pub k3: S,
+    pub k4: S,
+    pub k5: S,
+    pub k6: S,
+    pub y_new: S,
+    pub k7: S,
 }
 
 impl<T: Real> Tableau<T> {
-    fn new() -> Self {
+    pub(super) fn new() -> Self {
         Self {
             a21: c(1.0 / 5.0),
             a3: (c(3.0 / 40.0), c(9.0 / 40.0)),
@@ -79,7 +81,7 @@ impl<T: Real> Tableau<T> {
     }
 
     /// One step of length `hs` from `(t, y)` with first stage `k1`, ending at `t_new`.
-    fn trial<S: StateSpace<T>, E, F: FnMut(T, &S) -> Result<S, E>>(
+    pub(super) fn trial<S: StateSpace<T>, E, F: FnMut(T, &S) -> Result<S, E>>(
         &self,
         f: &mut F,
         t: T,
@@ -135,7 +137,7 @@ impl<T: Real> Tableau<T> {
     }
 
     /// The scaled RMS norm of the error estimate `err = h sum e_i k_i` of a trial from `y`.
-    fn error_norm<S: StateSpace<T>>(
+    pub(super) fn error_norm<S: StateSpace<T>>(
         &self,
         y: &S,
         k1: &S,
@@ -163,7 +165,7 @@ impl<T: Real> Tableau<T> {
 }
 
 /// The next step over this one after a rejection with error norm `en` (`> 1`, or not finite).
-fn shrink_factor<T: Real>(en: T, finite: bool) -> T {
+pub(super) fn shrink_factor<T: Real>(en: T, finite: bool) -> T {
     if finite {
         (c::<T>(0.9) * en.powf(c::<T>(-0.2))).max(c::<T>(0.1))
     } else {
@@ -172,7 +174,7 @@ fn shrink_factor<T: Real>(en: T, finite: bool) -> T {
 }
 
 /// The next step over this one after an acceptance with error norm `en <= 1`: at most 5 times.
-fn grow_factor<T: Real>(en: T) -> T {
+pub(super) fn grow_factor<T: Real>(en: T) -> T {
     if en == T::zero() {
         c::<T>(5.0)
     } else {

@@ -2,7 +2,8 @@
 //!
 //! ```text
 //! campaign verify  [--law 9|21] [--cases 2000] [--seed S] [--rtol 1e-7] [--atol RTOL/100]
-//!                  [--record-dt 0.02] [--threads T] [--shard K/N | --merge FILE...]
+//!                  [--record-dt 0.02] [--max-step RECORD_DT] [--points dense|segments]
+//!                  [--threads T] [--shard K/N | --merge FILE...]
 //! campaign falsify [--family narrow_barrier|strong_leakage|slow_sampling]
 //!                  [--method falsifier|random] [--searches 50] [--seed 0] [--budget 300]
 //!                  [--threads T] [--shard K/N | --merge FILE...]
@@ -97,6 +98,13 @@ struct VerifyArgs {
     /// Spacing of the checked points (s).
     #[arg(long, default_value_t = 0.02, conflicts_with = "merge")]
     record_dt: f64,
+    /// Dopri5's largest step (s); default: the spacing of the checked points.
+    #[arg(long, conflicts_with = "merge")]
+    max_step: Option<f64>,
+    /// How the checked points are reached: dense (interpolated inside Dopri5's steps by its
+    /// continuous extension) or segments (a step ends at each); default: CheckConfig::new's.
+    #[arg(long, value_parser = ["dense", "segments"], conflicts_with = "merge")]
+    points: Option<String>,
     #[command(flatten)]
     sharding: Sharding,
 }
@@ -220,6 +228,11 @@ fn main() -> ExitCode {
                 rtol: a.rtol,
                 atol: a.atol.unwrap_or_else(|| hundredth(a.rtol)),
                 record_dt: a.record_dt,
+                max_step: a.max_step.unwrap_or(a.record_dt),
+                dense_output: a.points.as_deref().map_or_else(
+                    || asmc_verify::check::CheckConfig::<f64, 2>::new(20.0, 0.1).dense_output,
+                    |p| p == "dense",
+                ),
             });
             let bad = s.as_ref().and_then(|s| {
                 if !(s.rtol > 0.0 && s.atol > 0.0 && s.rtol.is_finite() && s.atol.is_finite()) {
@@ -232,6 +245,8 @@ fn main() -> ExitCode {
                         "--record-dt {}: must be finite and > 0",
                         s.record_dt
                     ))
+                } else if !(s.max_step > 0.0 && s.max_step.is_finite()) {
+                    Some(format!("--max-step {}: must be finite and > 0", s.max_step))
                 } else {
                     None
                 }

@@ -25,6 +25,11 @@ pub struct VerifySettings {
     pub atol: f64,
     /// Spacing of the checked points (s).
     pub record_dt: f64,
+    /// Dopri5's largest step (s).
+    pub max_step: f64,
+    /// Whether the checked points are interpolated inside Dopri5's steps
+    /// (`CheckConfig::dense_output`) rather than ending a step.
+    pub dense_output: bool,
 }
 
 /// One claim of one case.
@@ -138,11 +143,13 @@ pub fn run(s: &VerifySettings, items: &[usize], threads: usize) -> Result<Vec<St
     let Some(&last) = items.iter().max() else {
         return Ok(vec![]);
     };
-    let base = CheckConfig::<f64, 2>::new(20.0, s.record_dt).with_integrator(Integrator::Dopri5 {
-        rtol: s.rtol,
-        atol: s.atol,
-        max_step: s.record_dt,
-    });
+    let base = CheckConfig::<f64, 2>::new(20.0, s.record_dt)
+        .with_integrator(Integrator::Dopri5 {
+            rtol: s.rtol,
+            atol: s.atol,
+            max_step: s.max_step,
+        })
+        .with_dense_output(s.dense_output);
     let space = CaseSpace::standard();
     let lines = match s.law.as_str() {
         "9" => {
