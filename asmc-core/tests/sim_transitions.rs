@@ -1,4 +1,5 @@
-//! The continuous simulator's evaluations: a controller without discrete transitions
+//! The continuous simulator's evaluations with its steps ended at every record instant
+//! (`ContinuousConfig::dense_output` false): a controller without discrete transitions
 //! (`FeedbackController::has_discrete_transitions` false) is not evaluated after each accepted
 //! step, and Dopri5's first stage is carried across record instants (first-same-as-last); both
 //! leave the run bit for bit as it was, with fewer evaluations.
@@ -120,6 +121,8 @@ where
         atol: rtol * 1e-2,
         max_step: 0.1,
     };
+    // Steps ended at every record instant (tests/sim_dense.rs has the dense output's runs).
+    cfg.dense_output = false;
     let mut rec = Vec::new();
     let mut obs = |s: &Sample<'_, f64, 2, (V2, V2), C::State>| {
         let mut v = vec![s.t.to_bits()];

@@ -167,8 +167,9 @@ pub(crate) fn claim_tolerances<T: Real>() -> (f64, f64) {
 
 impl<T: Real, const N: usize> CheckConfig<T, N> {
     /// `t_end`, claims every `record_dt`, Dopri5 (`rtol = 1e-7`, `atol = 1e-9`; for `f32`
-    /// `100 eps` and `10 eps`), inequality tolerances by scalar: `atol = 1e-9`, `rtol = 1e-6`
-    /// for `f64`, `1e-5` and `1e-4` for `f32`.
+    /// `100 eps` and `10 eps`; `max_step = record_dt`) with dense output
+    /// ([`dense_output`](Self::dense_output)), inequality tolerances by scalar: `atol = 1e-9`,
+    /// `rtol = 1e-6` for `f64`, `1e-5` and `1e-4` for `f32`.
     ///
     /// ```
     /// use asmc_verify::check::CheckConfig;
@@ -192,7 +193,7 @@ impl<T: Real, const N: usize> CheckConfig<T, N> {
             atol,
             rtol,
             confirm_exits: true,
-            dense_output: false,
+            dense_output: true,
         }
     }
     /// Checks (and monitors) invariance of `b`.

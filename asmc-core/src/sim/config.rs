@@ -325,7 +325,8 @@ pub struct ContinuousConfig<T: Real, const N: usize> {
     pub t0: T,
     /// End time.
     pub t_end: T,
-    /// Observation period (the integrator also stops at these instants).
+    /// Observation period (the integrator also ends a step at these instants, unless it
+    /// interpolates them: [`dense_output`](Self::dense_output)).
     pub record_dt: T,
     /// Integrator.
     pub integrator: Integrator<T>,
@@ -349,8 +350,9 @@ pub struct ContinuousConfig<T: Real, const N: usize> {
 
 impl<T: Real, const N: usize> ContinuousConfig<T, N> {
     /// From 0 to `t_end`, recording every `record_dt`, Dopri5 with `rtol = 1e-8` (in `f32`,
-    /// `100 f32::EPSILON`, the smallest allowed), `atol = 1e-10` and `max_step = record_dt`, the
-    /// default [`WorkBudget`] and event tolerance.
+    /// `100 f32::EPSILON`, the smallest allowed), `atol = 1e-10` and `max_step = record_dt`,
+    /// with dense output ([`dense_output`](Self::dense_output)), the default [`WorkBudget`] and
+    /// event tolerance.
     ///
     /// `Err` for a non-finite or non-positive `t_end` or `record_dt`, a `record_dt` that cannot
     /// advance time at `t_end`, or more than [`DEFAULT_MAX_SAMPLES`] record instants.
@@ -379,7 +381,7 @@ impl<T: Real, const N: usize> ContinuousConfig<T, N> {
             monitor: None,
             budget: WorkBudget::default(),
             event_tolerance: c(DEFAULT_EVENT_TOLERANCE),
-            dense_output: false,
+            dense_output: true,
         };
         cfg.check()?;
         Ok(cfg)

@@ -593,7 +593,8 @@ where
 /// shorten the step; reaching it at an accepted point stops the run. A barrier is therefore a
 /// stop in this mode whatever the policy: in continuous time the theory says it is never
 /// reached, and restarting (Remark 8) is a remedy for sampled loops. Observations at
-/// `t0 + k record_dt`.
+/// `t0 + k record_dt`: the ends of Dopri5's steps, or with dense output
+/// ([`ContinuousConfig::dense_output`]) interpolated inside them.
 ///
 /// Requires a plant with a memoryless input ([`Plant::memoryless_input`]).
 pub fn run_continuous<T, const N: usize, P, C, O>(

@@ -15,7 +15,9 @@
 //! Continuous mode ([`ContinuousSimulator`], [`run_continuous`]): the controller is evaluated at
 //! every integrator stage and its states are integrated with the plant's; discrete transitions
 //! (phase switches, restarts) are taken after every accepted step; the observer sees the loop at
-//! the record instants `t_k = t0 + k record_dt`, where the integrator also stops.
+//! the record instants `t_k = t0 + k record_dt`, interpolated inside Dopri5's steps for a
+//! controller without discrete transitions (dense output, `ContinuousConfig::dense_output`)
+//! or else where the integrator also stops.
 //!
 //! In both modes a [`BoxMonitor`] may check the output after every integrator step, and the
 //! step-size memory of the adaptive integrator ([`Integrator::Dopri5`]) is carried from one
