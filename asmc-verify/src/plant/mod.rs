@@ -22,6 +22,7 @@ mod constraint_box;
 mod perturbation;
 mod random_plant;
 mod regressor;
+mod sine;
 
 pub use constraint_box::BoxParams;
 pub use perturbation::{InputGainParams, PerturbationParams, Sinusoid};

@@ -2,6 +2,7 @@
 //! Assumption 1 requires (`||alpha|| <= max(alpha0(x), 1) alpha_bar`) by construction, and the
 //! input gain `beta(x, t) in [beta_lo, beta_hi]`.
 
+use super::sine::sin;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
@@ -81,7 +82,7 @@ impl<const N: usize> PerturbationParams<N> {
         let r = SVector::<f64, N>::from_fn(|i, _| {
             self.terms
                 .iter()
-                .map(|k| k.amp[i] * (k.freq * t + k.phase[i] + k.coupling * x[i]).sin())
+                .map(|k| k.amp[i] * sin(k.freq * t + k.phase[i] + k.coupling * x[i]))
                 .sum()
         });
         r * (self.alpha_bar * level.clamp(0.0, 1.0) * h / r_norm)
@@ -109,7 +110,7 @@ impl InputGainParams {
     #[inline]
     pub fn eval<const N: usize>(&self, x: &SVector<f64, N>, t: f64) -> f64 {
         let x0 = if N > 0 { x[0] } else { 0.0 };
-        let s = 0.5 * (1.0 + (self.freq * t + self.phase + self.coupling * x0).sin());
+        let s = 0.5 * (1.0 + sin(self.freq * t + self.phase + self.coupling * x0));
         self.beta_lo + (self.beta_hi - self.beta_lo) * s
     }
 }

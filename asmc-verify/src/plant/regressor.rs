@@ -1,6 +1,7 @@
 //! The known regressor `Phi(x)` of the random plant (1), invertible with a bounded condition
 //! number by construction, and its per-thread memo.
 
+use super::sine::sin;
 use crate::memo::{memoised, Key, Memo};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -55,7 +56,7 @@ impl<const N: usize> RegressorParams<N> {
     pub fn eval_uncached(&self, x: &SVector<f64, N>) -> SMatrix<f64, N, N> {
         let k = self.r / N as f64;
         let m = SMatrix::<f64, N, N>::from_fn(|i, j| {
-            let a = (self.coupling[(i, j)] * x[j] + self.phase[(i, j)]).sin();
+            let a = sin(self.coupling[(i, j)] * x[j] + self.phase[(i, j)]);
             if i == j {
                 1.0 + k * a
             } else {
