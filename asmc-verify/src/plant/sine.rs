@@ -11,10 +11,13 @@
 //! of the plant's: its phases, frequencies and horizon keep them below a few hundred) and
 //! non-finite ones go to `f64::sin`.
 
+// The constants as fdlibm prints them (21 significant digits; each is the f64 it names).
+#![allow(clippy::excessive_precision)]
+
 /// `pi/2` to 33 bits, its next 53 bits, and `2/pi`.
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
 const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
-const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-1;
+const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
 /// The next parts of `pi/2` (33 bits each) and their tails.
 const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
 const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
