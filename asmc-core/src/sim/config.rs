@@ -325,7 +325,8 @@ pub struct ContinuousConfig<T: Real, const N: usize> {
     pub t0: T,
     /// End time.
     pub t_end: T,
-    /// Observation period (the integrator also stops at these instants).
+    /// Observation period (the integrator also ends a step at these instants, unless it
+    /// interpolates them: [`dense_output`](Self::dense_output)).
     pub record_dt: T,
     /// Integrator.
     pub integrator: Integrator<T>,
@@ -337,12 +338,21 @@ pub struct ContinuousConfig<T: Real, const N: usize> {
     /// Time tolerance (s) to which a stop event inside an integrator step is located.
     #[cfg_attr(feature = "serde", serde(default = "default_event_tolerance"))]
     pub event_tolerance: T,
+    /// Dopri5 with dense output: its steps are not ended at the record instants, which are
+    /// interpolated inside the steps by the pair's continuous extension (the 4th-order
+    /// interpolant of Hairer, Norsett and Wanner); events are located as without it. Taken
+    /// only with [`Integrator::Dopri5`] and a controller without discrete transitions
+    /// ([`FeedbackController::has_discrete_transitions`](crate::FeedbackController::has_discrete_transitions));
+    /// otherwise the steps end at the record instants. `false` when absent from a file.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub dense_output: bool,
 }
 
 impl<T: Real, const N: usize> ContinuousConfig<T, N> {
     /// From 0 to `t_end`, recording every `record_dt`, Dopri5 with `rtol = 1e-8` (in `f32`,
-    /// `100 f32::EPSILON`, the smallest allowed), `atol = 1e-10` and `max_step = record_dt`, the
-    /// default [`WorkBudget`] and event tolerance.
+    /// `100 f32::EPSILON`, the smallest allowed), `atol = 1e-10` and `max_step = record_dt`,
+    /// with dense output ([`dense_output`](Self::dense_output)), the default [`WorkBudget`] and
+    /// event tolerance.
     ///
     /// `Err` for a non-finite or non-positive `t_end` or `record_dt`, a `record_dt` that cannot
     /// advance time at `t_end`, or more than [`DEFAULT_MAX_SAMPLES`] record instants.
@@ -371,6 +381,7 @@ impl<T: Real, const N: usize> ContinuousConfig<T, N> {
             monitor: None,
             budget: WorkBudget::default(),
             event_tolerance: c(DEFAULT_EVENT_TOLERANCE),
+            dense_output: true,
         };
         cfg.check()?;
         Ok(cfg)

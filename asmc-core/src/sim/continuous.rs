@@ -2,7 +2,9 @@
 //! [`run_continuous`].
 
 use super::config::ContinuousConfig;
-use super::integrate::{integrate_segment, Segment, StepStats};
+use super::dopri5;
+use super::integrate::{integrate_segment, Integrator, Segment, StepStats};
+use super::locate::Halt;
 use super::monitor::{output_checked, BoxMonitor};
 use super::observe::{Observer, ObserverRef, Sample};
 use super::progress::{self, GridLoop, Progress, Status};
@@ -12,6 +14,9 @@ use crate::error::ParamError;
 use crate::plant::Plant;
 use crate::real::{to_f64, Real};
 use nalgebra::SVector;
+
+mod dense_run;
+use dense_run::JointPoint;
 
 /// The true output and the controller's evaluation at one accepted point.
 type Evaluated<T, const N: usize, S> = (SVector<T, N>, Evaluation<T, N, S>);
@@ -85,7 +90,20 @@ where
     /// The evaluation made after the last accepted step, with its time: at a record instant
     /// already, so it is reused there rather than evaluated twice (transitions are idempotent).
     at_step_end: Option<(T, Evaluated<T, N, C::State>)>,
+    /// Dopri5's last stage of the last segment, `f` at its end: the time, the controller state
+    /// it was evaluated with and the stage. The next segment starts from it when it starts
+    /// there with that controller state (first-same-as-last across record instants).
+    carried_stage: Option<CarriedStage<T, P::State, C::State>>,
+    /// Dopri5's settings when the run uses dense output
+    /// ([`ContinuousConfig::dense_output`], a Dopri5 run, a controller without transitions).
+    dense: Option<dopri5::Settings<T>>,
+    /// With dense output, where the integrator is (at or after the pending record instant).
+    dense_point: Option<JointPoint<T, P::State, C::State>>,
 }
+
+/// The stage `f(t, (plant, controller))` at a segment's end, with its time and controller
+/// state.
+type CarriedStage<T, PS, CS> = (T, CS, (PS, CS));
 
 /// Evaluates the controller at an accepted point `(t, plant, controller)`, with the true
 /// output, taking its discrete transitions.
@@ -105,6 +123,56 @@ where
     let x = output_checked(plant, monitor, t, ps)?;
     let ev = ctrl.evaluate(t, &x, cs).map_err(Stop::Controller)?;
     Ok((x, ev))
+}
+
+/// [`integrate_segment`] over `[t0, t1]`, with Dopri5's first stage `first` (`f(t0, y0)`,
+/// carried from the previous segment) and its last stage returned for the next one; the other
+/// methods integrate as [`integrate_segment`] does and carry nothing.
+#[allow(clippy::too_many_arguments)]
+fn integrate_carrying<T, S, E, F, A, K>(
+    seg: &Segment<'_, T>,
+    t0: T,
+    t1: T,
+    y0: S,
+    first: Option<S>,
+    h_hint: &mut T,
+    stats: &mut StepStats,
+    f: &mut F,
+    after: &mut A,
+    check: &mut K,
+) -> Result<(S, Option<S>), Halt<T, S, E>>
+where
+    T: Real,
+    S: crate::state::StateSpace<T>,
+    E: From<super::IntegrationLimit>,
+    F: FnMut(T, &S) -> Result<S, E>,
+    A: FnMut(T, &mut S) -> Result<bool, E>,
+    K: FnMut(T, &S) -> Result<(), E>,
+{
+    match *seg.method {
+        Integrator::Dopri5 {
+            rtol,
+            atol,
+            max_step,
+        } if t1 - t0 > T::zero() => dopri5::integrate_carrying(
+            seg,
+            dopri5::Settings {
+                rtol,
+                atol,
+                max_step,
+            },
+            t0,
+            t1,
+            y0,
+            first,
+            h_hint,
+            stats,
+            f,
+            after,
+            check,
+        ),
+        _ => integrate_segment(seg, t0, t1, y0, h_hint, stats, f, after, check).map(|y| (y, None)),
+    }
 }
 
 impl<'a, T, const N: usize, P, C, O> ContinuousSimulator<'a, T, N, P, C, O>
@@ -142,6 +210,22 @@ where
             plant_state: x0,
             ctrl_state: None,
             at_step_end: None,
+            carried_stage: None,
+            dense: match cfg.integrator {
+                Integrator::Dopri5 {
+                    rtol,
+                    atol,
+                    max_step,
+                } if cfg.dense_output && !ctrl.has_discrete_transitions() => {
+                    Some(dopri5::Settings {
+                        rtol,
+                        atol,
+                        max_step,
+                    })
+                }
+                _ => None,
+            },
+            dense_point: None,
         };
         let t = cfg.t0;
         sim.observer.start(t, &sim.plant_state);
@@ -196,6 +280,7 @@ where
                 evaluate_at(plant, ctrl, monitor, t, &self.plant_state, cs).map_err(|s| (s, t))?
             }
         };
+        let transition = ev.state != *cs;
         *cs = ev.state;
         let flow = self.observer.observe(&Sample {
             t,
@@ -213,17 +298,35 @@ where
             return Err((Stop::Completed, t));
         }
         let t_next = self.progress.grid_time(k + 1);
+        if let Some(set) = self.dense {
+            if transition {
+                // The record's evaluation changed the state, although the controller declares
+                // no transitions: integrate on from the record instant, as the state now is.
+                self.dense_point = None;
+            }
+            return self.advance_dense(&set, t, t_next, cs);
+        }
         let at_step_end = &mut self.at_step_end;
+        // Without discrete transitions there is nothing to take after a step: the record
+        // instants evaluate on their own (the same values; the step's end was already checked
+        // by its last stage, which evaluates the same law at the same point).
+        let transitions = ctrl.has_discrete_transitions();
         let seg = Segment {
             method: &self.cfg.integrator,
             max_steps: self.cfg.budget.max_steps,
             event_tol: Some(self.cfg.event_tolerance),
         };
-        let integrated = integrate_segment(
+        let first = self
+            .carried_stage
+            .take()
+            .filter(|(tc, cc, _)| *tc == t && cc == cs)
+            .map(|(_, _, k)| k);
+        let integrated = integrate_carrying(
             &seg,
             t,
             t_next,
             (self.plant_state.clone(), *cs),
+            first,
             &mut self.progress.h,
             &mut self.progress.stats,
             &mut |tt, s: &(P::State, C::State)| {
@@ -236,6 +339,9 @@ where
             },
             // Discrete transitions (phase switches, restarts) are taken after every step.
             &mut |tt, s: &mut (P::State, C::State)| {
+                if !transitions {
+                    return Ok(false);
+                }
                 let (x, ev) = evaluate_at(plant, ctrl, monitor, tt, &s.0, &s.1)?;
                 // Report a change only when a transition was taken, so that Dopri5 keeps its
                 // first-same-as-last stage otherwise.
@@ -249,7 +355,7 @@ where
                 evaluate_at(plant, ctrl, monitor, tt, &s.0, &s.1).map(|_| ())
             },
         );
-        let (ps, next_cs) = match integrated {
+        let ((ps, next_cs), last_stage) = match integrated {
             Ok(r) => r,
             Err(halt) => {
                 // Stopped inside the segment: at the located point.
@@ -261,6 +367,7 @@ where
         };
         self.plant_state = ps;
         *cs = next_cs;
+        self.carried_stage = last_stage.map(|k| (t_next, next_cs, k));
         self.progress.k = k + 1;
         self.progress.t = t_next;
         Ok(())
@@ -350,7 +457,8 @@ where
 /// shorten the step; reaching it at an accepted point stops the run. A barrier is therefore a
 /// stop in this mode whatever the policy: in continuous time the theory says it is never
 /// reached, and restarting (Remark 8) is a remedy for sampled loops. Observations at
-/// `t0 + k record_dt`.
+/// `t0 + k record_dt`: the ends of Dopri5's steps, or with dense output
+/// ([`ContinuousConfig::dense_output`]) interpolated inside them.
 ///
 /// Requires a plant with a memoryless input ([`Plant::memoryless_input`]).
 pub fn run_continuous<T, const N: usize, P, C, O>(
