@@ -27,6 +27,14 @@ pub enum OutputRateError {
     Lost(#[from] OutputLost),
 }
 
+/// Why a plant gives no closed-form flow ([`Plant::exact_flow`]) in its current mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("no exact flow: {reason}")]
+pub struct NoExactFlow {
+    /// Why, in words.
+    pub reason: &'static str,
+}
+
 /// A continuous plant driven by a held command.
 ///
 /// The state holds everything the truth needs, including the command currently applied (the
@@ -70,6 +78,28 @@ pub trait Plant<T: Real, const N: usize> {
     fn output_rate(&self, t: T, state: &Self::State) -> Result<SVector<T, N>, OutputRateError> {
         let _ = (t, state);
         Err(OutputRateError::NotProvided)
+    }
+    /// Moves `state` from `t0` to `t1` along [`Plant::derivative`] in closed form: the exact
+    /// flow of a segment with the latched command held and no internal event inside
+    /// `(t0, t1)` (the simulator splits segments at [`Plant::next_event`]), what
+    /// [`Integrator::ExactFlow`](crate::sim::Integrator::ExactFlow) uses instead of integrator
+    /// steps. Only the continuous part moves; the discrete part stays as it is.
+    ///
+    /// It must be a flow: `flow(t1, t2) o flow(t0, t1) = flow(t0, t2)` up to round-off, exact
+    /// at any `t` inside a segment (event location evaluates it there), and its answer to
+    /// "is there one" must not depend on the span or the state (a simulator asks once before a
+    /// run, with `t1 = t0` at the initial state, and refuses the run with a [`ParamError`]
+    /// naming `integrator` if the answer is `Err`).
+    ///
+    /// The default, and a plant or a mode of one without a closed form: [`NoExactFlow`]
+    /// (never a silent fallback to a numerical integration).
+    ///
+    /// [`ParamError`]: crate::ParamError
+    fn exact_flow(&self, t0: T, t1: T, state: &mut Self::State) -> Result<(), NoExactFlow> {
+        let _ = (t0, t1, state);
+        Err(NoExactFlow {
+            reason: "the plant does not implement Plant::exact_flow",
+        })
     }
     /// Whether the command acts without memory, so that a continuous-time controller may call
     /// [`Plant::apply_command`] inside every integrator stage. False for an input delay.

@@ -142,6 +142,24 @@ impl From<PolicyArg> for BarrierPolicy {
     }
 }
 
+/// How a run integrates its hold intervals (`--integrator`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum IntegratorArg {
+    /// Fixed-step RK4 (`--steps-per-hold` steps per hold, 4 by default).
+    Rk4,
+    /// The plant's closed-form flow (the `gain` actuator only).
+    Exact,
+}
+
+impl From<IntegratorArg> for crate::run::HoldIntegrator {
+    fn from(a: IntegratorArg) -> Self {
+        match a {
+            IntegratorArg::Rk4 => crate::run::HoldIntegrator::Rk4,
+            IntegratorArg::Exact => crate::run::HoldIntegrator::Exact,
+        }
+    }
+}
+
 /// `on` or `off` (`--noise`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum OnOff {
@@ -270,6 +288,10 @@ pub struct FormationArgs {
     /// RK4 steps per hold interval, 1 to 4096 [default: 4]
     #[arg(long, value_name = "N")]
     pub steps_per_hold: Option<u32>,
+    /// How each hold interval is integrated: rk4 (with --steps-per-hold) or exact (the
+    /// plant's closed-form flow, `gain` actuator only) [default: rk4]
+    #[arg(long, value_enum, ignore_case = true)]
+    pub integrator: Option<IntegratorArg>,
     /// Write the trace as CSV
     #[arg(long, value_name = "FILE", value_parser = NonEmptyStringValueParser::new())]
     pub csv: Option<String>,

@@ -101,6 +101,9 @@ impl FormationRun {
                 .map_err(|e| format!("--steps-per-hold: {e}"))?;
             spec.steps_per_hold = Some(n);
         }
+        if let Some(m) = a.integrator {
+            spec.integrator = m.into();
+        }
         spec.validate()
             .map_err(|e| format!("run settings (--t-end, --fs or the scenario's `run`): {e}"))?;
         Ok(Self {

@@ -39,6 +39,30 @@ pub struct RunSpec {
     /// `--steps-per-hold` option); not written to a report when `None`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub steps_per_hold: Option<u32>,
+    /// How each hold interval is integrated: RK4 with [`steps_per_hold`](Self::steps_per_hold)
+    /// steps (the default, not written to a report) or the plant's exact flow (the `gain`
+    /// actuator only; the `--integrator exact` option).
+    #[serde(default, skip_serializing_if = "HoldIntegrator::is_rk4")]
+    pub integrator: HoldIntegrator,
+}
+
+/// How a run integrates its hold intervals ([`RunSpec::integrator`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HoldIntegrator {
+    /// Fixed-step RK4, [`RunSpec::rk4_steps_per_hold`] steps per hold.
+    #[default]
+    Rk4,
+    /// The plant's closed-form flow ([`Integrator::ExactFlow`]): exact up to round-off, for
+    /// the `gain` actuator (the lag modes have none and are refused, naming `integrator`).
+    Exact,
+}
+
+impl HoldIntegrator {
+    /// Whether this is the default, [`HoldIntegrator::Rk4`].
+    pub fn is_rk4(&self) -> bool {
+        *self == HoldIntegrator::Rk4
+    }
 }
 
 /// RK4 steps per hold interval of a run whose spec does not say: 4 (step `1 / (4 fs)`).
@@ -80,6 +104,7 @@ impl RunSpec {
             noise_std: NOISE_STD,
             plant: None,
             steps_per_hold: None,
+            integrator: HoldIntegrator::Rk4,
         }
     }
 
@@ -94,6 +119,13 @@ impl RunSpec {
     pub fn validate(&self) -> Result<(), ParamError> {
         if let Some(n) = self.steps_per_hold {
             check_steps_per_hold(n)?;
+            if self.integrator == HoldIntegrator::Exact {
+                return Err(ParamError::new(
+                    "steps_per_hold",
+                    f64::from(n),
+                    "not set with the exact flow (integrator = exact takes no steps)",
+                ));
+            }
         }
         asmc_core::validate::positive("t_end", self.t_end)?;
         asmc_core::validate::positive("fs", self.fs)?;
@@ -247,8 +279,11 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     spec: &RunSpec,
 ) -> Result<RunResult, ParamError> {
     let mut cfg = SampledConfig::<T, 2>::new(c(spec.t_end), c(spec.fs))?;
-    cfg.integrator = Integrator::Rk4 {
-        max_step: c(1.0 / (f64::from(spec.rk4_steps_per_hold()) * spec.fs)),
+    cfg.integrator = match spec.integrator {
+        HoldIntegrator::Rk4 => Integrator::Rk4 {
+            max_step: c(1.0 / (f64::from(spec.rk4_steps_per_hold()) * spec.fs)),
+        },
+        HoldIntegrator::Exact => Integrator::ExactFlow,
     };
     cfg.monitor = BoxMonitor::new(plant.box_lower(), plant.box_upper()).ok();
     let mut sensor = if spec.noise {

@@ -192,6 +192,7 @@ impl ScenarioFile {
             noise_std: self.run.noise_std,
             plant: Some(self.plant),
             steps_per_hold: None,
+            integrator: crate::run::HoldIntegrator::Rk4,
         }
     }
 

@@ -122,6 +122,16 @@ impl<T: Real, const N: usize> SampledConfig<T, N> {
         positive("fs", self.fs)?;
         let grid = Grid::check(self.t0, self.t_end, "fs", self.fs, T::one() / self.fs)?;
         check_monitor(&self.monitor)?;
+        if self.integrator == Integrator::ExactFlow
+            && self.update != ControllerUpdate::ForwardEuler
+        {
+            return Err(ParamError::new(
+                "integrator",
+                "ExactFlow",
+                "a method that integrates the controller's states too: the exact flow moves the \
+                 plant alone (ControllerUpdate::ForwardEuler only)",
+            ));
+        }
         grid.check_work(&self.budget, &self.integrator, self.event_tolerance)
     }
 }
@@ -270,6 +280,7 @@ impl<T: Real> Grid<T> {
             ));
         }
         let (max_step, name) = match *m {
+            Integrator::ExactFlow => return self.check_flows(budget),
             Integrator::Rk4 { max_step } => (max_step, "max_step"),
             Integrator::Dopri5 {
                 rtol,
@@ -294,6 +305,7 @@ impl<T: Real> Grid<T> {
         let per_interval = match m {
             Integrator::Rk4 { .. } => (to_f64(self.dt) / to_f64(max_step)).ceil().max(1.0),
             Integrator::Dopri5 { .. } => to_f64(self.dt) / to_f64(max_step),
+            Integrator::ExactFlow => 1.0,
         };
         let steps = per_interval * (self.instants - 1.0).max(1.0);
         if !(steps <= budget.max_steps as f64) {
@@ -306,6 +318,28 @@ impl<T: Real> Grid<T> {
                     short(self.t0),
                     short(self.t_end),
                     Short(steps.ceil())
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl<T: Real> Grid<T> {
+    /// [`Integrator::ExactFlow`]'s work: one flow (counted as a step) per interval, plus one per
+    /// plant event, which cannot be predicted; the interval count is checked against the budget.
+    fn check_flows(&self, budget: &WorkBudget) -> Result<(), ParamError> {
+        let flows = (self.instants - 1.0).max(1.0);
+        if !(flows <= budget.max_steps as f64) {
+            return Err(ParamError::new(
+                "integrator",
+                "ExactFlow",
+                format_args!(
+                    "at most budget.max_steps = {} flows from t0 = {} to t_end = {} (this needs {})",
+                    Short(budget.max_steps as f64),
+                    short(self.t0),
+                    short(self.t_end),
+                    Short(flows.ceil())
                 ),
             ));
         }
@@ -385,6 +419,14 @@ impl<T: Real, const N: usize> ContinuousConfig<T, N> {
             self.record_dt,
         )?;
         check_monitor(&self.monitor)?;
+        if self.integrator == Integrator::ExactFlow {
+            return Err(ParamError::new(
+                "integrator",
+                "ExactFlow",
+                "a numerical method (Rk4 or Dopri5): a continuous-time run integrates the \
+                 controller's states, which have no closed-form flow",
+            ));
+        }
         grid.check_work(&self.budget, &self.integrator, self.event_tolerance)
     }
 }

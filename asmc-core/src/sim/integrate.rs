@@ -35,6 +35,14 @@ pub enum Integrator<T: Real> {
         /// Largest step.
         max_step: T,
     },
+    /// The plant's closed-form flow over each segment between events
+    /// ([`Plant::exact_flow`](crate::Plant::exact_flow)): no integrator steps, exact up to
+    /// round-off, one flow (counted as one accepted step) per segment. Sampled runs only,
+    /// with [`ControllerUpdate::ForwardEuler`](super::ControllerUpdate::ForwardEuler), over a
+    /// plant (in a mode) that has a closed form: anything else is refused before a run with a
+    /// [`ParamError`](crate::ParamError) naming `integrator`; [`integrate`], which has no
+    /// plant, stops at once with [`IntegrationLimit::NoExactFlow`].
+    ExactFlow,
 }
 
 /// Counters of one integration.
@@ -84,6 +92,16 @@ pub enum IntegrationLimit {
         t: f64,
         /// Steps attempted when it stopped.
         steps: usize,
+    },
+    /// The method is [`Integrator::ExactFlow`] and what is integrated has no closed-form flow:
+    /// [`integrate`]'s `f` alone (it has no plant), or a plant whose
+    /// [`Plant::exact_flow`](crate::Plant::exact_flow) refused a segment after accepting the
+    /// run.
+    NoExactFlow {
+        /// Time reached.
+        t: f64,
+        /// Why, in words.
+        reason: &'static str,
     },
 }
 
@@ -214,6 +232,16 @@ where
             after,
             check,
         ),
+        Integrator::ExactFlow => Err(Halt {
+            reason: IntegrationLimit::NoExactFlow {
+                t: to_f64(t0),
+                reason: "an integration of a vector field alone has no closed-form flow \
+                         (Integrator::ExactFlow needs a plant's Plant::exact_flow)",
+            }
+            .into(),
+            t: t0,
+            state: y0,
+        }),
     }
 }
 

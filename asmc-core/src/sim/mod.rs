@@ -51,6 +51,7 @@
 mod config;
 mod continuous;
 mod dopri5;
+mod exact;
 mod integrate;
 mod locate;
 mod monitor;

@@ -2,7 +2,8 @@
 //! [`run_sampled`].
 
 use super::config::{ControllerUpdate, SampledConfig};
-use super::integrate::{integrate_segment, Segment, StepStats};
+use super::exact;
+use super::integrate::{integrate_segment, Integrator, Segment, StepStats};
 use super::locate::Halt;
 use super::monitor::output_checked;
 use super::observe::{Observer, ObserverRef, Sample};
@@ -112,6 +113,21 @@ where
     ) -> Result<Self, ParamError> {
         cfg.check()?;
         plant.check_sampling(cfg.fs)?;
+        if cfg.integrator == Integrator::ExactFlow {
+            let mut probe = x0.clone();
+            plant
+                .exact_flow(cfg.t0, cfg.t0, &mut probe)
+                .map_err(|e| {
+                    ParamError::new(
+                        "integrator",
+                        "ExactFlow",
+                        format_args!(
+                            "a plant with a closed-form flow (Plant::exact_flow); this one has none: {}",
+                            e.reason
+                        ),
+                    )
+                })?;
+        }
         let period = T::one() / cfg.fs;
         if cfg.update == ControllerUpdate::ForwardEuler {
             ctrl.check_step(period)?;
@@ -211,6 +227,17 @@ where
         };
         let checked = |tt: T, s: &P::State| output_checked(plant, monitor, tt, s).map(|_| ());
         let (ps, next_cs) = match self.cfg.update {
+            ControllerUpdate::ForwardEuler if self.cfg.integrator == Integrator::ExactFlow => {
+                let mut ps = ps;
+                let mut check = |tt: T, s: &P::State| checked(tt, s);
+                match exact::flow_with_events(plant, &seg, t, t_next, &mut ps, stats, &mut check) {
+                    Ok(()) => (ps, next_cs),
+                    Err(halt) => {
+                        self.plant_state = halt.state;
+                        return Err(self.stopped(halt.reason, halt.t));
+                    }
+                }
+            }
             ControllerUpdate::ForwardEuler => {
                 let ps = integrate_with_events(
                     plant,

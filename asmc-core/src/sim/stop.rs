@@ -76,6 +76,16 @@ pub enum Stop {
         /// Steps attempted.
         steps: usize,
     },
+    /// The method is [`Integrator::ExactFlow`](super::Integrator::ExactFlow) and the plant
+    /// refused a segment's closed-form flow after accepting the run (a plant whose
+    /// [`Plant::exact_flow`](crate::Plant::exact_flow) answers differently from one state to
+    /// another; a plant without one is refused before the run).
+    NoExactFlow {
+        /// Time reached.
+        t: f64,
+        /// Why, in words.
+        reason: &'static str,
+    },
     /// An observer asked to stop ([`Observer::observe`](super::Observer::observe) returned
     /// `Break`).
     Observer {
@@ -94,6 +104,7 @@ impl Stop {
             | Stop::NonFinite { t, .. }
             | Stop::StepSizeTooSmall { t, .. }
             | Stop::WorkBudgetExhausted { t, .. }
+            | Stop::NoExactFlow { t, .. }
             | Stop::Observer { t } => Some(t),
             Stop::Controller(e) => Some(e.time()),
         }
@@ -111,6 +122,7 @@ impl Stop {
             Stop::Controller(_) => "controller_error",
             Stop::StepSizeTooSmall { .. } => "step_size_too_small",
             Stop::WorkBudgetExhausted { .. } => "work_budget_exhausted",
+            Stop::NoExactFlow { .. } => "no_exact_flow",
             Stop::Observer { .. } => "observer",
         }
     }
@@ -141,6 +153,7 @@ impl core::fmt::Display for Stop {
                     "t = {t:.3}: work budget exhausted after {steps} integrator steps"
                 )
             }
+            Stop::NoExactFlow { t, reason } => write!(f, "t = {t:.3}: no exact flow ({reason})"),
             Stop::Observer { t } => write!(f, "t = {t:.3}: stopped by an observer"),
         }
     }
@@ -153,6 +166,7 @@ impl From<IntegrationLimit> for Stop {
             IntegrationLimit::WorkBudgetExhausted { t, steps } => {
                 Stop::WorkBudgetExhausted { t, steps }
             }
+            IntegrationLimit::NoExactFlow { t, reason } => Stop::NoExactFlow { t, reason },
         }
     }
 }

@@ -42,6 +42,25 @@ impl<T: Real> Pose<T> {
         }
     }
 
+    /// The unicycle's exact flow at constant body velocities `(b, w)` over a path parameter
+    /// `ds` (the time integral of the speed scale over the segment: the span for the
+    /// leader, `int beta(t) dt` for the follower in the `gain` mode): with
+    /// `theta' = w s'`, `x' = b s' cos theta`, `y' = b s' sin theta`, the pose moves by
+    /// `dtheta = w ds`, `dx = b ds cos(theta + dtheta/2) sinc(dtheta/2)`,
+    /// `dy = b ds sin(theta + dtheta/2) sinc(dtheta/2)` (the chord of the arc; a straight
+    /// line at `w = 0`, where [`sinc`] is 1).
+    pub fn flowed(&self, b: T, w: T, ds: T) -> Self {
+        let dtheta = w * ds;
+        let half = dtheta * asmc_core::real::c::<T>(0.5);
+        let chord = b * ds * sinc(half);
+        let (s, c) = (self.theta + half).sin_cos();
+        Self {
+            x: self.x + chord * c,
+            y: self.y + chord * s,
+            theta: self.theta + dtheta,
+        }
+    }
+
     /// `self + h * d`, componentwise.
     pub fn axpy(&self, h: T, d: &Self) -> Self {
         Self {
@@ -49,6 +68,18 @@ impl<T: Real> Pose<T> {
             y: self.y + h * d.y,
             theta: self.theta + h * d.theta,
         }
+    }
+}
+
+/// `sinc(x) = sin(x) / x`, 1 at 0: below `|x| = 1e-3` its series `1 - x^2/6 + x^4/120`
+/// (truncation error below `x^6 / 5040 < 2e-22`), so that it is exact to round-off at and near
+/// `0` rather than `0/0`.
+pub fn sinc<T: Real>(x: T) -> T {
+    if x.abs() < asmc_core::real::c::<T>(1e-3) {
+        let x2 = x * x;
+        T::one() - x2 / asmc_core::real::c::<T>(6.0) * (T::one() - x2 / asmc_core::real::c::<T>(20.0))
+    } else {
+        x.sin() / x
     }
 }
 

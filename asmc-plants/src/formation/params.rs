@@ -289,6 +289,19 @@ impl<T: Real> BetaProfile<T> {
         self.mean + self.amplitude * (self.omega * t).sin()
     }
 
+    /// `int_t0^t1 beta(t) dt = mean (t1 - t0) + amplitude (cos(omega t0) - cos(omega t1)) / omega`,
+    /// written as `(t1 - t0) (mean + amplitude sin(omega m) sinc(omega (t1 - t0) / 2))` with the
+    /// midpoint `m = (t0 + t1) / 2`, which has no cancellation for short spans and is right at
+    /// `omega = 0` ([`sinc`](super::kinematics::sinc)).
+    pub fn integral(&self, t0: T, t1: T) -> T {
+        let span = t1 - t0;
+        let mid = (t0 + t1) * c::<T>(0.5);
+        span * (self.mean
+            + self.amplitude
+                * (self.omega * mid).sin()
+                * super::kinematics::sinc(self.omega * span * c::<T>(0.5)))
+    }
+
     /// The infimum `mean - |amplitude|`.
     pub fn min(&self) -> T {
         self.mean - self.amplitude.abs()

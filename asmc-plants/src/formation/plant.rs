@@ -6,6 +6,7 @@ use super::kinematics::{Pose, RelativePose};
 use super::model::FormationModel;
 use super::params::{ActuatorMode, FormationParams, Scenario};
 use super::state::{CommandQueue, FormationState};
+use asmc_core::plant::NoExactFlow;
 use asmc_core::{OutputLost, OutputRateError, ParamError, Plant, Real};
 use nalgebra::Vector2;
 
@@ -275,6 +276,27 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// The closed-form flow in [`ActuatorMode::Gain`] (no lag, no delay): the leader moves
+    /// at its constant `[b_i, w_i]` (its step is a plant event, so a segment never spans it)
+    /// over the span, the follower at `beta(t)` times its held command over
+    /// `int beta dt` ([`BetaProfile::integral`](super::params::BetaProfile::integral)), each
+    /// by [`Pose::flowed`]. The lag modes have none (the lag's velocity state couples the
+    /// poses to `beta(t)` through a convolution): [`NoExactFlow`].
+    fn exact_flow(&self, t0: T, t1: T, s: &mut FormationState<T>) -> Result<(), NoExactFlow> {
+        if self.params.actuator.mode != ActuatorMode::Gain {
+            return Err(NoExactFlow {
+                reason: "the formation plant has a closed-form flow only with the `gain` \
+                         actuator (no lag, no delay)",
+            });
+        }
+        let mid = (t0 + t1) * asmc_core::real::c::<T>(0.5);
+        let vi = self.leader_velocity(mid, s);
+        s.leader = s.leader.flowed(vi[0], vi[1], t1 - t0);
+        let ds = self.params.actuator.beta.integral(t0, t1);
+        s.follower = s.follower.flowed(s.active[0], s.active[1], ds);
         Ok(())
     }
 

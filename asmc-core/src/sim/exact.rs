@@ -1,0 +1,99 @@
+//! [`Integrator::ExactFlow`](super::Integrator::ExactFlow) in the sampled loop: each hold
+//! interval, split at plant events, is moved by the plant's closed-form flow
+//! ([`Plant::exact_flow`]) instead of integrator steps, with the same checks and event location
+//! as a numerical step: the monitor is checked at each segment's end, and a crossing inside a
+//! segment is located by bisection on the flow itself (exact at any time inside it).
+
+use super::integrate::{budget_stop, IntegrationLimit, Segment, StepStats};
+use super::locate::{locate, Halt, Probe};
+use super::stop::Stop;
+use crate::plant::{NoExactFlow, Plant};
+use crate::real::{to_f64, Real};
+
+/// The stop for a segment whose flow the plant refused at `t`.
+fn refused<T: Real>(t: T, e: NoExactFlow) -> Stop {
+    IntegrationLimit::NoExactFlow {
+        t: to_f64(t),
+        reason: e.reason,
+    }
+    .into()
+}
+
+/// Moves `y` over the plant-side segment `[ta, tb]` by the plant's exact flow, splitting at
+/// plant events (taken with [`Plant::on_event`]), checking `check` at every piece's end and
+/// locating a stop event inside the piece in which it happens. On `Err`, the [`Halt`] holds
+/// the state and time where the run stops (the located point), and `y` is not meaningful.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn flow_with_events<T, const N: usize, P, K>(
+    plant: &P,
+    seg: &Segment<'_, T>,
+    ta: T,
+    tb: T,
+    y: &mut P::State,
+    stats: &mut StepStats,
+    check: &mut K,
+) -> Result<(), Halt<T, P::State, Stop>>
+where
+    T: Real,
+    P: Plant<T, N>,
+    K: FnMut(T, &P::State) -> Result<(), Stop>,
+{
+    let mut t = ta;
+    loop {
+        let next = plant.next_event(t, y).filter(|&te| te > t && te < tb);
+        let seg_end = next.unwrap_or(tb);
+        flow_segment(plant, seg, t, seg_end, y, stats, check)?;
+        t = seg_end;
+        match next {
+            Some(te) => *y = plant.on_event(te, y),
+            None => return Ok(()),
+        }
+    }
+}
+
+/// One piece `[t0, t1]` without events: `y` moved to `t1`, checked there.
+fn flow_segment<T, const N: usize, P, K>(
+    plant: &P,
+    seg: &Segment<'_, T>,
+    t0: T,
+    t1: T,
+    y: &mut P::State,
+    stats: &mut StepStats,
+    check: &mut K,
+) -> Result<(), Halt<T, P::State, Stop>>
+where
+    T: Real,
+    P: Plant<T, N>,
+    K: FnMut(T, &P::State) -> Result<(), Stop>,
+{
+    if !(t1 > t0) {
+        return Ok(());
+    }
+    if let Some(halt) = budget_stop(seg, stats, t0, y) {
+        return Err(halt);
+    }
+    let start = y.clone();
+    if let Err(e) = plant.exact_flow(t0, t1, y) {
+        return Err(Halt {
+            reason: refused(t0, e),
+            t: t0,
+            state: start,
+        });
+    }
+    stats.accepted += 1;
+    let Err(e) = check(t1, y) else {
+        return Ok(());
+    };
+    let failed = (e, Some(y.clone()));
+    let probe = |ts: T, ys: &P::State, s: T| -> Probe<P::State, Stop> {
+        let mut y_end = ys.clone();
+        plant
+            .exact_flow(ts, ts + s, &mut y_end)
+            .map_err(|e| (refused(ts, e), None))?;
+        match check(ts + s, &y_end) {
+            Ok(()) => Ok(y_end),
+            Err(e) => Err((e, Some(y_end))),
+        }
+    };
+    Err(locate(seg.event_tol, t0, start, t1 - t0, failed, probe))
+}
