@@ -1,0 +1,71 @@
+//! `RunSpec::integrator = Exact` (`--integrator exact`): a whole 120 s run on the formation
+//! plant's closed-form flow agrees with a 256-steps-per-hold RK4 run to 1e-9 mm in the RMSE (both
+//! leader scenarios); the RK4 default is not written to a report; the lag modes and a step
+//! count with the exact flow are refused, naming the setting.
+
+use asmc_examples::designs::run_design;
+use asmc_examples::run::HoldIntegrator;
+use asmc_examples::{Design, GainOverrides, RunSpec};
+use asmc_plants::formation::{ActuatorMode, Scenario};
+
+fn spec(scenario: Scenario, actuator: ActuatorMode) -> RunSpec {
+    RunSpec::paper(scenario, actuator, 1)
+}
+
+fn run(spec: &RunSpec) -> Result<asmc_examples::RunResult, asmc_core::ParamError> {
+    run_design::<f64>(&Design::Law9 { mu: 1.0 }, &GainOverrides::default(), spec)
+}
+
+#[test]
+fn a_whole_run_on_the_exact_flow_is_a_fine_rk4_run() {
+    for scenario in [Scenario::Constant, Scenario::Varying] {
+        let mut exact = spec(scenario, ActuatorMode::Gain);
+        exact.integrator = HoldIntegrator::Exact;
+        let mut fine = spec(scenario, ActuatorMode::Gain);
+        fine.steps_per_hold = Some(256);
+        let (e, f) = (run(&exact).unwrap(), run(&fine).unwrap());
+        let (em, fm) = (e.metrics.unwrap(), f.metrics.unwrap());
+        assert_eq!(em.samples, fm.samples);
+        assert!(
+            (em.rmse_mm - fm.rmse_mm).abs() <= 1e-9,
+            "{scenario:?}: {} mm against {} mm",
+            em.rmse_mm,
+            fm.rmse_mm
+        );
+        // And sample by sample, the follower's pose (m, rad), to round-off of the fine run.
+        let worst = e
+            .trace
+            .iter()
+            .zip(&f.trace)
+            .flat_map(|(a, b)| (0..3).map(move |i| (a.follower[i] - b.follower[i]).abs()))
+            .fold(0.0, f64::max);
+        assert!(worst <= 1e-9, "{scenario:?}: {worst:e}");
+    }
+}
+
+#[test]
+fn the_method_is_reported_only_when_it_is_not_rk4() {
+    let mut s = spec(Scenario::Constant, ActuatorMode::Gain);
+    let json = serde_json::to_value(s).unwrap();
+    assert!(json.get("integrator").is_none(), "{json}");
+    s.integrator = HoldIntegrator::Exact;
+    let json = serde_json::to_value(s).unwrap();
+    assert_eq!(json["integrator"], "exact");
+    let back: RunSpec = serde_json::from_value(json).unwrap();
+    assert_eq!(back, s);
+}
+
+#[test]
+fn the_lag_modes_and_a_step_count_are_refused() {
+    for mode in [ActuatorMode::Lag, ActuatorMode::LagBeta] {
+        let mut s = spec(Scenario::Constant, mode);
+        s.integrator = HoldIntegrator::Exact;
+        let e = run(&s).err().expect("refused");
+        assert_eq!((e.name.as_str(), e.value.as_str()), ("integrator", "ExactFlow"));
+        assert!(e.allowed.contains("gain"), "{e}");
+    }
+    let mut s = spec(Scenario::Constant, ActuatorMode::Gain);
+    s.integrator = HoldIntegrator::Exact;
+    s.steps_per_hold = Some(2);
+    assert_eq!(s.validate().unwrap_err().name, "steps_per_hold");
+}
