@@ -4,7 +4,7 @@
 # `valgrind --tool=callgrind`, the instructions of one law (9) control step (10,000 steps, at
 # mu = 1 and mu = 0.75) and of
 # one 120 s formation run (law (9), constant leader, `gain` actuator, noise on; 4 and 1 RK4 steps
-# per hold). Each figure is
+# per hold, and on the plant's exact flow, `--integrator exact`). Each figure is
 # (count with K repetitions - count with none) / K, so process start-up is not counted.
 #   scripts/callgrind.sh            # prints instructions per step and per run
 set -euo pipefail
@@ -32,7 +32,9 @@ step="$(per step 10000)"
 step075="$(per step075 10000)"
 run="$(per run 1)"
 run1="$(per run1 1)"
+run_exact="$(per run-exact 1)"
 echo "law (9) control step, N = 2, f64, mu = 1: $step instructions"
 echo "law (9) control step, N = 2, f64, mu = 0.75: $step075 instructions"
 echo "120 s formation run, law (9), constant leader, gain actuator, noise on: $run instructions"
 echo "the same run with 1 RK4 step per hold (--steps-per-hold 1): $run1 instructions"
+echo "the same run on the exact flow (--integrator exact): $run_exact instructions"

@@ -48,6 +48,12 @@ pub trait Plant<T: Real, const N: usize> {
     fn derivative(&self, t: T, state: &Self::State) -> Self::State;
     /// Latches a new command `u` at time `t` (zero-order hold).
     fn apply_command(&self, t: T, state: &Self::State, u: &SVector<T, N>) -> Self::State;
+    /// [`Plant::apply_command`] in place: `*state = apply_command(t, state, u)`, which is the
+    /// default. A plant with a large state (a delay line) overrides it to latch the command
+    /// without copying the state; it must give the same state as `apply_command`, bit for bit.
+    fn latch_command(&self, t: T, state: &mut Self::State, u: &SVector<T, N>) {
+        *state = self.apply_command(t, state, u);
+    }
     /// The controlled state `x` (noise-free), or why it is lost.
     fn output(&self, t: T, state: &Self::State) -> Result<SVector<T, N>, OutputLost>;
     /// The next internal event strictly after `t`, if any.
@@ -86,7 +92,10 @@ pub trait Plant<T: Real, const N: usize> {
     /// steps. Only the continuous part moves; the discrete part stays as it is.
     ///
     /// It must be a flow: `flow(t1, t2) o flow(t0, t1) = flow(t0, t2)` up to round-off, exact
-    /// at any `t` inside a segment (event location evaluates it there), and its answer to
+    /// at any `t` inside a segment (event location evaluates it there), defined backwards
+    /// (`t1 < t0`: the inverse, with which event location returns to a segment's start rather
+    /// than keeping a copy of the state), leaving `state` as it was when it returns `Err`, and
+    /// its answer to
     /// "is there one" must not depend on the span or the state (a simulator asks once before a
     /// run, with `t1 = t0` at the initial state, and refuses the run with a [`ParamError`]
     /// naming `integrator` if the answer is `Err`).

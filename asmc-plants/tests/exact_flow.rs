@@ -2,7 +2,7 @@
 //! with a fine RK4 integration of `Plant::derivative` over random poses, speeds (`w` zero and
 //! tiny included), `beta` profiles and segment lengths; it composes; `sinc` and
 //! `BetaProfile::integral` are right at and near their removable points; the lag modes are
-//! refused.
+//! refused; `latch_command`, the in-place latch the exact-flow loop uses, is `apply_command`.
 
 use asmc_core::sim::{integrate, Integrator, StepStats};
 use asmc_core::Plant;
@@ -149,8 +149,31 @@ proptest! {
         let composed = flowed(&p, t1, t2, flowed(&p, t0, t1, s));
         let d = distance(&whole, &composed, &s);
         prop_assert!(d <= 1e-13, "distance {d:e}");
-        // An empty span is the identity.
+        // An empty span is the identity, and the backward flow the inverse.
         prop_assert_eq!(flowed(&p, t0, t0, s), s);
+        let back = flowed(&p, t2, t0, whole);
+        let d = distance(&back, &s, &s);
+        prop_assert!(d <= 1e-13, "back: distance {d:e}");
+    }
+
+    /// `latch_command` (in place, what the exact-flow loop uses) is `apply_command` bit for bit,
+    /// in every actuator mode, with commands in flight and around the leader's step.
+    #[test]
+    fn latching_in_place_is_applying(
+        mode in prop::sample::select(vec![ActuatorMode::Lag, ActuatorMode::Gain, ActuatorMode::LagBeta]),
+        commands in prop::collection::vec((-1.0..1.0f64, -1.0..1.0f64), 1..6),
+        t0 in 0.0..80.0f64,
+    ) {
+        let p = FormationPlant::<f64>::paper(Scenario::Varying, mode);
+        let mut applied = p.initial_state();
+        let mut latched = applied;
+        for (k, (b, w)) in commands.iter().enumerate() {
+            let t = t0 + k as f64 / 30.0;
+            let u = Vector2::new(*b, *w);
+            applied = p.apply_command(t, &applied, &u);
+            p.latch_command(t, &mut latched, &u);
+            prop_assert_eq!(applied, latched);
+        }
     }
 
     /// Below the threshold `sinc` is its series; it equals `sin(x) / x` to round-off there and

@@ -2,13 +2,14 @@
 //! K` runs K control steps of law (9) (N = 2, f64, mu = 1, the formation-like regressor of
 //! `asmc-core/benches/control_step.rs`), `instructions step075 K` the same at mu = 0.75, `instructions run K` runs K 120 s formation runs
 //! (law (9), constant leader, `gain` actuator, noise on, seed 1; RK4 with 4 steps per hold, the
-//! default), `instructions run1 K` the same with 1 step per hold (`--steps-per-hold 1`). The script counts the
+//! default), `instructions run1 K` the same with 1 step per hold (`--steps-per-hold 1`), `instructions run-exact K` on the plant's exact flow (`--integrator exact`). The script counts the
 //! instructions of K = 0 and K > 0 under callgrind and divides the difference by K, so that
 //! process start-up does not count.
 
 use asmc_constraints::LogisticBox;
 use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageLawParams};
 use asmc_examples::designs::run_design;
+use asmc_examples::run::HoldIntegrator;
 use asmc_examples::{Design, GainOverrides, RunSpec};
 use asmc_plants::formation::{ActuatorMode, Scenario};
 use nalgebra::{Matrix2, Vector2};
@@ -44,9 +45,10 @@ fn steps(k: u64, mu: f64) -> f64 {
     acc
 }
 
-fn runs(k: u64, steps_per_hold: Option<u32>) -> f64 {
+fn runs(k: u64, steps_per_hold: Option<u32>, integrator: HoldIntegrator) -> f64 {
     let mut spec = RunSpec::paper(Scenario::Constant, ActuatorMode::Gain, 1);
     spec.steps_per_hold = steps_per_hold;
+    spec.integrator = integrator;
     let gains = GainOverrides::default();
     let mut acc = 0.0;
     for _ in 0..k {
@@ -68,6 +70,8 @@ enum Work {
     Run,
     /// K 120 s formation runs, 1 RK4 step per hold.
     Run1,
+    /// K 120 s formation runs on the plant's exact flow (`--integrator exact`).
+    RunExact,
 }
 
 /// The workload of scripts/callgrind.sh (see the file's documentation).
@@ -86,8 +90,9 @@ fn main() {
     let out = match a.work {
         Work::Step => steps(a.k, 1.0),
         Work::Step075 => steps(a.k, 0.75),
-        Work::Run => runs(a.k, None),
-        Work::Run1 => runs(a.k, Some(1)),
+        Work::Run => runs(a.k, None, HoldIntegrator::Rk4),
+        Work::Run1 => runs(a.k, Some(1), HoldIntegrator::Rk4),
+        Work::RunExact => runs(a.k, None, HoldIntegrator::Exact),
     };
     println!("{out}");
 }

@@ -21,10 +21,11 @@ fn refused<T: Real>(t: T, e: NoExactFlow) -> Stop {
 
 /// Moves `y` over the plant-side segment `[ta, tb]` by the plant's exact flow, splitting at
 /// plant events (taken with [`Plant::on_event`]), checking `check` at every piece's end and
-/// locating a stop event inside the piece in which it happens. On `Err`, the [`Halt`] holds
+/// locating a stop event inside the piece in which it happens; returns what `check` returned
+/// at `tb` (the output there, for the next sample), `None` for an empty segment. On `Err`, the [`Halt`] holds
 /// the state and time where the run stops (the located point), and `y` is not meaningful.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn flow_with_events<T, const N: usize, P, K>(
+pub(crate) fn flow_with_events<T, const N: usize, P, K, X>(
     plant: &P,
     seg: &Segment<'_, T>,
     ta: T,
@@ -32,27 +33,27 @@ pub(crate) fn flow_with_events<T, const N: usize, P, K>(
     y: &mut P::State,
     stats: &mut StepStats,
     check: &mut K,
-) -> Result<(), Halt<T, P::State, Stop>>
+) -> Result<Option<X>, Halt<T, P::State, Stop>>
 where
     T: Real,
     P: Plant<T, N>,
-    K: FnMut(T, &P::State) -> Result<(), Stop>,
+    K: FnMut(T, &P::State) -> Result<X, Stop>,
 {
     let mut t = ta;
     loop {
         let next = plant.next_event(t, y).filter(|&te| te > t && te < tb);
         let seg_end = next.unwrap_or(tb);
-        flow_segment(plant, seg, t, seg_end, y, stats, check)?;
+        let checked = flow_segment(plant, seg, t, seg_end, y, stats, check)?;
         t = seg_end;
         match next {
             Some(te) => *y = plant.on_event(te, y),
-            None => return Ok(()),
+            None => return Ok(checked),
         }
     }
 }
 
-/// One piece `[t0, t1]` without events: `y` moved to `t1`, checked there.
-fn flow_segment<T, const N: usize, P, K>(
+/// One piece `[t0, t1]` without events: `y` moved to `t1`, checked there (`check`'s value).
+fn flow_segment<T, const N: usize, P, K, X>(
     plant: &P,
     seg: &Segment<'_, T>,
     t0: T,
@@ -60,38 +61,48 @@ fn flow_segment<T, const N: usize, P, K>(
     y: &mut P::State,
     stats: &mut StepStats,
     check: &mut K,
-) -> Result<(), Halt<T, P::State, Stop>>
+) -> Result<Option<X>, Halt<T, P::State, Stop>>
 where
     T: Real,
     P: Plant<T, N>,
-    K: FnMut(T, &P::State) -> Result<(), Stop>,
+    K: FnMut(T, &P::State) -> Result<X, Stop>,
 {
     if !(t1 > t0) {
-        return Ok(());
+        return Ok(None);
     }
     if let Some(halt) = budget_stop(seg, stats, t0, y) {
         return Err(halt);
     }
-    let start = y.clone();
     if let Err(e) = plant.exact_flow(t0, t1, y) {
         return Err(Halt {
             reason: refused(t0, e),
             t: t0,
-            state: start,
+            state: y.clone(),
         });
     }
     stats.accepted += 1;
-    let Err(e) = check(t1, y) else {
-        return Ok(());
+    let e = match check(t1, y) {
+        Ok(x) => return Ok(Some(x)),
+        Err(e) => e,
     };
     let failed = (e, Some(y.clone()));
+    // Back to the segment's start by the inverse flow (no copy of the state is kept for the
+    // rare segment in which an event happens).
+    let mut start = y.clone();
+    if let Err(e) = plant.exact_flow(t1, t0, &mut start) {
+        return Err(Halt {
+            reason: refused(t1, e),
+            t: t1,
+            state: start,
+        });
+    }
     let probe = |ts: T, ys: &P::State, s: T| -> Probe<P::State, Stop> {
         let mut y_end = ys.clone();
         plant
             .exact_flow(ts, ts + s, &mut y_end)
             .map_err(|e| (refused(ts, e), None))?;
         match check(ts + s, &y_end) {
-            Ok(()) => Ok(y_end),
+            Ok(_) => Ok(y_end),
             Err(e) => Err((e, Some(y_end))),
         }
     };

@@ -89,6 +89,9 @@ where
     ctrl_state: Option<C::State>,
     /// The measurement taken at `t0` to initialise the controller, used by sample 0.
     first_measurement: Option<SVector<T, N>>,
+    /// The checked output at the pending sample's instant, when the hold that ended there
+    /// already computed it (the exact flow checks the output at the hold's end).
+    checked_output: Option<SVector<T, N>>,
 }
 
 impl<'a, T, const N: usize, P, C, Se, O> SampledSimulator<'a, T, N, P, C, Se, O>
@@ -142,6 +145,7 @@ where
             plant_state: x0,
             ctrl_state: None,
             first_measurement: None,
+            checked_output: None,
         };
         let t = cfg.t0;
         sim.observer.start(t, &sim.plant_state);
@@ -190,7 +194,10 @@ where
         let period = self.progress.dt;
         let k = self.progress.k;
         let t = self.progress.grid_time(k);
-        let x = output_checked(plant, monitor, t, &self.plant_state).map_err(|s| (s, t))?;
+        let x = match self.checked_output.take() {
+            Some(x) => x,
+            None => output_checked(plant, monitor, t, &self.plant_state).map_err(|s| (s, t))?,
+        };
         let meas = match self.first_measurement.take() {
             Some(m) => m,
             None => self.sensor.measure(t, &x),
@@ -218,6 +225,10 @@ where
             return Err((Stop::Completed, t));
         }
         let t_next = self.progress.grid_time(k + 1);
+        if self.cfg.integrator == Integrator::ExactFlow {
+            // ForwardEuler (SampledConfig::check refuses the exact flow with the other update).
+            return self.flow_hold(t, t_next, &ev.u, next_cs, cs);
+        }
         let ps = plant.apply_command(t, &self.plant_state, &ev.u);
         let (h, stats) = (&mut self.progress.h, &mut self.progress.stats);
         let seg = Segment {
@@ -227,17 +238,6 @@ where
         };
         let checked = |tt: T, s: &P::State| output_checked(plant, monitor, tt, s).map(|_| ());
         let (ps, next_cs) = match self.cfg.update {
-            ControllerUpdate::ForwardEuler if self.cfg.integrator == Integrator::ExactFlow => {
-                let mut ps = ps;
-                let mut check = |tt: T, s: &P::State| checked(tt, s);
-                match exact::flow_with_events(plant, &seg, t, t_next, &mut ps, stats, &mut check) {
-                    Ok(()) => (ps, next_cs),
-                    Err(halt) => {
-                        self.plant_state = halt.state;
-                        return Err(self.stopped(halt.reason, halt.t));
-                    }
-                }
-            }
             ControllerUpdate::ForwardEuler => {
                 let ps = integrate_with_events(
                     plant,
@@ -292,6 +292,47 @@ where
         self.plant_state = ps;
         *cs = next_cs;
         self.progress.k = k + 1;
+        self.progress.t = t_next;
+        Ok(())
+    }
+
+    /// The hold `[t, t_next]` on the plant's exact flow ([`Integrator::ExactFlow`]): the command
+    /// `u` latched and the plant state moved in place, the controller's state then `next_cs`.
+    fn flow_hold(
+        &mut self,
+        t: T,
+        t_next: T,
+        u: &SVector<T, N>,
+        next_cs: C::State,
+        cs: &mut C::State,
+    ) -> Result<(), (Stop, T)> {
+        let plant = self.plant;
+        let monitor = &self.cfg.monitor;
+        plant.latch_command(t, &mut self.plant_state, u);
+        let seg = Segment {
+            method: &self.cfg.integrator,
+            max_steps: self.cfg.budget.max_steps,
+            event_tol: Some(self.cfg.event_tolerance),
+        };
+        let mut check = |tt: T, s: &P::State| output_checked(plant, monitor, tt, s);
+        match exact::flow_with_events(
+            plant,
+            &seg,
+            t,
+            t_next,
+            &mut self.plant_state,
+            &mut self.progress.stats,
+            &mut check,
+        ) {
+            // The output at `t_next`, checked there: the next sample's, not computed again.
+            Ok(x) => self.checked_output = x,
+            Err(halt) => {
+                self.plant_state = halt.state;
+                return Err(self.stopped(halt.reason, halt.t));
+            }
+        }
+        *cs = next_cs;
+        self.progress.k += 1;
         self.progress.t = t_next;
         Ok(())
     }

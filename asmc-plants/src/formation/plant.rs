@@ -148,16 +148,14 @@ impl<T: Real> FormationPlant<T> {
         feasibility(&self.params.leader, r_d[0], r_d[1])
     }
 
-    /// Takes every discrete transition due at or before `t`.
-    fn catch_up(&self, t: T, s: &FormationState<T>) -> FormationState<T> {
-        let mut n = *s;
+    /// Takes every discrete transition due at or before `t`, in place.
+    fn catch_up(&self, t: T, n: &mut FormationState<T>) {
         if let Some(u) = n.queue.release_due(t) {
             n.active = u;
         }
         if !n.leader_stepped && self.params.leader.step_time().is_some_and(|ts| t >= ts) {
             n.leader_stepped = true;
         }
-        n
     }
 }
 
@@ -189,7 +187,14 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
     }
 
     fn apply_command(&self, t: T, s: &FormationState<T>, u: &Vector2<T>) -> FormationState<T> {
-        let mut n = self.catch_up(t, s);
+        let mut n = *s;
+        self.latch_command(t, &mut n, u);
+        n
+    }
+
+    /// [`Plant::apply_command`] without copying the state (its delay line is most of it).
+    fn latch_command(&self, t: T, n: &mut FormationState<T>, u: &Vector2<T>) {
+        self.catch_up(t, n);
         n.last_command = *u;
         let executed = self.params.actuator.saturate(u);
         let delay = self.params.actuator.effective_delay();
@@ -198,7 +203,6 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
         } else {
             n.active = executed;
         }
-        n
     }
 
     fn output(&self, _t: T, s: &FormationState<T>) -> Result<Vector2<T>, OutputLost> {
@@ -254,7 +258,9 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
     }
 
     fn on_event(&self, t: T, s: &FormationState<T>) -> FormationState<T> {
-        self.catch_up(t, s)
+        let mut n = *s;
+        self.catch_up(t, &mut n);
+        n
     }
 
     /// The delay line holds [`QUEUE_CAPACITY`](super::state::QUEUE_CAPACITY) commands; a hold
