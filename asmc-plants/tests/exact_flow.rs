@@ -179,7 +179,7 @@ proptest! {
     /// Below the threshold `sinc` is its series; it equals `sin(x) / x` to round-off there and
     /// is even.
     #[test]
-    fn sinc_is_sin_over_x(x in prop_oneof![1e-9..1e-3f64, 1e-3..10.0f64]) {
+    fn sinc_is_sin_over_x(x in prop_oneof![1e-9..1e-3f64, 1e-3..0.1f64, 0.1..10.0f64]) {
         let direct = x.sin() / x;
         prop_assert!((sinc(x) - direct).abs() <= 2.0 * f64::EPSILON, "{x:e}");
         prop_assert_eq!(sinc(-x), sinc(x));
@@ -215,8 +215,13 @@ fn sinc_at_zero_and_at_the_threshold() {
     assert_eq!(sinc(0.0_f64), 1.0);
     assert_eq!(sinc(0.0_f32), 1.0);
     // Both sides of the threshold agree to round-off.
-    let (below, above): (f64, f64) = (sinc(1e-3 * (1.0 - 1e-12)), sinc(1e-3 * (1.0 + 1e-12)));
-    assert!((below - above).abs() <= 2.0 * f64::EPSILON);
+    // Just below the threshold (the series) and at it (sin(x) / x): both sin(x) / x to
+    // round-off.
+    let at = 0.1_f64;
+    let below = f64::from_bits(at.to_bits() - 1);
+    for x in [below, at] {
+        assert!((sinc(x) - x.sin() / x).abs() <= 2.0 * f64::EPSILON, "{x:e}");
+    }
     // A straight line at w = 0: b ds along the heading.
     let p = Pose::new(1.0, 2.0, 0.5);
     let q = p.flowed(2.0, 0.0, 3.0);

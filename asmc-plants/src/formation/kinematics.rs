@@ -11,7 +11,7 @@
 //!
 //! which is (30) as printed (tests compare it with finite differences of the geometry).
 
-use asmc_core::real::is_finite;
+use asmc_core::real::{c, is_finite};
 use asmc_core::Real;
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
@@ -51,7 +51,7 @@ impl<T: Real> Pose<T> {
     /// line at `w = 0`, where [`sinc`] is 1).
     pub fn flowed(&self, b: T, w: T, ds: T) -> Self {
         let dtheta = w * ds;
-        let half = dtheta * asmc_core::real::c::<T>(0.5);
+        let half = dtheta * c::<T>(0.5);
         let chord = b * ds * sinc(half);
         let (s, c) = (self.theta + half).sin_cos();
         Self {
@@ -71,13 +71,18 @@ impl<T: Real> Pose<T> {
     }
 }
 
-/// `sinc(x) = sin(x) / x`, 1 at 0: below `|x| = 1e-3` its series `1 - x^2/6 + x^4/120`
-/// (truncation error below `x^6 / 5040 < 2e-22`), so that it is exact to round-off at and near
-/// `0` rather than `0/0`.
+/// `sinc(x) = sin(x) / x`, 1 at 0: below `|x| = 0.1` its series
+/// `1 - x^2/3! + x^4/5! - x^6/7! + x^8/9!` (truncation error below `x^10 / 11! < 3e-18`, under
+/// half an ulp of 1), so that it is exact to round-off at and near `0` rather than `0/0`, and
+/// costs no `sin` for the short arcs of a hold interval.
 pub fn sinc<T: Real>(x: T) -> T {
-    if x.abs() < asmc_core::real::c::<T>(1e-3) {
+    if x.abs() < c::<T>(0.1) {
         let x2 = x * x;
-        T::one() - x2 / asmc_core::real::c::<T>(6.0) * (T::one() - x2 / asmc_core::real::c::<T>(20.0))
+        // Horner form of the series, innermost term first.
+        let r = T::one() - x2 / c::<T>(72.0);
+        let r = T::one() - x2 / c::<T>(42.0) * r;
+        let r = T::one() - x2 / c::<T>(20.0) * r;
+        T::one() - x2 / c::<T>(6.0) * r
     } else {
         x.sin() / x
     }
