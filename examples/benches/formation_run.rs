@@ -1,9 +1,10 @@
 //! One full 120 s formation run of law (9) at 30 Hz (3601 samples, RMSE metrics included): the
 //! paper's `lag` actuator in both scenarios, and the side-by-side comparison's run
 //! (`scripts/scipy-compare/`: constant leader, `gain` actuator) at the default 4 RK4 steps per
-//! hold and at 1 (`--steps-per-hold 1`).
+//! hold, at 1 (`--steps-per-hold 1`) and on the plant's exact flow (`--integrator exact`).
 
 use asmc_examples::designs::run_design;
+use asmc_examples::run::HoldIntegrator;
 use asmc_examples::{Design, GainOverrides, RunSpec};
 use asmc_plants::formation::{ActuatorMode, Scenario};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -28,12 +29,26 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
-    for (name, steps) in [
-        ("formation_120s_law9_gain_4_steps_per_hold", None),
-        ("formation_120s_law9_gain_1_step_per_hold", Some(1)),
+    for (name, steps, integrator) in [
+        (
+            "formation_120s_law9_gain_4_steps_per_hold",
+            None,
+            HoldIntegrator::Rk4,
+        ),
+        (
+            "formation_120s_law9_gain_1_step_per_hold",
+            Some(1),
+            HoldIntegrator::Rk4,
+        ),
+        (
+            "formation_120s_law9_gain_exact_flow",
+            None,
+            HoldIntegrator::Exact,
+        ),
     ] {
         let mut spec = RunSpec::paper(Scenario::Constant, ActuatorMode::Gain, 1);
         spec.steps_per_hold = steps;
+        spec.integrator = integrator;
         c.bench_function(name, |b| {
             b.iter(|| {
                 run_design::<f64>(

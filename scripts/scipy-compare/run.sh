@@ -10,9 +10,10 @@
 # run by CI). asmc is timed as a whole process (start-up, JSON output included), best of REPEAT
 # runs; the Python run in process (the interpreter's and scipy's start-up not included), best of
 # REPEAT runs. Both see the same noise: asmc's sequence, written by the `noise_sequence` example.
-# Prints, for asmc at 4 steps per hold (the default), at the coarsest step whose RMSE is within
-# 0.01 mm of the reference's, and for scipy: the RMSE (mm), its distance from the reference's,
-# the time, and scipy's time over asmc's.
+# Prints, for asmc at 4 RK4 steps per hold (the default), at the coarsest RK4 step whose RMSE is
+# within 0.01 mm of the reference's, and on the plant's exact flow (`--integrator exact`: the
+# unicycles' closed-form flow over each hold, no integrator steps), and for scipy: the RMSE
+# (mm), its distance from the reference's, the time, and scipy's time over asmc's.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seed="${1:-1}"
@@ -30,14 +31,16 @@ cargo build --release --quiet --bin asmc --example noise_sequence
 asmc="$target/release/asmc"
 "$target/release/examples/noise_sequence" "$seed" 3601 >"$tmp/noise.txt"
 
-# asmc's run at N RK4 steps per hold: writes $tmp/asmc_N.json, prints the best wall time (s).
+# asmc's run at N RK4 steps per hold (N = exact: on the exact flow): writes $tmp/asmc_N.json,
+# prints the best wall time (s).
 asmc_run() {
   local n="$1" reps="$2"
   "$venv/bin/python" - "$asmc" "$seed" "$n" "$reps" "$tmp/asmc_$n.json" <<'PY'
 import subprocess, sys, time
 exe, seed, n, reps, out = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5]
+method = ["--integrator", "exact"] if n == "exact" else ["--steps-per-hold", n]
 cmd = [exe, "run", "--law", "9", "--scenario", "constant", "--actuator", "gain",
-       "--seed", seed, "--steps-per-hold", n, "--format", "json"]
+       "--seed", seed, *method, "--format", "json"]
 best = float("inf")
 for _ in range(reps):
     t0 = time.perf_counter()
@@ -65,11 +68,12 @@ for n in 1 2 3 4; do
   fi
 done
 [ -n "$coarse" ] || { echo "no step of 1-4 per hold is within 0.01 mm of the reference" >&2; exit 1; }
+t_exact="$(asmc_run exact "$repeat")"
 "$venv/bin/python" scripts/scipy-compare/formation.py "$tmp/noise.txt" --repeat "$repeat" >"$tmp/scipy.json"
 
-"$venv/bin/python" - "$tmp" "$ref" "$coarse" "$t_default" "$t_coarse" <<'PY'
+"$venv/bin/python" - "$tmp" "$ref" "$coarse" "$t_default" "$t_coarse" "$t_exact" <<'PY'
 import json, os, platform, sys
-tmp, ref, coarse, t_default, t_coarse = sys.argv[1], float(sys.argv[2]), sys.argv[3], float(sys.argv[4]), float(sys.argv[5])
+tmp, ref, coarse, t_default, t_coarse, t_exact = sys.argv[1], float(sys.argv[2]), sys.argv[3], float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6])
 sp = json.load(open(os.path.join(tmp, "scipy.json")))
 if sp["metrics"] is None:
     sys.exit(f"the scipy run lost the feature at t = {sp['feature_lost_at']}")
@@ -79,10 +83,14 @@ print(f"reference (asmc, RK4, 256 steps per hold): RMSE {ref:.6f} mm")
 rows = [
     ("asmc, RK4, 4 steps per hold (default)", json.load(open(os.path.join(tmp, "asmc_4.json")))["rmse_mm"], t_default),
     (f"asmc, RK4, {coarse} step(s) per hold (coarsest within 0.01 mm)", json.load(open(os.path.join(tmp, f"asmc_{coarse}.json")))["rmse_mm"], t_coarse),
+    ("asmc, exact flow (--integrator exact)", json.load(open(os.path.join(tmp, "asmc_exact.json")))["rmse_mm"], t_exact),
     ("scipy solve_ivp RK45, rtol 1e-6", sp["metrics"]["rmse_mm"], sp["best_s"]),
 ]
 for name, r, t in rows:
     print(f"{name}: RMSE {r:.6f} mm ({r - ref:+.2e} mm from the reference), {1000 * t:.2f} ms")
 print(f"scipy / asmc (default step): {sp['best_s'] / t_default:.0f}x")
 print(f"scipy / asmc ({coarse} step(s) per hold): {sp['best_s'] / t_coarse:.0f}x")
+print(f"scipy / asmc (exact flow): {sp['best_s'] / t_exact:.0f}x")
+if abs(json.load(open(os.path.join(tmp, "asmc_exact.json")))["rmse_mm"] - ref) > 0.01:
+    sys.exit("the exact flow's RMSE is not within 0.01 mm of the reference's")
 PY
