@@ -232,16 +232,24 @@ where
             after,
             check,
         ),
-        Integrator::ExactFlow => Err(Halt {
-            reason: IntegrationLimit::NoExactFlow {
-                t: to_f64(t0),
-                reason: "an integration of a vector field alone has no closed-form flow \
-                         (Integrator::ExactFlow needs a plant's Plant::exact_flow)",
-            }
-            .into(),
-            t: t0,
-            state: y0,
-        }),
+        Integrator::ExactFlow => Err(no_exact_flow(t0, y0)),
+    }
+}
+
+/// The stop of [`Integrator::ExactFlow`] given a vector field alone (out of line, so that the
+/// numerical methods' code is laid out as without it).
+#[cold]
+#[inline(never)]
+fn no_exact_flow<T: Real, S, E: From<IntegrationLimit>>(t0: T, y0: S) -> Halt<T, S, E> {
+    Halt {
+        reason: IntegrationLimit::NoExactFlow {
+            t: to_f64(t0),
+            reason: "an integration of a vector field alone has no closed-form flow \
+                     (Integrator::ExactFlow needs a plant's Plant::exact_flow)",
+        }
+        .into(),
+        t: t0,
+        state: y0,
     }
 }
 

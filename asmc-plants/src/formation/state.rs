@@ -144,6 +144,7 @@ pub struct FormationState<T: Real> {
 }
 
 impl<T: Real> StateSpace<T> for FormationState<T> {
+    #[inline]
     fn axpy(&self, h: T, d: &Self) -> Self {
         Self {
             leader: self.leader.axpy(h, &d.leader),
@@ -154,6 +155,7 @@ impl<T: Real> StateSpace<T> for FormationState<T> {
     }
 
     /// The continuous part only: the delay line (768 bytes) and the other discrete parts stay.
+    #[inline]
     fn axpy_assign(&mut self, h: T, d: &Self) {
         self.leader = self.leader.axpy(h, &d.leader);
         self.follower = self.follower.axpy(h, &d.follower);
@@ -162,6 +164,7 @@ impl<T: Real> StateSpace<T> for FormationState<T> {
 
     /// The continuous part only, from `base`; `self` holds `base`'s discrete part (the
     /// integrators' scratch state, cloned from `base`).
+    #[inline]
     fn set_axpy(&mut self, base: &Self, h: T, d: &Self) {
         debug_assert!(
             self.queue == base.queue
