@@ -46,7 +46,11 @@ impl Switching {
 impl Plant<f64, 1> for Switching {
     type State = State;
     fn derivative(&self, _t: f64, s: &State) -> State {
-        (Vector1::new(self.rate_of(s)), Vector1::zeros(), Vector1::zeros())
+        (
+            Vector1::new(self.rate_of(s)),
+            Vector1::zeros(),
+            Vector1::zeros(),
+        )
     }
     fn apply_command(&self, _t: f64, s: &State, u: &Vector1<f64>) -> State {
         (s.0, *u, s.2)
@@ -159,7 +163,14 @@ fn a_plant_without_a_closed_form_is_refused_before_the_run() {
         t_switch: 0.5,
         closed_form: false,
     };
-    let e = refused(SampledSimulator::new(&plant, &ctrl, PerfectSensor, (), x0(), &cfg));
+    let e = refused(SampledSimulator::new(
+        &plant,
+        &ctrl,
+        PerfectSensor,
+        (),
+        x0(),
+        &cfg,
+    ));
     assert_eq!(e.name(), "integrator");
     assert_eq!(e.value(), "ExactFlow");
     assert!(e.to_string().contains("closed_form is off"), "{e}");
@@ -179,10 +190,18 @@ fn a_plant_without_a_closed_form_is_refused_before_the_run() {
         }
     }
     let x0 = (Vector1::zeros(), Vector1::zeros());
-    let e = refused(SampledSimulator::new(&Plain, &ctrl, PerfectSensor, (), x0, &cfg));
+    let e = refused(SampledSimulator::new(
+        &Plain,
+        &ctrl,
+        PerfectSensor,
+        (),
+        x0,
+        &cfg,
+    ));
     assert_eq!(e.name(), "integrator");
     assert!(
-        e.to_string().contains("does not implement Plant::exact_flow"),
+        e.to_string()
+            .contains("does not implement Plant::exact_flow"),
         "{e}"
     );
 }
@@ -197,7 +216,14 @@ fn the_exact_flow_is_refused_where_the_controller_is_integrated() {
     let ctrl = controller();
     let mut cfg = exact_cfg(1.0);
     cfg.update = ControllerUpdate::IntegratedOverHold;
-    let e = refused(SampledSimulator::new(&plant, &ctrl, PerfectSensor, (), x0(), &cfg));
+    let e = refused(SampledSimulator::new(
+        &plant,
+        &ctrl,
+        PerfectSensor,
+        (),
+        x0(),
+        &cfg,
+    ));
     assert_eq!((e.name(), e.value()), ("integrator", "ExactFlow"));
     assert!(e.to_string().contains("ForwardEuler"), "{e}");
 
@@ -247,7 +273,14 @@ fn the_budget_counts_one_flow_per_hold() {
         closed_form: true,
     };
     let ctrl = controller();
-    let err = refused(SampledSimulator::new(&plant, &ctrl, PerfectSensor, (), x0(), &e));
+    let err = refused(SampledSimulator::new(
+        &plant,
+        &ctrl,
+        PerfectSensor,
+        (),
+        x0(),
+        &e,
+    ));
     assert_eq!(err.name(), "integrator");
     assert!(err.to_string().contains("max_steps"), "{err}");
     cfg.budget.max_steps = 30;

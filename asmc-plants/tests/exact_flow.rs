@@ -21,7 +21,12 @@ fn plant(b_i: f64, w_i: f64, beta: BetaProfile<f64>) -> FormationPlant<f64> {
     FormationPlant::new(p).unwrap()
 }
 
-fn state(p: &FormationPlant<f64>, leader: Pose<f64>, follower: Pose<f64>, u: [f64; 2]) -> FormationState<f64> {
+fn state(
+    p: &FormationPlant<f64>,
+    leader: Pose<f64>,
+    follower: Pose<f64>,
+    u: [f64; 2],
+) -> FormationState<f64> {
     let mut s = p.initial_state();
     s.leader = leader;
     s.follower = follower;
@@ -30,7 +35,13 @@ fn state(p: &FormationPlant<f64>, leader: Pose<f64>, follower: Pose<f64>, u: [f6
 }
 
 /// RK4 of the plant's own vector field, `steps` equal steps.
-fn rk4(p: &FormationPlant<f64>, t0: f64, t1: f64, s: FormationState<f64>, steps: f64) -> FormationState<f64> {
+fn rk4(
+    p: &FormationPlant<f64>,
+    t0: f64,
+    t1: f64,
+    s: FormationState<f64>,
+    steps: f64,
+) -> FormationState<f64> {
     let m = Integrator::Rk4 {
         max_step: (t1 - t0) / steps,
     };
@@ -48,7 +59,12 @@ fn rk4(p: &FormationPlant<f64>, t0: f64, t1: f64, s: FormationState<f64>, steps:
     .unwrap()
 }
 
-fn flowed(p: &FormationPlant<f64>, t0: f64, t1: f64, s: FormationState<f64>) -> FormationState<f64> {
+fn flowed(
+    p: &FormationPlant<f64>,
+    t0: f64,
+    t1: f64,
+    s: FormationState<f64>,
+) -> FormationState<f64> {
     let mut y = s;
     p.exact_flow(t0, t1, &mut y).unwrap();
     y
@@ -74,12 +90,7 @@ fn distance(a: &FormationState<f64>, b: &FormationState<f64>, start: &FormationS
 }
 
 fn angular() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        Just(0.0),
-        Just(1e-12),
-        Just(-1e-12),
-        -3.0..3.0f64,
-    ]
+    prop_oneof![Just(0.0), Just(1e-12), Just(-1e-12), -3.0..3.0f64,]
 }
 
 fn pose() -> impl Strategy<Value = Pose<f64>> {
@@ -256,7 +267,14 @@ fn the_lag_modes_have_no_exact_flow() {
 #[test]
 fn the_leader_moves_at_the_velocity_of_its_phase() {
     let p = FormationPlant::<f64>::paper(Scenario::Varying, ActuatorMode::Gain);
-    let LeaderProfile::Step { b0, w0, t_step, b1, w1 } = p.params().leader else {
+    let LeaderProfile::Step {
+        b0,
+        w0,
+        t_step,
+        b1,
+        w1,
+    } = p.params().leader
+    else {
         panic!("the varying scenario has a step");
     };
     let s = p.initial_state();

@@ -64,8 +64,11 @@ fn the_lag_modes_and_a_step_count_are_refused() {
     for mode in [ActuatorMode::Lag, ActuatorMode::LagBeta] {
         let mut s = spec(Scenario::Constant, mode);
         s.integrator = HoldIntegrator::Exact;
-        let e = run(&s).err().expect("refused");
-        assert_eq!((e.name.as_str(), e.value.as_str()), ("integrator", "ExactFlow"));
+        let e = run(&s).expect_err("refused");
+        assert_eq!(
+            (e.name.as_str(), e.value.as_str()),
+            ("integrator", "ExactFlow")
+        );
         assert!(e.allowed.contains("gain"), "{e}");
     }
     let mut s = spec(Scenario::Constant, ActuatorMode::Gain);

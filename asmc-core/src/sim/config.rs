@@ -122,8 +122,7 @@ impl<T: Real, const N: usize> SampledConfig<T, N> {
         positive("fs", self.fs)?;
         let grid = Grid::check(self.t0, self.t_end, "fs", self.fs, T::one() / self.fs)?;
         check_monitor(&self.monitor)?;
-        if self.integrator == Integrator::ExactFlow
-            && self.update != ControllerUpdate::ForwardEuler
+        if self.integrator == Integrator::ExactFlow && self.update != ControllerUpdate::ForwardEuler
         {
             return Err(ParamError::new(
                 "integrator",
