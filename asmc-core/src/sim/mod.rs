@@ -11,6 +11,10 @@
 //! per sample ([`ControllerUpdate::ForwardEuler`], what a deployed discrete controller does) or,
 //! as an explicit alternative, are integrated with the plant over the hold with the true state
 //! ([`ControllerUpdate::IntegratedOverHold`], an analogue integrator behind a sampled command).
+//! With [`Integrator::ExactFlow`] (forward-Euler controller only) each hold segment is moved by
+//! the plant's closed-form flow ([`Plant::exact_flow`](crate::Plant::exact_flow)) instead of
+//! integrator steps, with the same monitor checks and event location; a plant without one is
+//! refused before the run.
 //!
 //! Continuous mode ([`ContinuousSimulator`], [`run_continuous`]): the controller is evaluated at
 //! every integrator stage and its states are integrated with the plant's; discrete transitions
