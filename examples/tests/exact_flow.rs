@@ -76,3 +76,55 @@ fn the_lag_modes_and_a_step_count_are_refused() {
     s.steps_per_hold = Some(2);
     assert_eq!(s.validate().unwrap_err().name, "steps_per_hold");
 }
+
+/// `asmc run --integrator exact`: the report is the library run's (same keys, the same RMSE as
+/// `RunSpec::integrator = Exact`); the lag actuator and `--steps-per-hold` with it exit 2,
+/// naming the setting.
+#[test]
+fn the_run_command_takes_the_integrator_option() {
+    use std::process::Command;
+    let asmc = |extra: &[&str]| {
+        let mut args = vec!["run", "--law", "9", "--scenario", "constant", "--seed", "1"];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--t-end", "30", "--format", "json"]);
+        Command::new(env!("CARGO_BIN_EXE_asmc"))
+            .args(&args)
+            .output()
+            .unwrap()
+    };
+    let exact = asmc(&["--actuator", "gain", "--integrator", "exact"]);
+    assert!(exact.status.success(), "{exact:?}");
+    let rk4 = asmc(&["--actuator", "gain", "--integrator", "rk4"]);
+    let default = asmc(&["--actuator", "gain"]);
+    assert_eq!(rk4.stdout, default.stdout);
+    let (e, d): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_slice(&exact.stdout).unwrap(),
+        serde_json::from_slice(&default.stdout).unwrap(),
+    );
+    let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(&e), keys(&d));
+    let mut s = spec(Scenario::Constant, ActuatorMode::Gain);
+    s.t_end = 30.0;
+    s.integrator = HoldIntegrator::Exact;
+    let lib = run(&s).unwrap().metrics.unwrap().rmse_mm;
+    assert_eq!(e["rmse_mm"].as_f64().unwrap(), lib);
+    for extra in [
+        &["--integrator", "exact"][..],
+        &[
+            "--actuator",
+            "gain",
+            "--integrator",
+            "exact",
+            "--steps-per-hold",
+            "2",
+        ][..],
+    ] {
+        let out = asmc(extra);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("integrator") || err.contains("steps_per_hold"),
+            "{extra:?}: {err}"
+        );
+    }
+}
