@@ -27,6 +27,14 @@ pub enum OutputRateError {
     Lost(#[from] OutputLost),
 }
 
+/// Why a plant gives no closed-form flow ([`Plant::exact_flow`]) in its current mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("no exact flow: {reason}")]
+pub struct NoExactFlow {
+    /// Why, in words.
+    pub reason: &'static str,
+}
+
 /// A continuous plant driven by a held command.
 ///
 /// The state holds everything the truth needs, including the command currently applied (the
@@ -40,6 +48,12 @@ pub trait Plant<T: Real, const N: usize> {
     fn derivative(&self, t: T, state: &Self::State) -> Self::State;
     /// Latches a new command `u` at time `t` (zero-order hold).
     fn apply_command(&self, t: T, state: &Self::State, u: &SVector<T, N>) -> Self::State;
+    /// [`Plant::apply_command`] in place: `*state = apply_command(t, state, u)`, which is the
+    /// default. A plant with a large state (a delay line) overrides it to latch the command
+    /// without copying the state; it must give the same state as `apply_command`, bit for bit.
+    fn latch_command(&self, t: T, state: &mut Self::State, u: &SVector<T, N>) {
+        *state = self.apply_command(t, state, u);
+    }
     /// The controlled state `x` (noise-free), or why it is lost.
     fn output(&self, t: T, state: &Self::State) -> Result<SVector<T, N>, OutputLost>;
     /// The next internal event strictly after `t`, if any.
@@ -70,6 +84,31 @@ pub trait Plant<T: Real, const N: usize> {
     fn output_rate(&self, t: T, state: &Self::State) -> Result<SVector<T, N>, OutputRateError> {
         let _ = (t, state);
         Err(OutputRateError::NotProvided)
+    }
+    /// Moves `state` from `t0` to `t1` along [`Plant::derivative`] in closed form: the exact
+    /// flow of a segment with the latched command held and no internal event inside
+    /// `(t0, t1)` (the simulator splits segments at [`Plant::next_event`]), what
+    /// [`Integrator::ExactFlow`](crate::sim::Integrator::ExactFlow) uses instead of integrator
+    /// steps. Only the continuous part moves; the discrete part stays as it is.
+    ///
+    /// It must be a flow: `flow(t1, t2) o flow(t0, t1) = flow(t0, t2)` up to round-off, exact
+    /// at any `t` inside a segment (event location evaluates it there), defined backwards
+    /// (`t1 < t0`: the inverse, with which event location returns to a segment's start rather
+    /// than keeping a copy of the state), leaving `state` as it was when it returns `Err`, and
+    /// its answer to
+    /// "is there one" must not depend on the span or the state (a simulator asks once before a
+    /// run, with `t1 = t0` at the initial state, and refuses the run with a [`ParamError`]
+    /// naming `integrator` if the answer is `Err`).
+    ///
+    /// The default, and a plant or a mode of one without a closed form: [`NoExactFlow`]
+    /// (never a silent fallback to a numerical integration).
+    ///
+    /// [`ParamError`]: crate::ParamError
+    fn exact_flow(&self, t0: T, t1: T, state: &mut Self::State) -> Result<(), NoExactFlow> {
+        let _ = (t0, t1, state);
+        Err(NoExactFlow {
+            reason: "the plant does not implement Plant::exact_flow",
+        })
     }
     /// Whether the command acts without memory, so that a continuous-time controller may call
     /// [`Plant::apply_command`] inside every integrator stage. False for an input delay.

@@ -2,7 +2,8 @@
 //! [`run_sampled`].
 
 use super::config::{ControllerUpdate, SampledConfig};
-use super::integrate::{integrate_segment, Segment, StepStats};
+use super::exact;
+use super::integrate::{integrate_segment, Integrator, Segment, StepStats};
 use super::locate::Halt;
 use super::monitor::output_checked;
 use super::observe::{Observer, ObserverRef, Sample};
@@ -88,6 +89,9 @@ where
     ctrl_state: Option<C::State>,
     /// The measurement taken at `t0` to initialise the controller, used by sample 0.
     first_measurement: Option<SVector<T, N>>,
+    /// The checked output at the pending sample's instant, when the hold that ended there
+    /// already computed it (the exact flow checks the output at the hold's end).
+    checked_output: Option<SVector<T, N>>,
 }
 
 impl<'a, T, const N: usize, P, C, Se, O> SampledSimulator<'a, T, N, P, C, Se, O>
@@ -112,6 +116,21 @@ where
     ) -> Result<Self, ParamError> {
         cfg.check()?;
         plant.check_sampling(cfg.fs)?;
+        if cfg.integrator == Integrator::ExactFlow {
+            let mut probe = x0.clone();
+            plant
+                .exact_flow(cfg.t0, cfg.t0, &mut probe)
+                .map_err(|e| {
+                    ParamError::new(
+                        "integrator",
+                        "ExactFlow",
+                        format_args!(
+                            "a plant with a closed-form flow (Plant::exact_flow); this one has none: {}",
+                            e.reason
+                        ),
+                    )
+                })?;
+        }
         let period = T::one() / cfg.fs;
         if cfg.update == ControllerUpdate::ForwardEuler {
             ctrl.check_step(period)?;
@@ -126,6 +145,7 @@ where
             plant_state: x0,
             ctrl_state: None,
             first_measurement: None,
+            checked_output: None,
         };
         let t = cfg.t0;
         sim.observer.start(t, &sim.plant_state);
@@ -174,7 +194,10 @@ where
         let period = self.progress.dt;
         let k = self.progress.k;
         let t = self.progress.grid_time(k);
-        let x = output_checked(plant, monitor, t, &self.plant_state).map_err(|s| (s, t))?;
+        let x = match self.checked_output.take() {
+            Some(x) => x,
+            None => output_checked(plant, monitor, t, &self.plant_state).map_err(|s| (s, t))?,
+        };
         let meas = match self.first_measurement.take() {
             Some(m) => m,
             None => self.sensor.measure(t, &x),
@@ -202,6 +225,10 @@ where
             return Err((Stop::Completed, t));
         }
         let t_next = self.progress.grid_time(k + 1);
+        if self.cfg.integrator == Integrator::ExactFlow {
+            // ForwardEuler (SampledConfig::check refuses the exact flow with the other update).
+            return self.flow_hold(t, t_next, &ev.u, next_cs, cs);
+        }
         let ps = plant.apply_command(t, &self.plant_state, &ev.u);
         let (h, stats) = (&mut self.progress.h, &mut self.progress.stats);
         let seg = Segment {
@@ -265,6 +292,47 @@ where
         self.plant_state = ps;
         *cs = next_cs;
         self.progress.k = k + 1;
+        self.progress.t = t_next;
+        Ok(())
+    }
+
+    /// The hold `[t, t_next]` on the plant's exact flow ([`Integrator::ExactFlow`]): the command
+    /// `u` latched and the plant state moved in place, the controller's state then `next_cs`.
+    fn flow_hold(
+        &mut self,
+        t: T,
+        t_next: T,
+        u: &SVector<T, N>,
+        next_cs: C::State,
+        cs: &mut C::State,
+    ) -> Result<(), (Stop, T)> {
+        let plant = self.plant;
+        let monitor = &self.cfg.monitor;
+        plant.latch_command(t, &mut self.plant_state, u);
+        let seg = Segment {
+            method: &self.cfg.integrator,
+            max_steps: self.cfg.budget.max_steps,
+            event_tol: Some(self.cfg.event_tolerance),
+        };
+        let mut check = |tt: T, s: &P::State| output_checked(plant, monitor, tt, s);
+        match exact::flow_with_events(
+            plant,
+            &seg,
+            t,
+            t_next,
+            &mut self.plant_state,
+            &mut self.progress.stats,
+            &mut check,
+        ) {
+            // The output at `t_next`, checked there: the next sample's, not computed again.
+            Ok(x) => self.checked_output = x,
+            Err(halt) => {
+                self.plant_state = halt.state;
+                return Err(self.stopped(halt.reason, halt.t));
+            }
+        }
+        *cs = next_cs;
+        self.progress.k += 1;
         self.progress.t = t_next;
         Ok(())
     }

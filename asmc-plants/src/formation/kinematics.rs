@@ -11,7 +11,7 @@
 //!
 //! which is (30) as printed (tests compare it with finite differences of the geometry).
 
-use asmc_core::real::is_finite;
+use asmc_core::real::{c, is_finite};
 use asmc_core::Real;
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
@@ -42,6 +42,25 @@ impl<T: Real> Pose<T> {
         }
     }
 
+    /// The unicycle's exact flow at constant body velocities `(b, w)` over a path parameter
+    /// `ds` (the time integral of the speed scale over the segment: the span for the
+    /// leader, `int beta(t) dt` for the follower in the `gain` mode): with
+    /// `theta' = w s'`, `x' = b s' cos theta`, `y' = b s' sin theta`, the pose moves by
+    /// `dtheta = w ds`, `dx = b ds cos(theta + dtheta/2) sinc(dtheta/2)`,
+    /// `dy = b ds sin(theta + dtheta/2) sinc(dtheta/2)` (the chord of the arc; a straight
+    /// line at `w = 0`, where [`sinc`] is 1).
+    pub fn flowed(&self, b: T, w: T, ds: T) -> Self {
+        let dtheta = w * ds;
+        let half = dtheta * c::<T>(0.5);
+        let chord = b * ds * sinc(half);
+        let (s, c) = (self.theta + half).sin_cos();
+        Self {
+            x: self.x + chord * c,
+            y: self.y + chord * s,
+            theta: self.theta + dtheta,
+        }
+    }
+
     /// `self + h * d`, componentwise.
     pub fn axpy(&self, h: T, d: &Self) -> Self {
         Self {
@@ -49,6 +68,23 @@ impl<T: Real> Pose<T> {
             y: self.y + h * d.y,
             theta: self.theta + h * d.theta,
         }
+    }
+}
+
+/// `sinc(x) = sin(x) / x`, 1 at 0: below `|x| = 0.1` its series
+/// `1 - x^2/3! + x^4/5! - x^6/7! + x^8/9!` (truncation error below `x^10 / 11! < 3e-18`, under
+/// half an ulp of 1), so that it is exact to round-off at and near `0` rather than `0/0`, and
+/// costs no `sin` for the short arcs of a hold interval.
+pub fn sinc<T: Real>(x: T) -> T {
+    if x.abs() < c::<T>(0.1) {
+        let x2 = x * x;
+        // Horner form of the series, innermost term first.
+        let r = T::one() - x2 / c::<T>(72.0);
+        let r = T::one() - x2 / c::<T>(42.0) * r;
+        let r = T::one() - x2 / c::<T>(20.0) * r;
+        T::one() - x2 / c::<T>(6.0) * r
+    } else {
+        x.sin() / x
     }
 }
 

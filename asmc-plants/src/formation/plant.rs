@@ -6,6 +6,7 @@ use super::kinematics::{Pose, RelativePose};
 use super::model::FormationModel;
 use super::params::{ActuatorMode, FormationParams, Scenario};
 use super::state::{CommandQueue, FormationState};
+use asmc_core::plant::NoExactFlow;
 use asmc_core::{OutputLost, OutputRateError, ParamError, Plant, Real};
 use nalgebra::Vector2;
 
@@ -147,16 +148,14 @@ impl<T: Real> FormationPlant<T> {
         feasibility(&self.params.leader, r_d[0], r_d[1])
     }
 
-    /// Takes every discrete transition due at or before `t`.
-    fn catch_up(&self, t: T, s: &FormationState<T>) -> FormationState<T> {
-        let mut n = *s;
+    /// Takes every discrete transition due at or before `t`, in place.
+    fn catch_up(&self, t: T, n: &mut FormationState<T>) {
         if let Some(u) = n.queue.release_due(t) {
             n.active = u;
         }
         if !n.leader_stepped && self.params.leader.step_time().is_some_and(|ts| t >= ts) {
             n.leader_stepped = true;
         }
-        n
     }
 }
 
@@ -188,7 +187,14 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
     }
 
     fn apply_command(&self, t: T, s: &FormationState<T>, u: &Vector2<T>) -> FormationState<T> {
-        let mut n = self.catch_up(t, s);
+        let mut n = *s;
+        self.latch_command(t, &mut n, u);
+        n
+    }
+
+    /// [`Plant::apply_command`] without copying the state (its delay line is most of it).
+    fn latch_command(&self, t: T, n: &mut FormationState<T>, u: &Vector2<T>) {
+        self.catch_up(t, n);
         n.last_command = *u;
         let executed = self.params.actuator.saturate(u);
         let delay = self.params.actuator.effective_delay();
@@ -197,7 +203,6 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
         } else {
             n.active = executed;
         }
-        n
     }
 
     fn output(&self, _t: T, s: &FormationState<T>) -> Result<Vector2<T>, OutputLost> {
@@ -253,7 +258,9 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
     }
 
     fn on_event(&self, t: T, s: &FormationState<T>) -> FormationState<T> {
-        self.catch_up(t, s)
+        let mut n = *s;
+        self.catch_up(t, &mut n);
+        n
     }
 
     /// The delay line holds [`QUEUE_CAPACITY`](super::state::QUEUE_CAPACITY) commands; a hold
@@ -275,6 +282,27 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// The closed-form flow in [`ActuatorMode::Gain`] (no lag, no delay): the leader moves
+    /// at its constant `[b_i, w_i]` (its step is a plant event, so a segment never spans it)
+    /// over the span, the follower at `beta(t)` times its held command over
+    /// `int beta dt` ([`BetaProfile::integral`](super::params::BetaProfile::integral)), each
+    /// by [`Pose::flowed`]. The lag modes have none (the lag's velocity state couples the
+    /// poses to `beta(t)` through a convolution): [`NoExactFlow`].
+    fn exact_flow(&self, t0: T, t1: T, s: &mut FormationState<T>) -> Result<(), NoExactFlow> {
+        if self.params.actuator.mode != ActuatorMode::Gain {
+            return Err(NoExactFlow {
+                reason: "the formation plant has a closed-form flow only with the `gain` \
+                         actuator (no lag, no delay)",
+            });
+        }
+        let mid = (t0 + t1) * asmc_core::real::c::<T>(0.5);
+        let vi = self.leader_velocity(mid, s);
+        s.leader = s.leader.flowed(vi[0], vi[1], t1 - t0);
+        let ds = self.params.actuator.beta.integral(t0, t1);
+        s.follower = s.follower.flowed(s.active[0], s.active[1], ds);
         Ok(())
     }
 
