@@ -140,34 +140,86 @@ fn psi_dot_and_reciprocal<T: Real>(z: T) -> (T, T) {
     (e / d2, d2 / e)
 }
 
+impl<T: Real, const N: usize> LogisticBox<T, N> {
+    /// The distances to the walls, `lo = x_k - delta1_k` and `hi = delta2_k - x_k`, both `> 0`
+    /// strictly inside; a state on or outside the box is refused.
+    #[inline]
+    fn gaps(&self, x: &SVector<T, N>, t: T, k: usize) -> Result<(T, T), ControlError> {
+        let lo = x[k] - self.delta1[k];
+        let hi = self.delta2[k] - x[k];
+        // `!(> 0)` also catches NaN.
+        if lo > T::zero() && hi > T::zero() {
+            Ok((lo, hi))
+        } else {
+            Err(ControlError::OutsideConstraint {
+                t: to_f64(t),
+                component: k,
+                value: to_f64(x[k]),
+                lower: to_f64(self.delta1[k]),
+                upper: to_f64(self.delta2[k]),
+            })
+        }
+    }
+}
+
+/// (5) from the distances to the walls, `zeta = ln(lo / hi)`: with one logarithm while the
+/// ratio is far from under- and overflow (`eps <= lo / hi <= 1 / eps`); within `eps` of a wall,
+/// the difference of two logarithms, which cannot underflow.
+#[inline]
+fn zeta_from_gaps<T: Real>(lo: T, hi: T) -> T {
+    let eps = T::default_epsilon();
+    if lo >= hi * eps && hi >= lo * eps {
+        (lo / hi).ln()
+    } else {
+        lo.ln() - hi.ln()
+    }
+}
+
+/// The Jacobian `J = Lambda psi (1 - psi)` of (6) and `g = 1/(psi (1 - psi))` from the distances
+/// to the walls, without an `exp`: `psi = lo / Lambda` and `1 - psi = hi / Lambda`, so
+/// `J = lo hi / Lambda` and `g = Lambda^2 / (lo hi) = Lambda / J`.
+///
+/// Numerics: formed as `min(lo, hi) * (max(lo, hi) / Lambda)`. Since `lo + hi = Lambda`, the
+/// larger distance is at least `Lambda / 2`, so the quotient lies in `[1/2, 1]` (up to
+/// rounding) and `J` is at least half the smaller distance, a positive float: the product
+/// cannot underflow however close `x` is to a wall, and `J` is accurate to a few ulps (the exp
+/// form's `e^{-|zeta|}` carries the rounding of `zeta` instead, a relative `|zeta| eps`). `g`
+/// overflows only where the exp form's does (`J` below `Lambda / MAX`).
+#[inline]
+fn jacobian_and_gain_from_gaps<T: Real>(lo: T, hi: T, lambda: T) -> (T, T) {
+    let (near, far) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+    let jac = near * (far / lambda);
+    (jac, lambda / jac)
+}
+
 impl<T: Real, const N: usize> ConstraintMap<T, N> for LogisticBox<T, N> {
     #[inline]
     fn to_unconstrained(&self, x: &SVector<T, N>, t: T) -> Result<SVector<T, N>, ControlError> {
         let mut zeta = SVector::zeros();
         for k in 0..N {
-            let lo = x[k] - self.delta1[k];
-            let hi = self.delta2[k] - x[k];
-            // `!(> 0)` also catches NaN.
-            if !(lo > T::zero() && hi > T::zero()) {
-                return Err(ControlError::OutsideConstraint {
-                    t: to_f64(t),
-                    component: k,
-                    value: to_f64(x[k]),
-                    lower: to_f64(self.delta1[k]),
-                    upper: to_f64(self.delta2[k]),
-                });
-            }
-            // (5) with one logarithm, `ln(lo / hi)`, while the ratio is far from under- and
-            // overflow (`eps <= lo / hi <= 1 / eps`); within `eps` of a wall, the difference of
-            // two logarithms, which cannot underflow.
-            let eps = T::default_epsilon();
-            zeta[k] = if lo >= hi * eps && hi >= lo * eps {
-                (lo / hi).ln()
-            } else {
-                lo.ln() - hi.ln()
-            };
+            let (lo, hi) = self.gaps(x, t, k)?;
+            zeta[k] = zeta_from_gaps(lo, hi);
         }
         Ok(zeta)
+    }
+
+    /// (5) and (6) from the distances to the walls that (5) forms: no `exp`
+    /// (see `jacobian_and_gain_from_gaps` in the source for the numerics near the walls).
+    #[inline]
+    fn to_unconstrained_with_jacobian_and_gain(
+        &self,
+        x: &SVector<T, N>,
+        t: T,
+    ) -> Result<(SVector<T, N>, SVector<T, N>, SVector<T, N>), ControlError> {
+        let mut zeta = SVector::zeros();
+        let mut jac = SVector::zeros();
+        let mut g = SVector::zeros();
+        for k in 0..N {
+            let (lo, hi) = self.gaps(x, t, k)?;
+            zeta[k] = zeta_from_gaps(lo, hi);
+            (jac[k], g[k]) = jacobian_and_gain_from_gaps(lo, hi, self.lambda[k]);
+        }
+        Ok((zeta, jac, g))
     }
 
     #[inline]

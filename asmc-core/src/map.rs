@@ -87,6 +87,26 @@ pub trait ConstraintMap<T: Real, const N: usize> {
         (self.jacobian(zeta, t), self.uncertainty_gain(zeta, t))
     }
 
+    /// `zeta = Psi^{-1}(x, t)`, eq. (5), with the two diagonals at that `zeta`:
+    /// `(zeta, jacobian, uncertainty_gain)`, what one evaluation of the controller needs from
+    /// the map, in one call. The default is the composition
+    /// [`to_unconstrained`](ConstraintMap::to_unconstrained) then
+    /// [`jacobian_and_gain`](ConstraintMap::jacobian_and_gain); a map that can form the
+    /// diagonals from `x` more cheaply overrides it (the logistic box: from the distances to its
+    /// walls, without an `exp`), agreeing with the default up to rounding. Refuses what
+    /// `to_unconstrained` refuses.
+    #[inline]
+    #[allow(clippy::type_complexity)] // three diagonals, named in the doc
+    fn to_unconstrained_with_jacobian_and_gain(
+        &self,
+        x: &SVector<T, N>,
+        t: T,
+    ) -> Result<(SVector<T, N>, SVector<T, N>, SVector<T, N>), ControlError> {
+        let zeta = self.to_unconstrained(x, t)?;
+        let (jac, g) = self.jacobian_and_gain(&zeta, t);
+        Ok((zeta, jac, g))
+    }
+
     /// `partial x / partial t` at fixed `zeta`: zero for a static map.
     fn time_derivative(&self, zeta: &SVector<T, N>, t: T) -> SVector<T, N> {
         let _ = (zeta, t);
@@ -124,6 +144,15 @@ impl<T: Real, const N: usize, M: ConstraintMap<T, N> + ?Sized> ConstraintMap<T, 
     }
     fn jacobian_and_gain(&self, zeta: &SVector<T, N>, t: T) -> (SVector<T, N>, SVector<T, N>) {
         (**self).jacobian_and_gain(zeta, t)
+    }
+    #[inline]
+    #[allow(clippy::type_complexity)] // as in the trait
+    fn to_unconstrained_with_jacobian_and_gain(
+        &self,
+        x: &SVector<T, N>,
+        t: T,
+    ) -> Result<(SVector<T, N>, SVector<T, N>, SVector<T, N>), ControlError> {
+        (**self).to_unconstrained_with_jacobian_and_gain(x, t)
     }
     fn time_derivative(&self, zeta: &SVector<T, N>, t: T) -> SVector<T, N> {
         (**self).time_derivative(zeta, t)

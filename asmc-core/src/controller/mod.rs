@@ -192,13 +192,15 @@ where
         check_finite(t, x, "measurement x")?;
         check_finite(t, external, "external known drift")?;
         self.check_state(t, state)?;
-        let (zeta, clamped) = self.unconstrained(x, t)?;
+        // zeta with the map's Jacobian (used for `u` below) and `g`, in one call: they share
+        // their work.
+        let ((zeta, jac, g), clamped) = self.under_policy(x, t, |x| {
+            self.map.to_unconstrained_with_jacobian_and_gain(x, t)
+        })?;
         let chi = zeta - self.map.origin(t);
         let sigma = self.surface.sigma(&chi, &state.surface);
         // [chi]^mu once for both the drift and the integral's rate.
         let (drift, surface_rate) = self.surface.drift_and_rate(&chi, &state.surface);
-        // The map's Jacobian (used for `u` below) and `g` share their work.
-        let (jac, g) = self.map.jacobian_and_gain(&zeta, t);
         // ||f|| for f = [g, -drift]: Frobenius norm (reading 6), no n x (n+1) matrix needed.
         let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
         let h = max_one(crate::model::finite_alpha0(t, self.model.alpha0(x))?);
@@ -305,17 +307,18 @@ where
         })
     }
 
-    /// `zeta = Psi^{-1}(x, t)` under the constraint policy: the map's error with
-    /// [`ConstraintPolicy::Stop`], or the measurement clamped into the map's bounds with
-    /// [`ConstraintPolicy::Clamp`] (`true`: clamped).
+    /// `map_at(x)`, a map call that starts from `zeta = Psi^{-1}(x, t)`, under the constraint
+    /// policy: the map's error with [`ConstraintPolicy::Stop`], or the call at the measurement
+    /// clamped into the map's bounds with [`ConstraintPolicy::Clamp`] (`true`: clamped).
     #[inline]
-    fn unconstrained(
+    fn under_policy<A>(
         &self,
         x: &SVector<T, N>,
         t: T,
-    ) -> Result<(SVector<T, N>, bool), ControlError> {
-        match self.map.to_unconstrained(x, t) {
-            Ok(zeta) => Ok((zeta, false)),
+        map_at: impl Fn(&SVector<T, N>) -> Result<A, ControlError>,
+    ) -> Result<(A, bool), ControlError> {
+        match map_at(x) {
+            Ok(at) => Ok((at, false)),
             Err(err @ ControlError::OutsideConstraint { .. }) => match self.params.constraint {
                 ConstraintPolicy::Stop => Err(err),
                 ConstraintPolicy::Clamp { margin } => {
@@ -347,7 +350,7 @@ where
                     });
                     // One map call: a refusal now is the map's own (its bounds wider than the
                     // set it accepts), returned as the error, not hidden by more clamping.
-                    Ok((self.map.to_unconstrained(&clamped, t)?, true))
+                    Ok((map_at(&clamped)?, true))
                 }
             },
             Err(err) => Err(err),
@@ -556,7 +559,7 @@ where
 
     fn initial_state(&self, t0: T, x0: &SVector<T, N>) -> Result<Self::State, ControlError> {
         check_finite(t0, x0, "measurement x")?;
-        let (zeta, _) = self.unconstrained(x0, t0)?;
+        let (zeta, _) = self.under_policy(x0, t0, |x| self.map.to_unconstrained(x, t0))?;
         let chi = zeta - self.map.origin(t0);
         let surface = self.surface.initial_state();
         let sigma = self.surface.sigma(&chi, &surface);

@@ -193,12 +193,10 @@ impl<T: Real, const N: usize, Mo: Model<T, N>, Ma: ConstraintMap<T, N>, G: GainL
     ) -> Result<Evaluation<T, N, Self::State>, ControlError> {
         check_finite(t, x, "measurement x")?;
         self.check_state(t, state)?;
-        let zeta = self.map.to_unconstrained(x, t)?;
+        let (zeta, jac, g) = self.map.to_unconstrained_with_jacobian_and_gain(x, t)?;
         let chi = zeta - self.map.origin(t);
-        let g = self.map.uncertainty_gain(&zeta, t);
         let f_norm = norm(&g);
         let h = max_one(crate::model::finite_alpha0(t, self.model.alpha0(x))?);
-        let jac = self.map.jacobian(&zeta, t);
         // This law cancels no known term: w = -partial_t x in ||Theta||_F (GainContext).
         let map_rate = self.map.time_derivative(&zeta, t);
         let regressor_norm = if G::USES_REGRESSOR_NORM {
