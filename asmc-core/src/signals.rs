@@ -7,12 +7,35 @@
 use crate::real::{c, Real};
 use nalgebra::SVector;
 
+/// The squared norm `y^T y` when it can stand for the norm: no square overflowed (the sum is
+/// finite; NaN fails the test too) and the sum is at least `MIN_POSITIVE / EPSILON`, so squares
+/// that underflowed change it by less than an ulp. `None` otherwise (then scale first).
+#[inline(always)]
+fn plain_norm_squared<T: Real, const N: usize>(y: &SVector<T, N>) -> Option<T> {
+    let sq = y.norm_squared();
+    // IEEE: MAX * MIN_POSITIVE = 4 (to an ulp), so MIN_POSITIVE / EPSILON = 4 / (MAX EPSILON).
+    let max = T::max_value().unwrap_or(T::zero());
+    let floor = c::<T>(4.0) / (max * T::default_epsilon());
+    (sq >= floor && sq <= max).then_some(sq)
+}
+
 /// Euclidean norm computed without overflow or underflow of the squares.
 ///
 /// nalgebra's `norm()` squares the components, which underflows to `0` for `||y|| < 1e-19` in
-/// `f32`; the scaled form keeps `y / ||y||` finite for every non-zero `y`.
+/// `f32`; the scaled form keeps `y / ||y||` finite for every non-zero `y`. Where the squares
+/// neither overflow nor underflow (almost always) the plain `sqrt(y^T y)` is that norm, and it
+/// is used: the scaled form costs a division.
 #[inline]
 pub fn norm<T: Real, const N: usize>(y: &SVector<T, N>) -> T {
+    if let Some(sq) = plain_norm_squared(y) {
+        return sq.sqrt();
+    }
+    scaled_norm(y)
+}
+
+/// [`norm`] by scaling with the largest component first.
+#[inline(never)]
+fn scaled_norm<T: Real, const N: usize>(y: &SVector<T, N>) -> T {
     let m = y.amax();
     // `amax` skips NaN components (comparisons with NaN are false): defer to the plain norm,
     // which propagates NaN and infinity, whenever a component is not finite.
@@ -28,6 +51,15 @@ pub fn norm<T: Real, const N: usize>(y: &SVector<T, N>) -> T {
 /// The multivariable sign `[y]^0 = y/||y||`, with `[0]^0 = 0`.
 #[inline]
 pub fn unit<T: Real, const N: usize>(y: &SVector<T, N>) -> SVector<T, N> {
+    if let Some(sq) = plain_norm_squared(y) {
+        return y / sq.sqrt();
+    }
+    scaled_unit(y)
+}
+
+/// [`unit`] by scaling with the largest component first.
+#[inline(never)]
+fn scaled_unit<T: Real, const N: usize>(y: &SVector<T, N>) -> SVector<T, N> {
     let m = y.amax();
     if !y.iter().all(|v| crate::real::is_finite(*v)) {
         // NaN in, NaN out: never a silent zero.
@@ -67,7 +99,8 @@ pub fn sat<T: Real, const N: usize>(y: &SVector<T, N>, eps: T) -> SVector<T, N> 
     if n < eps {
         y / eps
     } else {
-        unit(y)
+        // [y]^0 from the norm at hand (n >= eps > 0, or NaN, which propagates as in `unit`).
+        y / n
     }
 }
 

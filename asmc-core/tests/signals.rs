@@ -118,3 +118,40 @@ fn half_sq_is_half_the_squared_norm() {
     assert_eq!(half_sq(&Vector2::new(3.0, 4.0)), 12.5);
     assert_eq!(half_sq(&Vector3::new(0.0, 0.0, 0.0)), 0.0);
 }
+
+/// Components `m 10^e` with `e` anywhere in the type's range (subnormal to near overflow).
+fn wide_f64() -> impl Strategy<Value = Vector3<f64>> {
+    prop::array::uniform3((-1.0f64..1.0, -320.0f64..308.0))
+        .prop_map(|a| Vector3::from(a.map(|(m, e)| m * 10f64.powf(e))))
+}
+
+proptest! {
+    #[test]
+    fn norm_and_unit_are_accurate_over_the_whole_f64_range(y in wide_f64()) {
+        // The plain sqrt(y^T y) where the squares neither overflow nor underflow, the scaled
+        // form elsewhere: both within a few ulps of the scaled reference.
+        let m = y.amax();
+        prop_assume!(m > 0.0);
+        let reference = m * (y / m).norm();
+        let n = norm(&y);
+        prop_assert!((n - reference).abs() <= 2.0 * f64::EPSILON * reference, "{} vs {}", n, reference);
+        let u = unit(&y);
+        let u_ref = (y / m) / (y / m).norm();
+        prop_assert!((u - u_ref).amax() <= 2.0 * f64::EPSILON, "{} vs {}", u, u_ref);
+        prop_assert!((u.norm() - 1.0).abs() <= 4.0 * f64::EPSILON);
+    }
+
+    #[test]
+    fn norm_and_unit_are_accurate_over_the_whole_f32_range(y in prop::array::uniform3((-1.0f64..1.0, -46.0f64..38.0))) {
+        // In f32 against the f64 norm of the same components (exact to f32 precision).
+        let y32 = Vector3::from(y.map(|(m, e)| (m * 10f64.powf(e)) as f32));
+        let y64 = y32.map(f64::from);
+        prop_assume!(y64.amax() > 0.0);
+        let reference = y64.norm();
+        let n = f64::from(norm(&y32));
+        let eps = f64::from(f32::EPSILON);
+        prop_assert!((n - reference).abs() <= 2.0 * eps * reference, "{} vs {}", n, reference);
+        let u = unit(&y32).map(f64::from);
+        prop_assert!((u - y64 / reference).amax() <= 2.0 * eps, "{} vs {}", u, y64 / reference);
+    }
+}
