@@ -154,8 +154,8 @@ pub trait FeedbackController<T: Real, const N: usize> {
         state: &Self::State,
         dt: T,
     ) -> Result<Step<T, N, Self::State>, ControlError> {
-        // `!(> 0)` also refuses NaN.
-        if !(crate::real::is_finite(dt) && dt > T::zero()) {
+        // `!(..)` also refuses NaN; `<= MAX` refuses infinity.
+        if !(dt > T::zero() && dt <= T::max_value().unwrap_or(T::zero())) {
             return Err(ControlError::StepRefused {
                 t: to_f64(t),
                 dt: to_f64(dt),

@@ -268,11 +268,8 @@ where
         // For a time-varying map, zeta_dot = J^{-1} (xdot - dx/dt|zeta): feed the map's own
         // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
         // A known drift is cancelled where it enters, in x coordinates (zero: unchanged).
-        let v_x = (match self.params.input_map {
-            InputMap::Jacobian => jac.component_mul(&v),
-            InputMap::InverseJacobian => v.component_div(&jac),
-        } + map_rate)
-            - known;
+        // `j_in` is J, or 1/J with the inverse input map: one product either way.
+        let v_x = (j_in.component_mul(&v) + map_rate) - known;
         let u = phi_inv * v_x * scale;
         check_finite(t, &u, "control u")?;
 
