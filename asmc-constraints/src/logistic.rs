@@ -205,7 +205,7 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for LogisticBox<T, N> {
 
     /// (5) and (6) from the distances to the walls that (5) forms: no `exp`
     /// (see `jacobian_and_gain_from_gaps` in the source for the numerics near the walls).
-    #[inline]
+    #[inline(always)]
     fn to_unconstrained_with_jacobian_and_gain(
         &self,
         x: &SVector<T, N>,

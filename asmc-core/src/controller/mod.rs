@@ -307,6 +307,9 @@ where
     /// `map_at(x)`, a map call that starts from `zeta = Psi^{-1}(x, t)`, under the constraint
     /// policy: the map's error with [`ConstraintPolicy::Stop`], or the call at the measurement
     /// clamped into the map's bounds with [`ConstraintPolicy::Clamp`] (`true`: clamped).
+    ///
+    /// `map_at` has one call site (a loop of at most two passes), so that it is inlined into
+    /// the control step; the clamping itself is out of line.
     #[inline]
     fn under_policy<A>(
         &self,
@@ -314,44 +317,57 @@ where
         t: T,
         map_at: impl Fn(&SVector<T, N>) -> Result<A, ControlError>,
     ) -> Result<(A, bool), ControlError> {
-        match map_at(x) {
-            Ok(at) => Ok((at, false)),
-            Err(err @ ControlError::OutsideConstraint { .. }) => match self.params.constraint {
-                ConstraintPolicy::Stop => Err(err),
-                ConstraintPolicy::Clamp { margin } => {
-                    let (lo, hi) = self.map.bounds(t).ok_or(err)?;
-                    let clamped = SVector::from_fn(|k, _| {
-                        let (lo, hi) = (lo[k], hi[k]);
-                        let half = (hi - lo) * crate::real::c::<T>(0.5);
-                        // A margin below the walls' float spacing rounds `lo + w` onto the
-                        // wall, which the map refuses: widen this channel's margin by doubling
-                        // until both ends are strictly inside in floating point (at most to 1,
-                        // the middle; bounded: 1 / f64::MIN_POSITIVE is 2^1074).
-                        let mut m = margin;
-                        for _ in 0..1100 {
-                            let w = half * m;
-                            if (lo + w > lo && hi - w < hi) || m >= T::one() {
-                                break;
-                            }
-                            m = (m + m).min(T::one());
+        let mut point = *x;
+        let mut clamped = false;
+        loop {
+            match map_at(&point) {
+                Ok(at) => return Ok((at, clamped)),
+                // One clamp at most: a refusal of the clamped point is the map's own (its
+                // bounds wider than the set it accepts), returned, not hidden by more clamping.
+                Err(err @ ControlError::OutsideConstraint { .. }) if !clamped => {
+                    match self.params.constraint {
+                        ConstraintPolicy::Stop => return Err(err),
+                        ConstraintPolicy::Clamp { margin } => {
+                            point = self.clamped(x, t, margin).ok_or(err)?;
+                            clamped = true;
                         }
-                        let w = half * m;
-                        let (a, b) = (lo + w, hi - w);
-                        if x[k] < a {
-                            a
-                        } else if x[k] > b {
-                            b
-                        } else {
-                            x[k]
-                        }
-                    });
-                    // One map call: a refusal now is the map's own (its bounds wider than the
-                    // set it accepts), returned as the error, not hidden by more clamping.
-                    Ok((map_at(&clamped)?, true))
+                    }
                 }
-            },
-            Err(err) => Err(err),
+                Err(err) => return Err(err),
+            }
         }
+    }
+
+    /// The measurement clamped into the map's bounds a relative `margin` of the half-width
+    /// inside each wall ([`ConstraintPolicy::Clamp`]); `None` for a map without bounds.
+    #[inline(never)]
+    fn clamped(&self, x: &SVector<T, N>, t: T, margin: T) -> Option<SVector<T, N>> {
+        let (lo, hi) = self.map.bounds(t)?;
+        Some(SVector::from_fn(|k, _| {
+            let (lo, hi) = (lo[k], hi[k]);
+            let half = (hi - lo) * crate::real::c::<T>(0.5);
+            // A margin below the walls' float spacing rounds `lo + w` onto the wall, which the
+            // map refuses: widen this channel's margin by doubling until both ends are strictly
+            // inside in floating point (at most to 1, the middle; bounded: 1 / f64::MIN_POSITIVE
+            // is 2^1074).
+            let mut m = margin;
+            for _ in 0..1100 {
+                let w = half * m;
+                if (lo + w > lo && hi - w < hi) || m >= T::one() {
+                    break;
+                }
+                m = (m + m).min(T::one());
+            }
+            let w = half * m;
+            let (a, b) = (lo + w, hi - w);
+            if x[k] < a {
+                a
+            } else if x[k] > b {
+                b
+            } else {
+                x[k]
+            }
+        }))
     }
 
     /// Assembles a controller from validated parts, checking `Gamma` (symmetric positive
