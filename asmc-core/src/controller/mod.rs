@@ -192,13 +192,15 @@ where
         check_finite(t, x, "measurement x")?;
         check_finite(t, external, "external known drift")?;
         self.check_state(t, state)?;
-        let (zeta, clamped) = self.unconstrained(x, t)?;
+        // zeta with the map's Jacobian (used for `u` below) and `g`, in one call: they share
+        // their work.
+        let ((zeta, jac, g), clamped) = self.under_policy(x, t, |x| {
+            self.map.to_unconstrained_with_jacobian_and_gain(x, t)
+        })?;
         let chi = zeta - self.map.origin(t);
         let sigma = self.surface.sigma(&chi, &state.surface);
         // [chi]^mu once for both the drift and the integral's rate.
         let (drift, surface_rate) = self.surface.drift_and_rate(&chi, &state.surface);
-        // The map's Jacobian (used for `u` below) and `g` share their work.
-        let (jac, g) = self.map.jacobian_and_gain(&zeta, t);
         // ||f|| for f = [g, -drift]: Frobenius norm (reading 6), no n x (n+1) matrix needed.
         let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
         let h = max_one(crate::model::finite_alpha0(t, self.model.alpha0(x))?);
@@ -266,11 +268,8 @@ where
         // For a time-varying map, zeta_dot = J^{-1} (xdot - dx/dt|zeta): feed the map's own
         // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
         // A known drift is cancelled where it enters, in x coordinates (zero: unchanged).
-        let v_x = (match self.params.input_map {
-            InputMap::Jacobian => jac.component_mul(&v),
-            InputMap::InverseJacobian => v.component_div(&jac),
-        } + map_rate)
-            - known;
+        // `j_in` is J, or 1/J with the inverse input map: one product either way.
+        let v_x = (j_in.component_mul(&v) + map_rate) - known;
         let u = phi_inv * v_x * scale;
         check_finite(t, &u, "control u")?;
 
@@ -305,53 +304,70 @@ where
         })
     }
 
-    /// `zeta = Psi^{-1}(x, t)` under the constraint policy: the map's error with
-    /// [`ConstraintPolicy::Stop`], or the measurement clamped into the map's bounds with
-    /// [`ConstraintPolicy::Clamp`] (`true`: clamped).
+    /// `map_at(x)`, a map call that starts from `zeta = Psi^{-1}(x, t)`, under the constraint
+    /// policy: the map's error with [`ConstraintPolicy::Stop`], or the call at the measurement
+    /// clamped into the map's bounds with [`ConstraintPolicy::Clamp`] (`true`: clamped).
+    ///
+    /// `map_at` has one call site (a loop of at most two passes), so that it is inlined into
+    /// the control step; the clamping itself is out of line.
     #[inline]
-    fn unconstrained(
+    fn under_policy<A>(
         &self,
         x: &SVector<T, N>,
         t: T,
-    ) -> Result<(SVector<T, N>, bool), ControlError> {
-        match self.map.to_unconstrained(x, t) {
-            Ok(zeta) => Ok((zeta, false)),
-            Err(err @ ControlError::OutsideConstraint { .. }) => match self.params.constraint {
-                ConstraintPolicy::Stop => Err(err),
-                ConstraintPolicy::Clamp { margin } => {
-                    let (lo, hi) = self.map.bounds(t).ok_or(err)?;
-                    let clamped = SVector::from_fn(|k, _| {
-                        let (lo, hi) = (lo[k], hi[k]);
-                        let half = (hi - lo) * crate::real::c::<T>(0.5);
-                        // A margin below the walls' float spacing rounds `lo + w` onto the
-                        // wall, which the map refuses: widen this channel's margin by doubling
-                        // until both ends are strictly inside in floating point (at most to 1,
-                        // the middle; bounded: 1 / f64::MIN_POSITIVE is 2^1074).
-                        let mut m = margin;
-                        for _ in 0..1100 {
-                            let w = half * m;
-                            if (lo + w > lo && hi - w < hi) || m >= T::one() {
-                                break;
-                            }
-                            m = (m + m).min(T::one());
+        map_at: impl Fn(&SVector<T, N>) -> Result<A, ControlError>,
+    ) -> Result<(A, bool), ControlError> {
+        let mut point = *x;
+        let mut clamped = false;
+        loop {
+            match map_at(&point) {
+                Ok(at) => return Ok((at, clamped)),
+                // One clamp at most: a refusal of the clamped point is the map's own (its
+                // bounds wider than the set it accepts), returned, not hidden by more clamping.
+                Err(err @ ControlError::OutsideConstraint { .. }) if !clamped => {
+                    match self.params.constraint {
+                        ConstraintPolicy::Stop => return Err(err),
+                        ConstraintPolicy::Clamp { margin } => {
+                            point = self.clamped(x, t, margin).ok_or(err)?;
+                            clamped = true;
                         }
-                        let w = half * m;
-                        let (a, b) = (lo + w, hi - w);
-                        if x[k] < a {
-                            a
-                        } else if x[k] > b {
-                            b
-                        } else {
-                            x[k]
-                        }
-                    });
-                    // One map call: a refusal now is the map's own (its bounds wider than the
-                    // set it accepts), returned as the error, not hidden by more clamping.
-                    Ok((self.map.to_unconstrained(&clamped, t)?, true))
+                    }
                 }
-            },
-            Err(err) => Err(err),
+                Err(err) => return Err(err),
+            }
         }
+    }
+
+    /// The measurement clamped into the map's bounds a relative `margin` of the half-width
+    /// inside each wall ([`ConstraintPolicy::Clamp`]); `None` for a map without bounds.
+    #[inline(never)]
+    fn clamped(&self, x: &SVector<T, N>, t: T, margin: T) -> Option<SVector<T, N>> {
+        let (lo, hi) = self.map.bounds(t)?;
+        Some(SVector::from_fn(|k, _| {
+            let (lo, hi) = (lo[k], hi[k]);
+            let half = (hi - lo) * crate::real::c::<T>(0.5);
+            // A margin below the walls' float spacing rounds `lo + w` onto the wall, which the
+            // map refuses: widen this channel's margin by doubling until both ends are strictly
+            // inside in floating point (at most to 1, the middle; bounded: 1 / f64::MIN_POSITIVE
+            // is 2^1074).
+            let mut m = margin;
+            for _ in 0..1100 {
+                let w = half * m;
+                if (lo + w > lo && hi - w < hi) || m >= T::one() {
+                    break;
+                }
+                m = (m + m).min(T::one());
+            }
+            let w = half * m;
+            let (a, b) = (lo + w, hi - w);
+            if x[k] < a {
+                a
+            } else if x[k] > b {
+                b
+            } else {
+                x[k]
+            }
+        }))
     }
 
     /// Assembles a controller from validated parts, checking `Gamma` (symmetric positive
@@ -556,7 +572,7 @@ where
 
     fn initial_state(&self, t0: T, x0: &SVector<T, N>) -> Result<Self::State, ControlError> {
         check_finite(t0, x0, "measurement x")?;
-        let (zeta, _) = self.unconstrained(x0, t0)?;
+        let (zeta, _) = self.under_policy(x0, t0, |x| self.map.to_unconstrained(x, t0))?;
         let chi = zeta - self.map.origin(t0);
         let surface = self.surface.initial_state();
         let sigma = self.surface.sigma(&chi, &surface);
