@@ -280,7 +280,9 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
     let designs = Design::all();
     let seeds: Vec<u64> = (1..=a.seeds).collect();
     let actuator = a.actuator.map(ActuatorMode::from);
-    let campaign = Campaign::new(&designs, &scenarios, &seeds, actuator, &gains);
+    // The figures read seed 1's traces (write_table_figures below); no other output reads one.
+    let campaign = Campaign::new(&designs, &scenarios, &seeds, actuator, &gains)
+        .with_traces_of_seed(a.plots.as_ref().map(|_| 1));
     let head = table_summary_head(campaign.len(), designs.len(), &scenarios, a);
     let shard = a.shard.unwrap_or(ShardSpec::whole());
     let selected = (0..campaign.len()).filter(|&i| shard.holds(i)).count();

@@ -112,6 +112,9 @@ pub struct Campaign<'a> {
     scenarios: Vec<ScenarioFile>,
     seeds: &'a [u64],
     gains: &'a GainsFile,
+    /// The seed whose runs keep their trace; every run's when `None` (see
+    /// [`Campaign::with_traces_of_seed`]).
+    traces_of: Option<Option<u64>>,
 }
 
 impl<'a> Campaign<'a> {
@@ -136,7 +139,18 @@ impl<'a> Campaign<'a> {
             scenarios,
             seeds,
             gains,
+            traces_of: None,
         }
+    }
+
+    /// Keeps the trace of the runs with seed `seed` only (`None`: of no run), dropping the
+    /// others' as each run ends. The metrics do not read it afterwards (they are computed in
+    /// the run), and a table of many runs then holds a few traces instead of all of them
+    /// (720 runs of 3,601 samples are 340 MB, whose first-touch page faults serialise the
+    /// runs' threads). Every run keeps its trace by default.
+    pub fn with_traces_of_seed(mut self, seed: Option<u64>) -> Self {
+        self.traces_of = Some(seed);
+        self
     }
 
     /// The number of runs.
@@ -231,12 +245,22 @@ impl<'a> Campaign<'a> {
             })?;
         // `collect` keeps the input order whatever thread ran each run.
         let results: Vec<Result<RunResult, ParamError>> = pool.install(|| {
+            // One run per rayon task: runs differ in cost by an order of magnitude and the
+            // costly designs sit together in index order, so larger pieces left one thread
+            // running alone at the end (1.55x on 2 jobs instead of 2x).
             work.par_iter()
+                .with_max_len(1)
                 .map(|&i| {
                     let (d, s, k) = self.parts(i);
                     let spec = self.scenarios[s].spec(self.seeds[k]);
                     let design = &self.designs[d];
-                    let result = run_design::<f64>(design, &self.gains.overrides(design), &spec);
+                    let mut result =
+                        run_design::<f64>(design, &self.gains.overrides(design), &spec);
+                    if let (Ok(r), Some(keep)) = (&mut result, self.traces_of) {
+                        if keep != Some(spec.seed) {
+                            r.trace = Vec::new();
+                        }
+                    }
                     run_done();
                     result
                 })
