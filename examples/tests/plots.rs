@@ -299,3 +299,40 @@ fn a_moving_funnel_is_drawn_and_recorded() {
         run_design::<f64>(&Design::Law19 { mu: 1.0 }, &GainOverrides::default(), &spec).unwrap();
     assert!(law19.trace.iter().all(|s| s.bounds.is_none()));
 }
+
+/// `table1 --plots` writes seed 1's figures of every row with their data although the
+/// campaign drops the other runs' traces: each figure holds long data series.
+#[test]
+fn table1_figures_have_their_traces() {
+    let dir = temp_dir("table1");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_asmc"))
+        .args([
+            "table1", "--seeds", "2", "--quiet", "--format", "json", "--plots",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svgs: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
+        .collect();
+    // 9 designs x 2 scenarios, seed 1 only (figure_stem names the seed).
+    assert!(svgs.len() >= 18, "{} figures", svgs.len());
+    let mut long = 0;
+    for p in &svgs {
+        let name = p.file_name().unwrap().to_string_lossy();
+        assert!(!name.contains("seed2"), "{name}: only seed 1 is drawn");
+        let svg = std::fs::read_to_string(p).unwrap();
+        // [12] stops within two samples, so its series are short; a dropped trace has none.
+        assert!(long_polylines(&svg, 2) >= 1, "{name}: no data series");
+        long += usize::from(long_polylines(&svg, 1000) >= 1);
+    }
+    assert!(long >= 14, "{long} figures with a long series");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
