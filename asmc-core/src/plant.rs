@@ -88,7 +88,7 @@ pub trait Plant<T: Real, const N: usize> {
     /// Moves `state` from `t0` to `t1` along [`Plant::derivative`] in closed form: the exact
     /// flow of a segment with the latched command held and no internal event inside
     /// `(t0, t1)` (the simulator splits segments at [`Plant::next_event`]), what
-    /// [`Integrator::ExactFlow`](crate::sim::Integrator::ExactFlow) uses instead of integrator
+    /// `sim::Integrator::ExactFlow` (with the `std` feature) uses instead of integrator
     /// steps. Only the continuous part moves; the discrete part stays as it is.
     ///
     /// It must be a flow: `flow(t1, t2) o flow(t0, t1) = flow(t0, t2)` up to round-off, exact

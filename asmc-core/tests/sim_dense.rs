@@ -234,3 +234,68 @@ fn dense_steps_do_not_depend_on_the_record_spacing() {
     }
     assert!(coarse.steps.accepted < 64, "{coarse:?}");
 }
+
+/// `x_0' = w cos(w t)`: `x_0 = sin(w t)`, whose peak 1 stays inside a wall at `1 + margin`.
+struct Oscillator {
+    w: f64,
+}
+
+impl Plant<f64, 2> for Oscillator {
+    type State = (V2, V2);
+    fn derivative(&self, t: f64, _s: &Self::State) -> Self::State {
+        (V2::new(self.w * (self.w * t).cos(), 0.0), V2::zeros())
+    }
+    fn apply_command(&self, _t: f64, s: &Self::State, u: &V2) -> Self::State {
+        (s.0, *u)
+    }
+    fn output(&self, _t: f64, s: &Self::State) -> Result<V2, OutputLost> {
+        Ok(s.0)
+    }
+}
+
+/// Between two step ends inside the box, the interpolant may cross a wall the flow does not
+/// reach (a peak 1e-10 below it). A record instant there is reached by the segment loop, so a
+/// run never stops at a record instant on an interpolated state beyond the wall: without the
+/// fallback, 8 of these 1,500 runs did at 0.1 s (e.g. w = 1.87 at t = 4.2, 1.56e-11 beyond the
+/// wall) and 16 at 0.02 s (found by review).
+#[test]
+fn no_stop_at_an_interpolated_record_beyond_a_wall() {
+    let margin = 1e-10;
+    let monitor = BoxMonitor::new(V2::new(-2.0, -1.0), V2::new(1.0 + margin, 1.0)).unwrap();
+    for record_dt in [0.1, 0.02] {
+        for i in 0..1500 {
+            let w = 0.5 + f64::from(i) * 0.002;
+            let mut cfg = ContinuousConfig::new(6.0, record_dt).unwrap();
+            cfg.integrator = Integrator::Dopri5 {
+                rtol: 1e-7,
+                atol: 1e-9,
+                max_step: 0.1,
+            };
+            assert!(cfg.dense_output);
+            cfg.budget.max_steps = 50_000;
+            cfg.monitor = Some(monitor);
+            let mut obs = |_s: &Sample<'_, f64, 2, (V2, V2), ()>| {};
+            let out = run_continuous(
+                &Oscillator { w },
+                &Idle,
+                &mut obs,
+                (V2::zeros(), V2::zeros()),
+                &cfg,
+            )
+            .unwrap();
+            if let Stop::ConstraintViolated {
+                t, value, upper, ..
+            } = out.stop
+            {
+                let on_record = (t / record_dt - (t / record_dt).round()).abs() < 1e-9;
+                assert!(
+                    !(on_record && value > upper),
+                    "w = {w}, record {record_dt}: stopped at record t = {t} on {value} > {upper}"
+                );
+            }
+        }
+        // The flow never leaves; the stops that remain are located ones, where Dopri5's own
+        // step ends overshoot a wall 1e-10 above the peak at rtol 1e-7 (measured: 37 of the
+        // 1,500 at 0.1 s, none at 0.02 s).
+    }
+}

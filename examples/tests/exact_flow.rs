@@ -108,23 +108,23 @@ fn the_run_command_takes_the_integrator_option() {
     s.integrator = HoldIntegrator::Exact;
     let lib = run(&s).unwrap().metrics.unwrap().rmse_mm;
     assert_eq!(e["rmse_mm"].as_f64().unwrap(), lib);
-    for extra in [
-        &["--integrator", "exact"][..],
-        &[
-            "--actuator",
-            "gain",
-            "--integrator",
-            "exact",
-            "--steps-per-hold",
-            "2",
-        ][..],
+    for (extra, named) in [
+        (&["--integrator", "exact"][..], "`integrator` = ExactFlow"),
+        (
+            &[
+                "--actuator",
+                "gain",
+                "--integrator",
+                "exact",
+                "--steps-per-hold",
+                "2",
+            ][..],
+            "`steps_per_hold` = 2",
+        ),
     ] {
         let out = asmc(extra);
         assert_eq!(out.status.code(), Some(2), "{extra:?}");
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            err.contains("integrator") || err.contains("steps_per_hold"),
-            "{extra:?}: {err}"
-        );
+        assert!(err.contains(named), "{extra:?}: {err}");
     }
 }

@@ -376,7 +376,11 @@ pub struct ContinuousConfig<T: Real, const N: usize> {
     /// interpolant of Hairer, Norsett and Wanner); events are located as without it. Taken
     /// only with [`Integrator::Dopri5`] and a controller without discrete transitions
     /// ([`FeedbackController::has_discrete_transitions`](crate::FeedbackController::has_discrete_transitions));
-    /// otherwise the steps end at the record instants. `false` when absent from a file.
+    /// otherwise the steps end at the record instants (the same run to the tolerance, not an
+    /// error: it is a choice of where steps end). A record instant whose interpolated state
+    /// the evaluation refuses is reached by ending steps there. `false` when absent from a
+    /// file, so that a configuration stored before it existed runs as it ran; `true` from
+    /// [`new`](Self::new).
     #[cfg_attr(feature = "serde", serde(default))]
     pub dense_output: bool,
 }

@@ -26,9 +26,11 @@ type Evaluated<T, const N: usize, S> = (SVector<T, N>, Evaluation<T, N, S>);
 /// integrated with the plant's (see the [module docs](super) and [`run_continuous`]).
 ///
 /// It holds the loop's state explicitly between calls: the time and record index, the plant's
-/// and the controller's states, the counters, the integrator's step-size memory and the
-/// evaluation made at the end of the last accepted step (reused at the next record instant),
-/// so that a run advanced in several pieces is bit-for-bit the run made in one.
+/// and the controller's states, the counters, the integrator's step-size memory, the
+/// evaluation made after the last accepted step for a controller with discrete transitions
+/// (reused at the next record instant), Dopri5's carried first stage and, with dense output,
+/// its last step (whose extension gives the next record instants), so that a run advanced in
+/// several pieces is bit-for-bit the run made in one.
 ///
 /// The simulator rests at record instants `t_k = t0 + k record_dt`, with the observation at
 /// `t_k` pending: [`advance_to(t)`](Self::advance_to) observes every record instant before `t`

@@ -1,8 +1,10 @@
 //! [`Integrator::ExactFlow`](super::Integrator::ExactFlow) in the sampled loop: each hold
 //! interval, split at plant events, is moved by the plant's closed-form flow
-//! ([`Plant::exact_flow`]) instead of integrator steps, with the same checks and event location
-//! as a numerical step: the monitor is checked at each segment's end, and a crossing inside a
-//! segment is located by bisection on the flow itself (exact at any time inside it).
+//! ([`Plant::exact_flow`]) instead of integrator steps. The monitor is checked at each
+//! segment's end only (once per hold without plant events, as RK4 with one step per hold; the
+//! default RK4 of four steps per hold checks four times), so an excursion past a wall and back
+//! inside one hold is not seen; a crossing found at a segment's end is located by bisection on
+//! the flow itself (exact at any time inside it).
 
 use super::integrate::{budget_stop, IntegrationLimit, Segment, StepStats};
 use super::locate::{locate, Halt, Probe};

@@ -16,9 +16,11 @@ use crate::state::StateSpace;
 #[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
-/// The integration method for each continuous segment.
+/// The integration method for each continuous segment. Non-exhaustive: a method may be added
+/// (`ExactFlow` was), so a match outside this crate needs a wildcard arm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[non_exhaustive]
 pub enum Integrator<T: Real> {
     /// Classical fourth-order Runge-Kutta with steps of at most `max_step` (each segment is
     /// split into equal steps).

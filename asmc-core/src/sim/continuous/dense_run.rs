@@ -38,7 +38,9 @@ where
     /// only at the last record instant) and the extension of the step that contains `t_next`.
     /// A stop event in a step is located as without dense output; one located after `t_next`
     /// (a failed step that crosses it) has the segment to `t_next` integrated as without dense
-    /// output, so that every record instant before the event is observed.
+    /// output, so that every record instant before the event is observed. So has a record
+    /// instant whose interpolated state the evaluation refuses (the interpolant over a wall
+    /// between two step ends inside): from the start of its step, by the segment loop.
     pub(super) fn advance_dense(
         &mut self,
         set: &dopri5::Settings<T>,
@@ -96,7 +98,44 @@ where
         loop {
             if point.t >= t_next || t_next - point.t <= h_min {
                 let y = match &point.last {
-                    Some(step) if point.t > t_next && step.t0 <= t_next => step.at(t_next),
+                    Some(step) if point.t > t_next && step.t0 <= t_next => {
+                        let y = step.at(t_next);
+                        if check(t_next, &y).is_err() {
+                            // The interpolant left the domain (over a wall) where both ends
+                            // of its step are inside: the record instant is reached by the
+                            // segment loop from the step's start instead, so that a stop is
+                            // located, or not made, as without dense output.
+                            let (t0, y0, k1) = (step.t0, step.y0.clone(), step.k[0].clone());
+                            match integrate_carrying(
+                                &seg,
+                                t0,
+                                t_next,
+                                y0,
+                                Some(k1),
+                                &mut self.progress.h,
+                                &mut self.progress.stats,
+                                &mut f,
+                                &mut |_, _: &mut (P::State, C::State)| Ok(false),
+                                &mut check,
+                            ) {
+                                Ok((y, k1)) => {
+                                    let k1 = match k1 {
+                                        Some(k) => k,
+                                        None => f(t_next, &y).map_err(|e| (e, t_next))?,
+                                    };
+                                    point = DensePoint {
+                                        t: t_next,
+                                        y,
+                                        k1,
+                                        last: None,
+                                    };
+                                    continue;
+                                }
+                                Err(halt) => return stop_at(self, cs, halt),
+                            }
+                        }
+                        y
+                    }
                     _ => point.y.clone(),
                 };
                 self.plant_state = y.0;
