@@ -18,6 +18,16 @@ use proptest::test_runner::TestRunner;
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage = "usage: verify_instructions RTOL RECORD_DT CASES [dense|segments]";
+    if matches!(args.as_slice(), [h] if h == "--help" || h == "-h") {
+        println!(
+            "{usage}\n\nRuns CASES of the verify bench's 16 cases (cycling) with Dopri5 at RTOL \
+             (atol = RTOL/100, max_step = 0.1),\nclaims every RECORD_DT, and prints the accepted \
+             steps; for valgrind --tool=callgrind (scripts/callgrind-verify.sh).\n\
+             dense: record instants interpolated (dense output); segments: steps end at every \
+             record instant;\ndefault: CheckConfig::new's."
+        );
+        return;
+    }
     let (rtol, record_dt, n, mode) = match args.as_slice() {
         [r, d, n] => (r, d, n, None),
         [r, d, n, m] if m == "dense" || m == "segments" => (r, d, n, Some(m == "dense")),
