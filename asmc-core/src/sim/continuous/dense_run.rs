@@ -96,104 +96,84 @@ where
                 Err((halt.reason, halt.t))
             };
         loop {
-            if point.t >= t_next || t_next - point.t <= h_min {
-                let y = match &point.last {
-                    Some(step) if point.t > t_next && step.t0 <= t_next => {
-                        let y = step.at(t_next);
-                        if check(t_next, &y).is_err() {
-                            // The interpolant left the domain (over a wall) where both ends
-                            // of its step are inside: the record instant is reached by the
-                            // segment loop from the step's start instead, so that a stop is
-                            // located, or not made, as without dense output.
-                            let (t0, y0, k1) = (step.t0, step.y0.clone(), step.k[0].clone());
-                            match integrate_carrying(
-                                &seg,
-                                t0,
-                                t_next,
-                                y0,
-                                Some(k1),
-                                &mut self.progress.h,
-                                &mut self.progress.stats,
-                                &mut f,
-                                &mut |_, _: &mut (P::State, C::State)| Ok(false),
-                                &mut check,
-                            ) {
-                                Ok((y, k1)) => {
-                                    let k1 = match k1 {
-                                        Some(k) => k,
-                                        None => f(t_next, &y).map_err(|e| (e, t_next))?,
-                                    };
-                                    point = DensePoint {
-                                        t: t_next,
-                                        y,
-                                        k1,
-                                        last: None,
-                                    };
-                                    continue;
-                                }
-                                Err(halt) => return stop_at(self, cs, halt),
-                            }
-                        }
-                        y
-                    }
-                    _ => point.y.clone(),
+            // Either the record instant is reached here, or the segment loop takes over from a
+            // step's start (time, state, first stage) to reach it.
+            let (t0, y0, k1) = if point.t >= t_next || t_next - point.t <= h_min {
+                let interpolated = match &point.last {
+                    Some(step) if point.t > t_next && step.t0 <= t_next => Some(step.at(t_next)),
+                    _ => None,
                 };
-                self.plant_state = y.0;
-                *cs = y.1;
-                self.dense_point = Some(point);
-                self.progress.k += 1;
-                self.progress.t = t_next;
-                return Ok(());
-            }
-            match dense::step(
+                match interpolated {
+                    // The interpolant left the domain (over a wall) where both ends of its
+                    // step are inside: the record instant is reached by the segment loop from
+                    // the step's start instead, so that a stop is located, or not made, as
+                    // without dense output.
+                    Some(y) if check(t_next, &y).is_err() => {
+                        let step = point.last.take().expect("interpolated from the last step");
+                        let k1 = step.k[0].clone();
+                        (step.t0, step.y0, k1)
+                    }
+                    y => {
+                        let y = y.unwrap_or_else(|| point.y.clone());
+                        self.plant_state = y.0;
+                        *cs = y.1;
+                        self.dense_point = Some(point);
+                        self.progress.k += 1;
+                        self.progress.t = t_next;
+                        return Ok(());
+                    }
+                }
+            } else {
+                match dense::step(
+                    &seg,
+                    set,
+                    point.t,
+                    &point.y,
+                    &point.k1,
+                    &mut self.progress.h,
+                    t_limit,
+                    h_min,
+                    &mut self.progress.stats,
+                    &mut f,
+                    &mut check,
+                ) {
+                    Ok(step) => {
+                        point.t = step.t1;
+                        point.y = step.y1.clone();
+                        point.k1 = step.k[5].clone();
+                        point.last = Some(step);
+                        continue;
+                    }
+                    Err(halt) if halt.t <= t_next => return stop_at(self, cs, halt),
+                    // The event is after `t_next`: reach `t_next` as the segment loop does.
+                    Err(_) => (point.t, point.y, point.k1),
+                }
+            };
+            match integrate_carrying(
                 &seg,
-                set,
-                point.t,
-                &point.y,
-                &point.k1,
+                t0,
+                t_next,
+                y0,
+                Some(k1),
                 &mut self.progress.h,
-                t_limit,
-                h_min,
                 &mut self.progress.stats,
                 &mut f,
+                &mut |_, _: &mut (P::State, C::State)| Ok(false),
                 &mut check,
             ) {
-                Ok(step) => {
-                    point.t = step.t1;
-                    point.y = step.y1.clone();
-                    point.k1 = step.k[5].clone();
-                    point.last = Some(step);
+                Ok((y, k1)) => {
+                    let k1 = match k1 {
+                        Some(k) => k,
+                        None => f(t_next, &y).map_err(|e| (e, t_next))?,
+                    };
+                    point = DensePoint {
+                        t: t_next,
+                        y,
+                        k1,
+                        last: None,
+                    };
                 }
-                Err(halt) if halt.t <= t_next => return stop_at(self, cs, halt),
-                Err(_) => {
-                    // The event is after `t_next`: reach `t_next` as the segment loop does.
-                    match integrate_carrying(
-                        &seg,
-                        point.t,
-                        t_next,
-                        point.y,
-                        Some(point.k1),
-                        &mut self.progress.h,
-                        &mut self.progress.stats,
-                        &mut f,
-                        &mut |_, _: &mut (P::State, C::State)| Ok(false),
-                        &mut check,
-                    ) {
-                        Ok((y, k1)) => {
-                            let k1 = match k1 {
-                                Some(k) => k,
-                                None => f(t_next, &y).map_err(|e| (e, t_next))?,
-                            };
-                            point = DensePoint {
-                                t: t_next,
-                                y,
-                                k1,
-                                last: None,
-                            };
-                        }
-                        Err(halt) => return stop_at(self, cs, halt),
-                    }
-                }
+                Err(halt) => return stop_at(self, cs, halt),
             }
         }
     }
