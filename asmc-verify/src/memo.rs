@@ -1,16 +1,15 @@
-//! Per-thread, one-entry memos of the random plant's pure functions.
+//! Per-thread, one-entry memos of the random plant's pure functions (now `Phi(x)` only).
 //!
 //! A continuous-time run evaluates the same pure function at the same arguments more than
 //! once: within one integrator stage the controller's known model evaluates `Phi(x)` at the
-//! measured output and the plant's vector field evaluates it again at the same state; after
-//! each accepted step the controller is evaluated again at the last stage's point; at a
-//! record instant the checker's exact `xdot` and the next segment's first stage repeat the
-//! perturbation and input gain of the segment's last stage. Each memo holds the last
-//! argument and result of one function, keyed on the **bits** of every argument *and of every
-//! parameter*, so a hit returns exactly what the computation would (the memo is invisible in
-//! the results), and a caller only ever gets the value for its own parameters: the model never
-//! receives anything computed from the plant's truth (a plant whose true `Phi` differs from
-//! the model's simply misses).
+//! measured output and the plant's vector field evaluates it again at the same state. Each
+//! memo holds the last argument and result of one function, keyed on the **bits** of every
+//! argument *and of every parameter*, so a hit returns exactly what the computation would (the
+//! memo is invisible in the results), and a caller only ever gets the value for its own
+//! parameters: the model never receives anything computed from the plant's truth (a plant
+//! whose true `Phi` differs from the model's simply misses). The perturbation and input gain
+//! are not memoised: they are evaluated once per stage, and their memo's key (31 floats)
+//! cost more than its hits saved (`RandomPlant::forcing`).
 
 use std::cell::RefCell;
 use std::thread::LocalKey;

@@ -153,7 +153,7 @@ mod tests {
     }
 
     #[test]
-    fn memoised_velocity_is_exact() {
+    fn velocity_is_the_composition_of_its_terms() {
         let p = PlantParams {
             alpha0_gain: 1.5,
             perturbation: PerturbationParams {

@@ -1,56 +1,10 @@
 //! The random plant's vector field `xdot = alpha(x,t) + beta(x,t) Phi(x) u` (1) as an
-//! `asmc_core::Plant` with a latched command, its memoised forcing, and its exact output rate
-//! (`Plant::output_rate`).
+//! `asmc_core::Plant` with a latched command, and its exact output rate (`Plant::output_rate`).
 
 use super::PlantParams;
-use crate::memo::{memoised, Key, Memo};
 use asmc_core::{OutputLost, OutputRateError, Plant};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
-use std::cell::RefCell;
-
-thread_local! {
-    static FORCING_MEMO: RefCell<Memo> = const { RefCell::new(Memo::EMPTY) };
-}
-
-/// The key of the plant's forcing (`alpha(x, t)` and `beta(x, t)`): `t`, `x`, then every
-/// parameter they depend on.
-struct ForcingKey<'a, const N: usize> {
-    p: &'a PlantParams<N>,
-    t: f64,
-    x: &'a SVector<f64, N>,
-}
-
-impl<const N: usize> Key for ForcingKey<'_, N> {
-    const LEN: usize = N + 1 + 1 + 4 + 3 * (2 * N + 2) + 5;
-    #[inline(always)]
-    fn lead(&self, f: &mut impl FnMut(f64)) {
-        f(self.t);
-        self.x.iter().for_each(|&v| f(v));
-    }
-    #[inline(always)]
-    fn rest(&self, f: &mut impl FnMut(f64)) {
-        let p = self.p;
-        f(p.alpha0_gain);
-        let a = &p.perturbation;
-        f(a.alpha_bar);
-        f(a.level_before);
-        f(a.level_after);
-        f(a.step_time);
-        for k in &a.terms {
-            k.amp.iter().for_each(|&v| f(v));
-            f(k.freq);
-            k.phase.iter().for_each(|&v| f(v));
-            f(k.coupling);
-        }
-        let b = &p.input_gain;
-        f(b.beta_lo);
-        f(b.beta_hi);
-        f(b.freq);
-        f(b.phase);
-        f(b.coupling);
-    }
-}
 
 /// The random plant `xdot = alpha(x,t) + beta(x,t) Phi(x) u` (1) with a memoryless input.
 /// Its state is `(x, u)`: the latched command is part of the state.
@@ -68,26 +22,15 @@ impl<const N: usize> RandomPlant<N> {
         let (alpha, beta) = self.forcing(t, x);
         alpha + self.params.regressor.eval(x) * u * beta
     }
-    /// `(alpha(x, t), beta(x, t))`, memoised per thread on the bits of `t`, `x` and every
-    /// parameter: the checker's exact `xdot` at a record instant and the next segment's first
-    /// integrator stage repeat the last stage's point.
+    /// `(alpha(x, t), beta(x, t))`, computed at every call: unlike `Phi` (which the
+    /// controller's model and the plant evaluate at the same `x` in every stage), these are
+    /// evaluated once per integrator stage, and a memo of their 31-float key cost more than its
+    /// hits saved (with dense output it never hits; without, once per record instant).
     #[inline]
     fn forcing(&self, t: f64, x: &SVector<f64, N>) -> (SVector<f64, N>, f64) {
         let p = &self.params;
-        memoised(
-            &FORCING_MEMO,
-            &ForcingKey { p, t, x },
-            N + 1,
-            || {
-                let h = p.alpha0(x).max(1.0);
-                (p.perturbation.eval(x, t, h), p.input_gain.eval(x, t))
-            },
-            |(a, b), out| {
-                out[..N].copy_from_slice(a.as_slice());
-                out[N] = *b;
-            },
-            |v| (SVector::from_column_slice(&v[..N]), v[N]),
-        )
+        let h = p.alpha0(x).max(1.0);
+        (p.perturbation.eval(x, t, h), p.input_gain.eval(x, t))
     }
     /// The initial plant state at `x0` (zero command).
     pub fn state(&self, x0: SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>) {
