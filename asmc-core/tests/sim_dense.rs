@@ -122,6 +122,73 @@ proptest! {
     }
 }
 
+/// Law (9) with its evaluations counted: at accepted points (`evaluate`) and at stages
+/// (`evaluate_stage`).
+struct Counted<C> {
+    law: C,
+    at_points: std::cell::Cell<usize>,
+    at_stages: std::cell::Cell<usize>,
+}
+
+impl<C: FeedbackController<f64, 2>> FeedbackController<f64, 2> for Counted<C> {
+    type State = C::State;
+    fn initial_state(&self, t0: f64, x0: &V2) -> Result<Self::State, ControlError> {
+        self.law.initial_state(t0, x0)
+    }
+    fn evaluate(
+        &self,
+        t: f64,
+        x: &V2,
+        s: &Self::State,
+    ) -> Result<Evaluation<f64, 2, Self::State>, ControlError> {
+        self.at_points.set(self.at_points.get() + 1);
+        self.law.evaluate(t, x, s)
+    }
+    fn evaluate_stage(
+        &self,
+        t: f64,
+        x: &V2,
+        s: &Self::State,
+    ) -> Result<Evaluation<f64, 2, Self::State>, ControlError> {
+        self.at_stages.set(self.at_stages.get() + 1);
+        self.law.evaluate_stage(t, x, s)
+    }
+    fn has_discrete_transitions(&self) -> bool {
+        self.law.has_discrete_transitions()
+    }
+}
+
+/// With dense output a record instant evaluates the law once: the evaluation that checks the
+/// interpolated point is the record's (it was made twice, once to check and once to record).
+/// The stages are evaluated as before and the records are the uncounted law's, bit for bit.
+#[test]
+fn a_dense_record_instant_evaluates_the_law_once() {
+    let b = LogisticBox::new(V2::new(-1.0, -1.0), V2::new(1.0, 1.0)).unwrap();
+    let law = leakage_law(model(), b, &LeakageLawParams::paper()).unwrap();
+    let counted = Counted {
+        law: leakage_law(model(), b, &LeakageLawParams::paper()).unwrap(),
+        at_points: Default::default(),
+        at_stages: Default::default(),
+    };
+    let plant = Forced {
+        amp: 1.0,
+        freq: 3.0,
+    };
+    let cfg = config(4.0, 0.05, 1e-7, true);
+    let x0 = V2::new(0.3, -0.4);
+    let (rows, out) = run(&counted, &plant, x0, &cfg);
+    let (plain, _) = run(&law, &plant, x0, &cfg);
+    assert_eq!(out.stop, Stop::Completed);
+    assert_eq!(rows, plain);
+    assert_eq!(counted.at_points.get(), out.samples, "{out:?}");
+    // Six stages per trial step, one at the start.
+    assert_eq!(
+        counted.at_stages.get(),
+        6 * out.steps.attempted() + 1,
+        "{out:?}"
+    );
+}
+
 /// A controller without state, transitions or effect: `u = 0`.
 struct Idle;
 

@@ -89,8 +89,9 @@ where
     plant_state: P::State,
     /// `None` only when the run ended at initialisation.
     ctrl_state: Option<C::State>,
-    /// The evaluation made after the last accepted step, with its time: at a record instant
-    /// already, so it is reused there rather than evaluated twice (transitions are idempotent).
+    /// The evaluation made after the last accepted step, or (with dense output) at the
+    /// interpolated record instant to check it, with its time: at a record instant already,
+    /// so it is reused there rather than evaluated twice (transitions are idempotent).
     at_step_end: Option<(T, Evaluated<T, N, C::State>)>,
     /// Dopri5's last stage of the last segment, `f` at its end: the time, the controller state
     /// it was evaluated with and the stage. The next segment starts from it when it starts

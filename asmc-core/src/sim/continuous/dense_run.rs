@@ -103,20 +103,28 @@ where
                     Some(step) if point.t > t_next && step.t0 <= t_next => Some(step.at(t_next)),
                     _ => None,
                 };
-                match interpolated {
+                // The interpolated point's evaluation is kept for the record instant, which
+                // would otherwise evaluate the same law at the same point again.
+                let reached = match interpolated {
+                    Some(y) => evaluate_at(plant, ctrl, monitor, t_next, &y.0, &y.1)
+                        .map(|r| (y, Some(r)))
+                        .map_err(|_| ()),
+                    None => Ok((point.y.clone(), None)),
+                };
+                match reached {
                     // The interpolant left the domain (over a wall) where both ends of its
                     // step are inside: the record instant is reached by the segment loop from
                     // the step's start instead, so that a stop is located, or not made, as
                     // without dense output.
-                    Some(y) if check(t_next, &y).is_err() => {
+                    Err(()) => {
                         let step = point.last.take().expect("interpolated from the last step");
                         let k1 = step.k[0].clone();
                         (step.t0, step.y0, k1)
                     }
-                    y => {
-                        let y = y.unwrap_or_else(|| point.y.clone());
+                    Ok((y, evaluated)) => {
                         self.plant_state = y.0;
                         *cs = y.1;
+                        self.at_step_end = evaluated.map(|r| (t_next, r));
                         self.dense_point = Some(point);
                         self.progress.k += 1;
                         self.progress.t = t_next;
