@@ -1,6 +1,7 @@
 //! The Dormand-Prince 5(4) embedded pair with error control: the tableau and one trial step
-//! ([`Tableau::trial`]), the scaled error norm ([`Tableau::error_norm`]), and the adaptive loop
-//! over a segment ([`integrate`]) with its step-size control, work budget and event location.
+//! ([`Tableau::trial`]), the scaled error norm ([`Tableau::error_norm`]), one controlled
+//! attempt ([`attempt`]: the step-size control, work budget and event location that the
+//! segment loop ([`integrate`]) and the dense-output step ([`dense::step`]) share).
 
 use super::integrate::{budget_stop, stalled, IntegrationLimit, Segment, StepStats};
 use super::locate::{locate, Halt, Probe};
@@ -184,6 +185,149 @@ pub(super) fn grow_factor<T: Real>(en: T) -> T {
     }
 }
 
+/// The step of length `s` from `(ts, ys)` (its first stage evaluated again there) and the
+/// side-effect-free check of its end: event location's probe (see [`locate`]).
+fn probe_step<T, S, E, F, K>(
+    tab: &Tableau<T>,
+    f: &mut F,
+    check: &mut K,
+    ts: T,
+    ys: &S,
+    s: T,
+) -> Probe<S, E>
+where
+    T: Real,
+    S: StateSpace<T>,
+    F: FnMut(T, &S) -> Result<S, E>,
+    K: FnMut(T, &S) -> Result<(), E>,
+{
+    let k1s = f(ts, ys).map_err(|e| (e, None))?;
+    let tr = tab
+        .trial(f, ts, ys, &k1s, s, ts + s)
+        .map_err(|e| (e, None))?;
+    match check(ts + s, &tr.y_new) {
+        Ok(()) => Ok(tr.y_new),
+        Err(e) => Err((e, Some(tr.y_new))),
+    }
+}
+
+/// Whether the step `hs` from `y` is below the state's resolution: its increment `hs k1`
+/// is within `100 eps (atol + |y|)` in every component (as an RMS norm scaled like
+/// [`Tableau::error_norm`]'s, at most 1), so that no shorter step can resolve more of it.
+fn below_resolution<T: Real, S: StateSpace<T>>(y: &S, k1: &S, hs: T, s: &Settings<T>) -> bool {
+    let mut inc = y.axpy(-T::one(), y);
+    inc.axpy_assign(hs, k1);
+    let fine = c::<T>(100.0) * T::default_epsilon();
+    let mut acc = (T::zero(), 0usize);
+    y.accumulate_error(&inc, y, fine * s.atol, fine, &mut acc);
+    acc.0 <= c::<T>(acc.1 as f64)
+}
+
+/// What one controlled attempt from `(t, y)` gave.
+pub(super) enum Attempt<T, S, E> {
+    /// Rejected (its error test failed, or an inner stage could not be evaluated): `h` is
+    /// updated; attempt again.
+    Rejected,
+    /// Accepted: the trial, its length `hs` and end `t_new` (`last`: the end is `t_limit`), its
+    /// error norm `en`, and whether it `passed` the error test (`false`: forced at the smallest
+    /// step, counted in [`StepStats::forced`]). `h` is the caller's to update.
+    Accepted {
+        tr: Trial<S>,
+        hs: T,
+        t_new: T,
+        last: bool,
+        en: T,
+        passed: bool,
+    },
+    /// The loop stops: the work budget, a step that cannot advance time, or a located event.
+    Halt(Halt<T, S, E>),
+}
+
+/// One attempt of the adaptive loop from `(t, y)` with first stage `k1` and step `h`, not
+/// beyond `t_limit`: the step-size control that the segment loop ([`integrate_carrying`]) and
+/// the dense step ([`dense::step`]) share.
+///
+/// A trial stage that cannot be evaluated (a stage state, or the solution, outside the domain)
+/// rejects the step and shortens it fourfold; the event is located in the step instead when
+/// the step is below `4 h_min`, or below the state's resolution ([`below_resolution`]): a
+/// path that grazes a wall within an ulp fails its stages there at every step length, and
+/// shortening only alternated accepted and rejected steps of ~1e-11 s until the work budget
+/// ran out. A step that fails its error test is rejected and shortened by [`shrink_factor`];
+/// below `h_min` it is taken anyway (forced).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn attempt<T, S, E, F, K>(
+    tab: &Tableau<T>,
+    seg: &Segment<'_, T>,
+    set: &Settings<T>,
+    t: T,
+    y: &S,
+    k1: &S,
+    h: &mut T,
+    t_limit: T,
+    h_min: T,
+    stats: &mut StepStats,
+    f: &mut F,
+    check: &mut K,
+) -> Attempt<T, S, E>
+where
+    T: Real,
+    S: StateSpace<T>,
+    E: From<IntegrationLimit>,
+    F: FnMut(T, &S) -> Result<S, E>,
+    K: FnMut(T, &S) -> Result<(), E>,
+{
+    if let Some(halt) = budget_stop(seg, stats, t, y) {
+        return Attempt::Halt(halt);
+    }
+    let remaining = t_limit - t;
+    *h = h.min(set.max_step);
+    let last = *h >= remaining;
+    let hs = if last { remaining } else { *h };
+    if let Some(halt) = stalled(t, hs, y) {
+        return Attempt::Halt(halt);
+    }
+    let t_new = if last { t_limit } else { t + hs };
+    let tr = match tab.trial(f, t, y, k1, hs, t_new) {
+        Ok(r) => r,
+        // A stage outside the domain: shorten the step, unless it is already the smallest or
+        // below the state's resolution, where the event is located in it.
+        Err(e) => {
+            if !(hs * c::<T>(0.25) < h_min) && !below_resolution(y, k1, hs, set) {
+                stats.rejected += 1;
+                *h = hs * c::<T>(0.25);
+                return Attempt::Rejected;
+            }
+            let probe = |ts: T, ys: &S, s: T| probe_step(tab, f, check, ts, ys, s);
+            return Attempt::Halt(locate(seg.event_tol, t, y.clone(), hs, (e, None), probe));
+        }
+    };
+    let en = tab.error_norm(y, k1, &tr, hs, set);
+    let finite = crate::real::is_finite(en);
+    let passed = finite && en <= T::one();
+    if !passed {
+        stats.rejected += 1;
+        *h = hs * shrink_factor(en, finite);
+        if !(*h < h_min) {
+            return Attempt::Rejected;
+        }
+        // Cannot meet the tolerance: take the step anyway and let the caller's checks
+        // (finiteness, constraints) judge the result.
+        stats.forced += 1;
+        stats
+            .first_forced_at
+            .get_or_insert_with(|| crate::real::to_f64(t));
+    }
+    stats.accepted += 1;
+    Attempt::Accepted {
+        tr,
+        hs,
+        t_new,
+        last,
+        en,
+        passed,
+    }
+}
+
 /// Integrates `[t0, t1]` with error control (see
 /// [`integrate_segment`](super::integrate::integrate_segment) for the contract). The smallest step is `1e-12` of
 /// the segment; a step that fails its error test there is taken anyway and counted in
@@ -260,79 +404,35 @@ where
         },
     };
     loop {
-        let remaining = t1 - t;
-        if remaining <= h_min {
+        if t1 - t <= h_min {
             break;
         }
-        if let Some(halt) = budget_stop(seg, stats, t, &y) {
-            return Err(halt);
-        }
-        h = h.min(set.max_step);
-        let last = h >= remaining;
-        let hs = if last { remaining } else { h };
-        if let Some(halt) = stalled(t, hs, &y) {
-            return Err(halt);
-        }
-        let t_new = if last { t1 } else { t + hs };
-        // The step to `t_a + s` from the current point, for event location.
-        macro_rules! probe {
-            () => {
-                |ts: T, ys: &S, s: T| -> Probe<S, E> {
-                    // The first stage again (the same value as `k1` at the step's start).
-                    let k1s = f(ts, ys).map_err(|e| (e, None))?;
-                    let tr = tab
-                        .trial(f, ts, ys, &k1s, s, ts + s)
-                        .map_err(|e| (e, None))?;
-                    match check(ts + s, &tr.y_new) {
-                        Ok(()) => Ok(tr.y_new),
-                        Err(e) => Err((e, Some(tr.y_new))),
-                    }
-                }
-            };
-        }
-        // Trial stages: an error there (a trial state outside the controller's domain) rejects
-        // the step and shortens it; only errors at accepted points end the integration.
-        let tr = match tab.trial(f, t, &y, &k1, hs, t_new) {
-            Ok(r) => r,
-            Err(e) => {
-                if hs * c::<T>(0.25) < h_min {
-                    let y_a = y.clone();
-                    return Err(locate(seg.event_tol, t, y_a, hs, (e, None), probe!()));
-                }
-                stats.rejected += 1;
-                h = hs * c::<T>(0.25);
-                continue;
-            }
+        let (tr, hs, t_new, last, en, passed) = match attempt(
+            &tab, seg, &set, t, &y, &k1, &mut h, t1, h_min, stats, f, check,
+        ) {
+            Attempt::Rejected => continue,
+            Attempt::Halt(halt) => return Err(halt),
+            Attempt::Accepted {
+                tr,
+                hs,
+                t_new,
+                last,
+                en,
+                passed,
+            } => (tr, hs, t_new, last, en, passed),
         };
-        let en = tab.error_norm(&y, &k1, &tr, hs, &set);
-        let finite = crate::real::is_finite(en);
-        let passed = finite && en <= T::one();
-        if !passed {
-            stats.rejected += 1;
-            h = hs * shrink_factor(en, finite);
-            if !(h < h_min) {
-                continue;
-            }
-            // Cannot meet the tolerance: take the step anyway and let the caller's checks
-            // (finiteness, constraints) judge the result.
-            stats.forced += 1;
-            stats
-                .first_forced_at
-                .get_or_insert_with(|| crate::real::to_f64(t));
-        }
-        stats.accepted += 1;
         let mut y_next = tr.y_new;
         let changed = match after(t_new, &mut y_next) {
             Ok(changed) => changed,
             Err(e) => {
-                let y_a = y.clone();
+                let probe = |ts: T, ys: &S, s: T| probe_step(&tab, f, check, ts, ys, s);
                 return Err(locate(
                     seg.event_tol,
                     t,
-                    y_a,
+                    y.clone(),
                     hs,
                     (e, Some(y_next)),
-                    probe!(),
+                    probe,
                 ));
             }
         };

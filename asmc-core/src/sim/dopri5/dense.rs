@@ -14,10 +14,10 @@
 //! `d6 = -1453857185/822651844`, `d7 = 69997945/29380423` (`d2 = 0`). It is exact at the step's
 //! ends (`y0` and `y1` themselves are returned there) and its slope there is `k1` and `k7`.
 
-use super::{grow_factor, shrink_factor, Settings, Tableau};
+use super::{attempt, grow_factor, Attempt, Settings, Tableau};
 use crate::real::{c, Real};
-use crate::sim::integrate::{budget_stop, stalled, IntegrationLimit, Segment, StepStats};
-use crate::sim::locate::{locate, Halt, Probe};
+use crate::sim::integrate::{IntegrationLimit, Segment, StepStats};
+use crate::sim::locate::Halt;
 use crate::state::StateSpace;
 
 /// An accepted step `[t0, t0 + h]` with what its continuous extension needs.
@@ -74,9 +74,10 @@ impl<T: Real, S: StateSpace<T>> DenseStep<T, S> {
 
 /// One accepted Dormand-Prince step from `(t, y)` with first stage `k1 = f(t, y)`, of the
 /// controlled length `h` (updated for the next step, as the segment loop updates it) but not
-/// beyond `t_limit`, with the segment loop's rules: a trial stage that fails rejects and
-/// shortens the step, and below `h_min` is located as an event; a step that fails its error
-/// test at `h_min` is forced; the work budget and a step that cannot advance time stop.
+/// beyond `t_limit`, with the segment loop's rules (the one step control, [`attempt`]): a
+/// trial stage that fails rejects and shortens the step, and near `h_min` or below the state's
+/// resolution is located as an event; a step that fails its error test at `h_min` is forced;
+/// the work budget and a step that cannot advance time stop.
 /// `check(t, y)` is the side-effect-free test of a point that event location probes with; the
 /// step's end needs none beyond its last stage (`f` checks what it evaluates), so this is for
 /// a controller without discrete transitions: nothing is taken after the step.
@@ -103,58 +104,19 @@ where
 {
     let tab = Tableau::<T>::new();
     loop {
-        let remaining = t_limit - t;
-        if let Some(halt) = budget_stop(seg, stats, t, y) {
-            return Err(halt);
-        }
-        *h = h.min(set.max_step);
-        let last = *h >= remaining;
-        let hs = if last { remaining } else { *h };
-        if let Some(halt) = stalled(t, hs, y) {
-            return Err(halt);
-        }
-        let t_new = if last { t_limit } else { t + hs };
-        // The step to `t_a + s` from the step's start, for event location.
-        macro_rules! probe {
-            () => {
-                |ts: T, ys: &S, s: T| -> Probe<S, E> {
-                    let k1s = f(ts, ys).map_err(|e| (e, None))?;
-                    let tr = tab
-                        .trial(f, ts, ys, &k1s, s, ts + s)
-                        .map_err(|e| (e, None))?;
-                    match check(ts + s, &tr.y_new) {
-                        Ok(()) => Ok(tr.y_new),
-                        Err(e) => Err((e, Some(tr.y_new))),
-                    }
-                }
+        let (tr, hs, t_new, last, en, passed) =
+            match attempt(&tab, seg, set, t, y, k1, h, t_limit, h_min, stats, f, check) {
+                Attempt::Rejected => continue,
+                Attempt::Halt(halt) => return Err(halt),
+                Attempt::Accepted {
+                    tr,
+                    hs,
+                    t_new,
+                    last,
+                    en,
+                    passed,
+                } => (tr, hs, t_new, last, en, passed),
             };
-        }
-        let tr = match tab.trial(f, t, y, k1, hs, t_new) {
-            Ok(r) => r,
-            Err(e) => {
-                if hs * c::<T>(0.25) < h_min {
-                    return Err(locate(seg.event_tol, t, y.clone(), hs, (e, None), probe!()));
-                }
-                stats.rejected += 1;
-                *h = hs * c::<T>(0.25);
-                continue;
-            }
-        };
-        let en = tab.error_norm(y, k1, &tr, hs, set);
-        let finite = crate::real::is_finite(en);
-        let passed = finite && en <= T::one();
-        if !passed {
-            stats.rejected += 1;
-            *h = hs * shrink_factor(en, finite);
-            if !(*h < h_min) {
-                continue;
-            }
-            stats.forced += 1;
-            stats
-                .first_forced_at
-                .get_or_insert_with(|| crate::real::to_f64(t));
-        }
-        stats.accepted += 1;
         // The end point was checked by the last stage, `k7 = f(t_new, y_new)`, which evaluates
         // the plant's output, the monitor and the law there (a law without transitions has
         // nothing else to take).
