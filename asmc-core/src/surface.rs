@@ -86,7 +86,7 @@ impl<T: Real, const N: usize> PiSurface<T, N> {
     /// `mu` allows: `[y]^mu = y ||y||^(mu - 1)`, so `mu = 1`: `chi`; `mu = 3/4`:
     /// `chi / sqrt(sqrt(||chi||))`; `mu = 1/2`: `chi / sqrt(||chi||)` (`0` at `chi = 0`).
     /// Other exponents: [`sig_pow`].
-    #[inline]
+    #[inline(always)]
     fn chi_pow(&self, chi: &SVector<T, N>) -> SVector<T, N> {
         let mu = self.mu;
         if mu == T::one() {
@@ -157,7 +157,9 @@ impl<T: Real, const N: usize> SlidingSurface<T, N> for PiSurface<T, N> {
     fn state_derivative(&self, chi: &SVector<T, N>, _integral: &Self::State) -> Self::State {
         self.chi_pow(chi)
     }
-    #[inline]
+    // Always inlined, as are the other parts the control step calls: out of line (LLVM's choice
+    // with `#[inline]`), `chi` and the results went through memory on the step's longest chain.
+    #[inline(always)]
     fn drift_and_rate(
         &self,
         chi: &SVector<T, N>,

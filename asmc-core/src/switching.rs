@@ -41,7 +41,7 @@ pub trait Switching<T: Real, const N: usize> {
     fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N>;
 
     /// `K s(e)` for any form of the gain: the robust term of a law.
-    #[inline]
+    #[inline(always)]
     fn apply(&self, gain: &Gain<T, N>, e: &SVector<T, N>) -> SVector<T, N> {
         match gain {
             Gain::Scalar(k) => self.switch(e) * *k,

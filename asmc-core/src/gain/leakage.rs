@@ -113,7 +113,7 @@ impl<T: Real, const N: usize> GainLaw<T, N> for LeakageGain<T> {
     fn gain(&self, ctx: &GainContext<T, N>, kbar: &T) -> Result<Gain<T, N>, ControlError> {
         Ok(Gain::Scalar(*kbar * ctx.h * ctx.f_norm))
     }
-    #[inline]
+    #[inline(always)]
     fn state_derivative(&self, ctx: &GainContext<T, N>, kbar: &T) -> T {
         self.eta * ctx.h * norm(&ctx.sigma) * ctx.f_norm - self.rho * self.eta * *kbar
     }
