@@ -13,10 +13,18 @@ use nalgebra::SVector;
 #[inline(always)]
 fn plain_norm_squared<T: Real, const N: usize>(y: &SVector<T, N>) -> Option<T> {
     let sq = y.norm_squared();
+    plain_sum_of_squares(sq).then_some(sq)
+}
+
+/// Whether a sum of squares `sq` is exact to rounding: finite (no square overflowed; NaN fails
+/// too) and at least `MIN_POSITIVE / EPSILON`, so squares that underflowed change it by less
+/// than an ulp.
+#[inline(always)]
+pub(crate) fn plain_sum_of_squares<T: Real>(sq: T) -> bool {
     // IEEE: MAX * MIN_POSITIVE = 4 (to an ulp), so MIN_POSITIVE / EPSILON = 4 / (MAX EPSILON).
     let max = T::max_value().unwrap_or(T::zero());
     let floor = c::<T>(4.0) / (max * T::default_epsilon());
-    (sq >= floor && sq <= max).then_some(sq)
+    sq >= floor && sq <= max
 }
 
 /// Euclidean norm computed without overflow or underflow of the squares.

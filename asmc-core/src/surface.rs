@@ -33,6 +33,19 @@ pub trait SlidingSurface<T: Real, const N: usize> {
     ) -> (SVector<T, N>, Self::State) {
         (self.drift(chi), self.state_derivative(chi, state))
     }
+    /// [`SlidingSurface::drift_and_rate`] and the drift's squared norm `||drift||^2` (the
+    /// controller's `||f||` reads it), for a surface that has the norm by a shorter path than
+    /// the drift itself. The default squares the drift.
+    #[inline]
+    fn drift_rate_and_norm_squared(
+        &self,
+        chi: &SVector<T, N>,
+        state: &Self::State,
+    ) -> (SVector<T, N>, Self::State, T) {
+        let (drift, rate) = self.drift_and_rate(chi, state);
+        let sq = drift.norm_squared();
+        (drift, rate, sq)
+    }
 }
 
 /// The PI sliding variable (7): `sigma = chi + Omega int_0^t [chi]^mu dt`, `Omega` diagonal
@@ -167,6 +180,48 @@ impl<T: Real, const N: usize> SlidingSurface<T, N> for PiSurface<T, N> {
     ) -> (SVector<T, N>, Self::State) {
         let p = self.chi_pow(chi);
         (self.omega.component_mul(&p), p)
+    }
+    /// At `mu = 1/2` and `3/4`, `||Omega [chi]^mu||^2 = ||Omega chi||^2 ||chi||^(2 mu - 2)`:
+    /// `||Omega chi||^2 / ||chi||` and `||Omega chi||^2 / sqrt(||chi||)`, from the first
+    /// square roots of `[chi]^mu` rather than from the drift, so that `||f||` does not wait for
+    /// the last square root and the division (the longest chain of the control step at
+    /// `mu = 3/4`). Where `||Omega chi||^2` over- or underflows, and at other exponents, the
+    /// drift is squared. Agrees with squaring the drift to a few ulps
+    /// (`asmc-core/tests/fast_paths.rs`).
+    #[inline(always)]
+    fn drift_rate_and_norm_squared(
+        &self,
+        chi: &SVector<T, N>,
+        _integral: &Self::State,
+    ) -> (SVector<T, N>, Self::State, T) {
+        let mu = self.mu;
+        let half = c::<T>(0.5);
+        if mu == half || mu == c::<T>(0.75) {
+            let n = norm(chi);
+            if n == T::zero() {
+                return (SVector::zeros(), SVector::zeros(), T::zero());
+            }
+            let root = n.sqrt();
+            let w = self.omega.component_mul(chi).norm_squared();
+            let (d, w_scaled) = if mu == half {
+                (root, w / n)
+            } else {
+                (root.sqrt(), w / root)
+            };
+            // As `chi_pow` forms it, bit for bit.
+            let rate = chi.map(|v| v / d);
+            let drift = self.omega.component_mul(&rate);
+            let sq = if crate::signals::plain_sum_of_squares(w) {
+                w_scaled
+            } else {
+                drift.norm_squared()
+            };
+            return (drift, rate, sq);
+        }
+        let rate = self.chi_pow(chi);
+        let drift = self.omega.component_mul(&rate);
+        let sq = drift.norm_squared();
+        (drift, rate, sq)
     }
 }
 

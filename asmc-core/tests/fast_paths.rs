@@ -1,7 +1,8 @@
 //! The control step's closed forms agree with the general computations they replace: the 2 x 2
 //! regressor inverse and its square-root-free condition estimate against nalgebra's inverse and
 //! `1 / (||Phi||_F ||Phi^{-1}||_F)`, with the same singularity rule; `[chi]^mu` by square roots
-//! (`mu = 1/2, 3/4`) against `sig_pow`'s `powf`.
+//! (`mu = 1/2, 3/4`) against `sig_pow`'s `powf`; the PI surface's `||Omega [chi]^mu||^2` from
+//! `||Omega chi||^2` against the squared drift.
 
 use asmc_core::model::invert_regressor;
 use asmc_core::signals::sig_pow;
@@ -123,6 +124,53 @@ proptest! {
             }
             prop_assert_eq!(drift, s.omega().component_mul(&rate));
             prop_assert_eq!(s.state_derivative(&chi, &Vector2::zeros()), rate);
+        }
+    }
+}
+
+proptest! {
+    /// `drift_rate_and_norm_squared` returns `drift_and_rate`'s drift and rate bit for bit, and
+    /// a squared norm within a few ulps of the squared drift, over sixty decades of `chi` either
+    /// side of 1 (where `||Omega chi||^2` over- or underflows, the drift is squared instead) and
+    /// `Omega` over eight decades.
+    #[test]
+    fn drift_norm_squared_matches_the_squared_drift(
+        c in prop::array::uniform3(-5f64..5.0),
+        scale in -200i32..200,
+        w in prop::array::uniform3(-4f64..4.0),
+    ) {
+        let chi = Vector3::from(c) * 10f64.powi(scale);
+        let omega = Vector3::from(w).map(|e| 10f64.powf(e));
+        for mu in [0.5, 0.75, 1.0, 0.6] {
+            let s = PiSurface::new(omega, mu).unwrap();
+            let (drift, rate) = s.drift_and_rate(&chi, &Vector3::zeros());
+            let (d, r, sq) = s.drift_rate_and_norm_squared(&chi, &Vector3::zeros());
+            prop_assert_eq!(d, drift);
+            prop_assert_eq!(r, rate);
+            let plain = drift.norm_squared();
+            if mu == 1.0 || mu == 0.6 {
+                prop_assert_eq!(sq, plain);
+            } else if plain.is_finite() && plain >= f64::MIN_POSITIVE / f64::EPSILON {
+                prop_assert!(rel(sq, plain) <= 8.0 * f64::EPSILON, "mu {}: {} vs {}", mu, sq, plain);
+            } else {
+                // The squared drift itself over- or underflows: so does the norm, alike.
+                prop_assert!(sq == plain || rel(sq, plain) <= 8.0 * f64::EPSILON, "mu {}: {} vs {}", mu, sq, plain);
+            }
+        }
+    }
+}
+
+/// At `chi = 0` the drift's squared norm is `0`; a non-finite `chi` gives a non-finite one.
+#[test]
+fn drift_norm_squared_is_zero_at_zero_and_keeps_non_finite_values_visible() {
+    for mu in [0.5, 0.75] {
+        let s = PiSurface::new(Vector3::new(0.2, 0.3, 0.4), mu).unwrap();
+        let (_, _, sq) = s.drift_rate_and_norm_squared(&Vector3::zeros(), &Vector3::zeros());
+        assert_eq!(sq, 0.0);
+        for bad in [f64::NAN, f64::INFINITY] {
+            let chi = Vector3::new(bad, 0.0, 1.0);
+            let (_, _, sq) = s.drift_rate_and_norm_squared(&chi, &Vector3::zeros());
+            assert!(!sq.is_finite(), "mu {mu}, {bad}: {sq}");
         }
     }
 }

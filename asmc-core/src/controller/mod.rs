@@ -199,10 +199,11 @@ where
         })?;
         let chi = zeta - self.map.origin(t);
         let sigma = self.surface.sigma(&chi, &state.surface);
-        // [chi]^mu once for both the drift and the integral's rate.
-        let (drift, surface_rate) = self.surface.drift_and_rate(&chi, &state.surface);
+        // [chi]^mu once for the drift, the integral's rate and the drift's squared norm.
+        let (drift, surface_rate, drift_sq) =
+            self.surface.drift_rate_and_norm_squared(&chi, &state.surface);
         // ||f|| for f = [g, -drift]: Frobenius norm (reading 6), no n x (n+1) matrix needed.
-        let f_norm = (g.norm_squared() + drift.norm_squared()).sqrt();
+        let f_norm = (g.norm_squared() + drift_sq).sqrt();
         let h = max_one(crate::model::finite_alpha0(t, self.model.alpha0(x))?);
         // The known drift, the model's and the external one, cancelled in x coordinates.
         let known = self.model.known_drift(x, t) + external;
