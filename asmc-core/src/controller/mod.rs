@@ -200,8 +200,9 @@ where
         let chi = zeta - self.map.origin(t);
         let sigma = self.surface.sigma(&chi, &state.surface);
         // [chi]^mu once for the drift, the integral's rate and the drift's squared norm.
-        let (drift, surface_rate, drift_sq) =
-            self.surface.drift_rate_and_norm_squared(&chi, &state.surface);
+        let (drift, surface_rate, drift_sq) = self
+            .surface
+            .drift_rate_and_norm_squared(&chi, &state.surface);
         // ||f|| for f = [g, -drift]: Frobenius norm (reading 6), no n x (n+1) matrix needed.
         let f_norm = (g.norm_squared() + drift_sq).sqrt();
         let h = max_one(crate::model::finite_alpha0(t, self.model.alpha0(x))?);
