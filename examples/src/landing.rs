@@ -315,11 +315,25 @@ pub fn csv_text(run: &LandingRun) -> String {
     out
 }
 
-/// The report as a markdown table.
-pub fn report_markdown(r: &LandingReport) -> String {
-    let mut out = String::from(
-        "PLASMC landing on the pad moving at (0.5, 0.5, 0) m/s (the lab's first configuration)\n\n",
-    );
+/// The first line of a report: the controller, the start and the pad's velocity, and whether
+/// they are the lab's first configuration.
+pub fn run_heading(controller: &str, p: &LandingParams) -> String {
+    let lab = LandingParams::lab();
+    let (x, v) = (p.initial_position, p.target.velocity);
+    let which = if x == lab.initial_position && v == lab.target.velocity {
+        " (the lab's first configuration)"
+    } else {
+        ""
+    };
+    format!(
+        "{controller} from ({}, {}, {}) m, the pad moving at ({}, {}, {}) m/s{which}\n\n",
+        x.x, x.y, x.z, v.x, v.y, v.z
+    )
+}
+
+/// The report as a markdown table, under [`run_heading`]'s line for the run's parameters.
+pub fn report_markdown(r: &LandingReport, p: &LandingParams) -> String {
+    let mut out = run_heading("PLASMC landing", p);
     out.push_str("| quantity | value |\n|---|---|\n");
     let landing = r
         .landing_time_s
@@ -435,7 +449,7 @@ pub fn landing_program(a: &crate::cli::LandingArgs) -> Result<(), crate::program
             "{}",
             serde_json::to_string_pretty(&run.report).expect("a report serialises")
         ),
-        IbvsFormat::Markdown => print!("{}", report_markdown(&run.report)),
+        IbvsFormat::Markdown => print!("{}", report_markdown(&run.report, &params)),
     }
     Ok(())
 }
@@ -473,7 +487,7 @@ fn lin2022_program(
             "{}",
             serde_json::to_string_pretty(&run.report).expect("a report serialises")
         ),
-        IbvsFormat::Markdown => print!("{}", lin2022_markdown(&run.report)),
+        IbvsFormat::Markdown => print!("{}", lin2022_markdown(&run.report, params)),
     }
     Ok(())
 }

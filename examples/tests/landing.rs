@@ -214,6 +214,38 @@ fn asmc(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// The report's first line names the run's start and pad velocity (it once printed the lab's
+/// for every run), and calls them the lab's first configuration only when they are.
+#[test]
+fn the_report_heading_names_the_runs_start_and_pad_velocity() {
+    let first_line = |args: &[&str]| {
+        let out = asmc(args);
+        assert!(out.status.success(), "{args:?}");
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(
+        first_line(&["--quiet"]),
+        "PLASMC landing from (-2, -2, -5) m, the pad moving at (0.5, 0.5, 0) m/s (the lab's first configuration)"
+    );
+    assert_eq!(
+        first_line(&[
+            "--quiet",
+            "--initial=1.5,0,-6",
+            "--target-velocity=0,-0.25,0"
+        ]),
+        "PLASMC landing from (1.5, 0, -6) m, the pad moving at (0, -0.25, 0) m/s"
+    );
+    assert_eq!(
+        first_line(&["--quiet", "--controller", "lin2022", "--target-velocity=0,0,0"]),
+        "Lin 2022 PPC baseline (the lab's gains) from (-2, -2, -5) m, the pad moving at (0, 0, 0) m/s"
+    );
+}
+
 #[test]
 fn the_subcommand_reports_and_writes_its_csv() {
     let dir = std::env::temp_dir().join(format!("asmc-landing-{}", std::process::id()));

@@ -51,7 +51,13 @@ fn a_far_start_leaves_the_visibility_funnel_and_ends_on_the_acceleration_bound()
 #[test]
 fn low_starts_far_out_leave_the_visibility_funnel() {
     for (initial, pad, clamps, ratio, distance) in [
-        ("--initial=-2.373267300039782,0,-4", "0,0,0", 524, 5.5045, 0.1310),
+        (
+            "--initial=-2.373267300039782,0,-4",
+            "0,0,0",
+            524,
+            5.5045,
+            0.1310,
+        ),
         ("--initial=0,2.5,-4", "0.5,-0.5,0", 421, 4.4329, 0.1252),
         ("--initial=-2.5,0,-5", "0.5,0.5,0", 555, 6.6461, 0.1532),
     ] {

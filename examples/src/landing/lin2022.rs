@@ -15,7 +15,9 @@
 //! and `q = rho / J` from the map's Jacobian `J = dx/d eps`.
 
 use asmc_constraints::{BarrierForm, ChannelFunnel, ConstraintMap};
-use asmc_plants::landing::{geometric_attitude, GeometricGains, LandingPlant, QuadState};
+use asmc_plants::landing::{
+    geometric_attitude, GeometricGains, LandingParams, LandingPlant, QuadState,
+};
 use nalgebra::Vector3;
 
 /// The clamp of `xi = e/rho` (the lab's `+-0.999`).
@@ -253,7 +255,7 @@ fn arr3(v: &Vector3<f64>) -> [f64; 3] {
 /// step with the command held; stops at touchdown, at `t_end`, or at the lab's safety bound on
 /// `||F/m||`.
 pub fn simulate_lin2022(
-    params: &asmc_plants::landing::LandingParams,
+    params: &LandingParams,
     gains: &Lin2022Gains,
 ) -> Result<Lin2022Run, String> {
     use super::{LandingStop, ACCELERATION_BOUND};
@@ -352,11 +354,10 @@ pub fn lin2022_csv_text(run: &Lin2022Run) -> String {
     out
 }
 
-/// The baseline's report as a markdown table.
-pub fn lin2022_markdown(r: &Lin2022Report) -> String {
-    let mut out = String::from(
-        "Lin 2022 PPC baseline on the pad moving at the configured velocity (the lab's settings)\n\n",
-    );
+/// The baseline's report as a markdown table, under the run's heading
+/// ([`run_heading`](crate::landing::run_heading)).
+pub fn lin2022_markdown(r: &Lin2022Report, p: &LandingParams) -> String {
+    let mut out = crate::landing::run_heading("Lin 2022 PPC baseline (the lab's gains)", p);
     out.push_str("| quantity | value |\n|---|---|\n");
     let rows = [
         ("stop", format!("{:?}", r.stop)),
