@@ -17,6 +17,7 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::gains::*;
+use crate::run::Recording;
 
 /// A controller configuration of Table 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -346,12 +347,13 @@ struct Simulate<'a, T: Real> {
     label: String,
     plant: &'a FormationPlant<T>,
     spec: &'a crate::RunSpec,
+    recording: Recording,
 }
 
 impl<T: Real> ControllerVisitor<T> for Simulate<'_, T> {
     type Output = Result<crate::RunResult, ParamError>;
     fn visit<C: FeedbackController<T, 2>>(self, ctrl: &C) -> Self::Output {
-        crate::simulate(&self.label, ctrl, self.plant, self.spec)
+        crate::run::simulate_recording(&self.label, ctrl, self.plant, self.spec, self.recording)
     }
 }
 
@@ -414,11 +416,21 @@ fn params_as<T: Real>(p: &FormationParams<f64>) -> FormationParams<T> {
 }
 
 /// Runs `design` on the formation plant of `spec` ([`formation_plant`]), after checking the
-/// spec ([`crate::RunSpec::validate`]).
+/// spec ([`crate::RunSpec::validate`]), keeping the trace ([`Recording::Trace`]).
 pub fn run_design<T: Real>(
     design: &Design,
     gains: &GainOverrides,
     spec: &crate::RunSpec,
+) -> Result<crate::RunResult, ParamError> {
+    run_design_recording::<T>(design, gains, spec, Recording::Trace)
+}
+
+/// [`run_design`], keeping of the samples what `recording` says.
+pub fn run_design_recording<T: Real>(
+    design: &Design,
+    gains: &GainOverrides,
+    spec: &crate::RunSpec,
+    recording: Recording,
 ) -> Result<crate::RunResult, ParamError> {
     spec.validate()?;
     let plant = formation_plant::<T>(spec)?;
@@ -430,6 +442,7 @@ pub fn run_design<T: Real>(
             label: design.label(),
             plant: &plant,
             spec,
+            recording,
         },
     )?
 }

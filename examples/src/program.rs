@@ -4,9 +4,10 @@
 
 use crate::atomic::{check_output_dir, check_output_file};
 use crate::cli::{FormationArgs, FormationFormat, IbvsArgs, Table1Args, TableFormat};
-use crate::designs::run_design;
+use crate::designs::run_design_recording;
 use crate::output::{formation_json, formation_text, write_trace_csv};
 use crate::progress::{CampaignSize, Progress, StderrPolicy};
+use crate::run::Recording;
 use crate::scenario::{figure_stem, GainsFile, ScenarioFile};
 use crate::shard::{merge_files, ShardLine, ShardSpec};
 use crate::table::{markdown, write_table_figures, Campaign};
@@ -125,7 +126,13 @@ pub fn formation(a: &FormationArgs) -> Result<(), ProgramError> {
     if let Some(dir) = &a.plots {
         check_output_dir("--plots", dir).map_err(usage)?;
     }
-    let r = run_design::<f64>(&o.design, &o.gains, &o.spec).map_err(usage)?;
+    // The reports print the metrics alone: the trace is kept only for the CSV and the figures.
+    let recording = if a.csv.is_some() || a.plots.is_some() {
+        Recording::Trace
+    } else {
+        Recording::Metrics
+    };
+    let r = run_design_recording::<f64>(&o.design, &o.gains, &o.spec, recording).map_err(usage)?;
     if let Some(path) = &a.csv {
         write_trace_csv(Path::new(path), &r.trace)
             .map_err(|e| ProgramError::Output(format!("cannot write {path}: {e}")))?;

@@ -269,14 +269,52 @@ fn v2<T: Real>(v: &Vector2<T>) -> [f64; 2] {
     [to_f64(v[0]), to_f64(v[1])]
 }
 
-/// Runs `ctrl` on `plant` as the spec says, with a sampled (ZOH) loop, RK4 with
-/// [`RunSpec::rk4_steps_per_hold`] steps per hold (4 unless the spec says), controller states
-/// advanced by forward Euler, and the image box monitored after every integrator step.
+/// What a run keeps of its samples besides the metrics ([`simulate_recording`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Recording {
+    /// Every sample as a [`TraceRow`] in [`RunResult::trace`]: for the CSV trace, the figures
+    /// and the tuner's measures.
+    #[default]
+    Trace,
+    /// Only what the metrics read ([`MetricSample`], the samples in the metrics window);
+    /// [`RunResult::trace`] stays empty. For outputs that print the metrics alone (`asmc run`
+    /// without `--csv` or `--plots`, the runs of a table without figures): the metrics are the
+    /// same, bit for bit, and the run neither computes nor stores the rows outside the window.
+    Metrics,
+}
+
+/// What the metrics read of one sample ([`metrics`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricSample {
+    /// Time (s).
+    pub t: f64,
+    /// Configuration-space formation error `r_ij - r_d` (m).
+    pub r_err: [f64; 2],
+    /// Commands `(b_cmd, w_cmd)`.
+    pub u: [f64; 2],
+}
+
+/// Runs `ctrl` on `plant` as the spec says, keeping every sample's [`TraceRow`]
+/// ([`simulate_recording`] with [`Recording::Trace`]).
 pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     design: &str,
     ctrl: &C,
     plant: &FormationPlant<T>,
     spec: &RunSpec,
+) -> Result<RunResult, ParamError> {
+    simulate_recording(design, ctrl, plant, spec, Recording::Trace)
+}
+
+/// Runs `ctrl` on `plant` as the spec says, with a sampled (ZOH) loop, RK4 with
+/// [`RunSpec::rk4_steps_per_hold`] steps per hold (4 unless the spec says) or the exact flow,
+/// controller states advanced by forward Euler, and the image box monitored after every
+/// integrator step; `recording` says whether the trace is kept.
+pub fn simulate_recording<T: Real, C: FeedbackController<T, 2>>(
+    design: &str,
+    ctrl: &C,
+    plant: &FormationPlant<T>,
+    spec: &RunSpec,
+    recording: Recording,
 ) -> Result<RunResult, ParamError> {
     let mut cfg = SampledConfig::<T, 2>::new(c(spec.t_end), c(spec.fs))?;
     cfg.integrator = match spec.integrator {
@@ -294,26 +332,44 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     } else {
         CameraSensor::Perfect
     };
+    let window = metrics_window(spec.t_end - spec.window, spec.t_end);
     // Reserve for the run, up to a bound: RunSpec::validate caps the sample count anyway.
-    let mut trace = Vec::with_capacity(((spec.t_end * spec.fs) as usize + 2).min(1 << 20));
+    let rows = |seconds: f64| ((seconds * spec.fs) as usize + 2).min(1 << 20);
+    let mut trace = Vec::with_capacity(match recording {
+        Recording::Trace => rows(spec.t_end),
+        Recording::Metrics => 0,
+    });
+    let mut in_window = Vec::with_capacity(rows(spec.window));
     let mut observe = |s: &Sample<'_, T, 2, FormationState<T>, C::State>| {
-        let lp = plant.leader_pose(s.plant);
-        let fp = plant.follower_pose(s.plant);
-        let g = &s.eval.signals;
-        trace.push(TraceRow {
-            t: to_f64(s.t),
-            leader: [to_f64(lp.x), to_f64(lp.y), to_f64(lp.theta)],
-            follower: [to_f64(fp.x), to_f64(fp.y), to_f64(fp.theta)],
-            x: v2(&s.x),
-            measured: v2(&s.measured),
-            r_err: v2(&plant.formation_error(s.plant)),
-            u: v2(&s.eval.u),
-            sigma: v2(&g.sigma),
-            e: v2(&g.e),
-            gain: to_f64(g.gain.magnitude(&g.e)),
-            restarted: g.restarted,
-            bounds: ctrl.constraint(s.t).map(|(lo, hi)| [v2(&lo), v2(&hi)]),
-        });
+        let t = to_f64(s.t);
+        let keep = window.is_some_and(|w| w.contains(t));
+        if !keep && recording == Recording::Metrics {
+            return;
+        }
+        let r_err = v2(&plant.formation_error(s.plant));
+        let u = v2(&s.eval.u);
+        if keep {
+            in_window.push(MetricSample { t, r_err, u });
+        }
+        if recording == Recording::Trace {
+            let lp = plant.leader_pose(s.plant);
+            let fp = plant.follower_pose(s.plant);
+            let g = &s.eval.signals;
+            trace.push(TraceRow {
+                t,
+                leader: [to_f64(lp.x), to_f64(lp.y), to_f64(lp.theta)],
+                follower: [to_f64(fp.x), to_f64(fp.y), to_f64(fp.theta)],
+                x: v2(&s.x),
+                measured: v2(&s.measured),
+                r_err,
+                u,
+                sigma: v2(&g.sigma),
+                e: v2(&g.e),
+                gain: to_f64(g.gain.magnitude(&g.e)),
+                restarted: g.restarted,
+                bounds: ctrl.constraint(s.t).map(|(lo, hi)| [v2(&lo), v2(&hi)]),
+            });
+        }
     };
     let outcome = run_sampled(
         plant,
@@ -332,7 +388,7 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     let r_d = plant.desired_position();
     let r_d_norm = to_f64(r_d.norm());
     let metrics = completed
-        .then(|| metrics(&trace, spec.t_end - spec.window, spec.t_end, r_d_norm))
+        .then(|| metrics(&in_window, spec.t_end - spec.window, spec.t_end, r_d_norm))
         .filter(|m| m.samples > 0);
     Ok(RunResult {
         design: design.to_string(),
@@ -347,11 +403,20 @@ pub fn simulate<T: Real, C: FeedbackController<T, 2>>(
     })
 }
 
+/// The metrics window `[t_from, t_end]` with a tolerance of 1e-9 s for the sample grid's
+/// round-off; `None` if the bounds are not finite or out of order.
+fn metrics_window(t_from: f64, t_end: f64) -> Option<Window<f64>> {
+    Window::new(t_from, t_end)
+        .and_then(|w| w.with_tolerance(1e-9))
+        .ok()
+}
+
 /// RMSE, MAPE and efforts over the samples in `[t_from, t_end]` (NaN if there are none;
 /// [`simulate`] reports `None` then), by [`asmc_core::metrics`]. The efforts count the
-/// commands actually held: the one computed at `t_end` is never applied.
-pub fn metrics(trace: &[TraceRow], t_from: f64, t_end: f64, r_d_norm: f64) -> Metrics {
-    let Ok(window) = Window::new(t_from, t_end).and_then(|w| w.with_tolerance(1e-9)) else {
+/// commands actually held: the one computed at `t_end` is never applied. `samples` may hold
+/// samples outside the window (a whole trace): they are not counted.
+pub fn metrics(samples: &[MetricSample], t_from: f64, t_end: f64, r_d_norm: f64) -> Metrics {
+    let Some(window) = metrics_window(t_from, t_end) else {
         return Metrics {
             rmse_mm: f64::NAN,
             mape_pct: f64::NAN,
@@ -360,8 +425,8 @@ pub fn metrics(trace: &[TraceRow], t_from: f64, t_end: f64, r_d_norm: f64) -> Me
             samples: 0,
         };
     };
-    let errors = || trace.iter().map(|r| (r.t, Vector2::from(r.r_err)));
-    let effort = metrics::effort(&window, trace.iter().map(|r| (r.t, Vector2::from(r.u))))
+    let errors = || samples.iter().map(|r| (r.t, Vector2::from(r.r_err)));
+    let effort = metrics::effort(&window, samples.iter().map(|r| (r.t, Vector2::from(r.u))))
         .unwrap_or(Vector2::repeat(f64::NAN));
     Metrics {
         rmse_mm: 1000.0 * metrics::rmse(&window, errors()).unwrap_or(f64::NAN),
@@ -372,7 +437,7 @@ pub fn metrics(trace: &[TraceRow], t_from: f64, t_end: f64, r_d_norm: f64) -> Me
             .unwrap_or(f64::NAN),
         effort_b: effort[0],
         effort_w: effort[1],
-        samples: trace.iter().filter(|r| window.contains(r.t)).count(),
+        samples: samples.iter().filter(|r| window.contains(r.t)).count(),
     }
 }
 

@@ -1,8 +1,9 @@
 //! The Table 1 reproduction: every configuration, both scenarios, several noise seeds, run in
 //! parallel (rayon) with results independent of the job count.
 
-use crate::designs::run_design;
+use crate::designs::run_design_recording;
 use crate::designs::PaperEntry;
+use crate::run::Recording;
 use crate::scenario::{figure_stem, image_box, GainsFile, ScenarioFile};
 use crate::{Design, RunResult};
 use asmc_core::ParamError;
@@ -143,11 +144,11 @@ impl<'a> Campaign<'a> {
         }
     }
 
-    /// Keeps the trace of the runs with seed `seed` only (`None`: of no run), dropping the
-    /// others' as each run ends. The metrics do not read it afterwards (they are computed in
-    /// the run), and a table of many runs then holds a few traces instead of all of them
-    /// (720 runs of 3,601 samples are 340 MB, whose first-touch page faults serialise the
-    /// runs' threads). Every run keeps its trace by default.
+    /// Keeps the trace of the runs with seed `seed` only (`None`: of no run); the others record
+    /// only the samples their metrics read ([`Recording::Metrics`]). The metrics are the same
+    /// (they are computed in the run), and a table of many runs then holds a few traces
+    /// instead of all of them (720 runs of 3,601 samples are 340 MB, whose first-touch page
+    /// faults serialise the runs' threads). Every run keeps its trace by default.
     pub fn with_traces_of_seed(mut self, seed: Option<u64>) -> Self {
         self.traces_of = Some(seed);
         self
@@ -254,13 +255,12 @@ impl<'a> Campaign<'a> {
                     let (d, s, k) = self.parts(i);
                     let spec = self.scenarios[s].spec(self.seeds[k]);
                     let design = &self.designs[d];
-                    let mut result =
-                        run_design::<f64>(design, &self.gains.overrides(design), &spec);
-                    if let (Ok(r), Some(keep)) = (&mut result, self.traces_of) {
-                        if keep != Some(spec.seed) {
-                            r.trace = Vec::new();
-                        }
-                    }
+                    let recording = match self.traces_of {
+                        Some(keep) if keep != Some(spec.seed) => Recording::Metrics,
+                        _ => Recording::Trace,
+                    };
+                    let gains = self.gains.overrides(design);
+                    let result = run_design_recording::<f64>(design, &gains, &spec, recording);
                     run_done();
                     result
                 })
