@@ -8,5 +8,5 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args = FormationArgs::parse();
-    exit_code(formation(&args), &mut FormationArgs::command())
+    exit_code(formation(&args), FormationArgs::command)
 }

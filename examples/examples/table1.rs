@@ -8,5 +8,5 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args = Table1Args::parse();
-    exit_code(table1(&args), &mut Table1Args::command())
+    exit_code(table1(&args), Table1Args::command)
 }

@@ -44,11 +44,16 @@ impl ProgramError {
     }
 }
 
-/// The exit status of a program's result, printing its error.
-pub fn exit_code(result: Result<(), ProgramError>, cmd: &mut clap::Command) -> ExitCode {
+/// The exit status of a program's result, printing its error with the usage line of the
+/// command `cmd` builds. The command is built only for an error: building a clap command costs
+/// more than a short run's whole report.
+pub fn exit_code(
+    result: Result<(), ProgramError>,
+    cmd: impl FnOnce() -> clap::Command,
+) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => e.report(cmd),
+        Err(e) => e.report(&mut cmd()),
     }
 }
 

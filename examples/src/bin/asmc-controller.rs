@@ -8,5 +8,5 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let a = ControllerArgs::parse();
-    exit_code(controller_program(&a), &mut ControllerArgs::command())
+    exit_code(controller_program(&a), ControllerArgs::command)
 }

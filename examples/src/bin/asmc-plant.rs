@@ -8,5 +8,5 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let a = PlantArgs::parse();
-    exit_code(plant_program(&a), &mut PlantArgs::command())
+    exit_code(plant_program(&a), PlantArgs::command)
 }

@@ -18,11 +18,11 @@ fn main() -> ExitCode {
         AsmcCommand::Tune(a) => ("tune", tune(a)),
         AsmcCommand::Landing(a) => ("landing", asmc_examples::landing::landing_program(a)),
     };
-    let mut cmd = AsmcCli::command();
-    let mut sub = cmd
-        .find_subcommand_mut(name)
-        .expect("every subcommand is declared")
-        .clone()
-        .bin_name(format!("asmc {name}"));
-    exit_code(result, &mut sub)
+    exit_code(result, || {
+        AsmcCli::command()
+            .find_subcommand(name)
+            .expect("every subcommand is declared")
+            .clone()
+            .bin_name(format!("asmc {name}"))
+    })
 }
