@@ -693,8 +693,10 @@ pub struct LandingArgs {
     pub quiet: bool,
 }
 
-/// The subcommands of `asmc`.
+/// The subcommands of `asmc`. Each one's arguments are built only when it is invoked
+/// (`defer`): building all five subcommands' arguments cost more than a short run.
 #[derive(Debug, Clone, Subcommand)]
+#[command(defer = true)]
 pub enum AsmcCommand {
     /// One formation run (the `formation` example).
     Run(FormationArgs),
