@@ -1,6 +1,7 @@
 //! What `formation` writes: the JSON object and the text report of a run, and the trace as
 //! CSV (one [`CsvRow`] per sample, written by the `csv` crate).
 
+use crate::run::HoldIntegrator;
 use crate::{RunResult, RunSpec, TraceRow};
 use serde::{Serialize, Serializer};
 use std::fmt::Write as _;
@@ -139,13 +140,22 @@ pub fn write_trace_csv(path: &Path, trace: &[TraceRow]) -> csv::Result<()> {
     .map_err(csv::Error::from)
 }
 
-/// The JSON report of a run (`formation --format json`).
+/// The JSON report of a run (`formation --format json`). `integrator` names how the hold
+/// intervals were integrated, `"rk4"` with its `steps_per_hold` or `"exact"` (the plant's
+/// closed-form flow, `steps_per_hold` null), so that a report says which method made its
+/// numbers.
 pub fn formation_json(r: &RunResult, scenario: &str, spec: &RunSpec) -> serde_json::Value {
     let m = r.metrics;
+    let (integrator, steps_per_hold) = match spec.integrator {
+        HoldIntegrator::Rk4 => ("rk4", Some(spec.rk4_steps_per_hold())),
+        HoldIntegrator::Exact => ("exact", None),
+    };
     serde_json::json!({
         "design": r.design,
         "scenario": scenario,
         "actuator": spec.actuator.name(),
+        "integrator": integrator,
+        "steps_per_hold": steps_per_hold,
         "seed": spec.seed,
         "noise": spec.noise,
         "rmse_mm": m.map(|m| m.rmse_mm),

@@ -78,8 +78,8 @@ fn the_lag_modes_and_a_step_count_are_refused() {
 }
 
 /// `asmc run --integrator exact`: the report is the library run's (same keys, the same RMSE as
-/// `RunSpec::integrator = Exact`); the lag actuator and `--steps-per-hold` with it exit 2,
-/// naming the setting.
+/// `RunSpec::integrator = Exact`) and names its method (`integrator`, `steps_per_hold`); the
+/// lag actuator and `--steps-per-hold` with it exit 2, naming the setting.
 #[test]
 fn the_run_command_takes_the_integrator_option() {
     use std::process::Command;
@@ -103,6 +103,21 @@ fn the_run_command_takes_the_integrator_option() {
     );
     let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
     assert_eq!(keys(&e), keys(&d));
+    // The report names its method: the exact flow, or RK4 with its steps per hold.
+    assert_eq!(
+        (&e["integrator"], &e["steps_per_hold"]),
+        (&"exact".into(), &serde_json::Value::Null)
+    );
+    assert_eq!(
+        (&d["integrator"], &d["steps_per_hold"]),
+        (&"rk4".into(), &4.into())
+    );
+    let two = asmc(&["--actuator", "gain", "--steps-per-hold", "2"]);
+    let two: serde_json::Value = serde_json::from_slice(&two.stdout).unwrap();
+    assert_eq!(
+        (&two["integrator"], &two["steps_per_hold"]),
+        (&"rk4".into(), &2.into())
+    );
     let mut s = spec(Scenario::Constant, ActuatorMode::Gain);
     s.t_end = 30.0;
     s.integrator = HoldIntegrator::Exact;
