@@ -2,14 +2,16 @@
 //! K` runs K control steps of law (9) (N = 2, f64, mu = 1, the formation-like regressor of
 //! `asmc-core/benches/control_step.rs`), `instructions step075 K` the same at mu = 0.75, `instructions run K` runs K 120 s formation runs
 //! (law (9), constant leader, `gain` actuator, noise on, seed 1; RK4 with 4 steps per hold, the
-//! default), `instructions run1 K` the same with 1 step per hold (`--steps-per-hold 1`), `instructions run-exact K` on the plant's exact flow (`--integrator exact`). The script counts the
+//! default), `instructions run1 K` the same with 1 step per hold (`--steps-per-hold 1`), `instructions run-exact K` on the plant's exact flow (`--integrator exact`), `instructions
+//! run-exact-metrics K` the same keeping only the metrics window's samples, as `asmc run` does
+//! without `--csv` or `--plots` (`Recording::Metrics`). The script counts the
 //! instructions of K = 0 and K > 0 under callgrind and divides the difference by K, so that
 //! process start-up does not count.
 
 use asmc_constraints::LogisticBox;
 use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageLawParams};
-use asmc_examples::designs::run_design;
-use asmc_examples::run::HoldIntegrator;
+use asmc_examples::designs::run_design_recording;
+use asmc_examples::run::{HoldIntegrator, Recording};
 use asmc_examples::{Design, GainOverrides, RunSpec};
 use asmc_plants::formation::{ActuatorMode, Scenario};
 use nalgebra::{Matrix2, Vector2};
@@ -45,15 +47,21 @@ fn steps(k: u64, mu: f64) -> f64 {
     acc
 }
 
-fn runs(k: u64, steps_per_hold: Option<u32>, integrator: HoldIntegrator) -> f64 {
+fn runs(
+    k: u64,
+    steps_per_hold: Option<u32>,
+    integrator: HoldIntegrator,
+    recording: Recording,
+) -> f64 {
     let mut spec = RunSpec::paper(Scenario::Constant, ActuatorMode::Gain, 1);
     spec.steps_per_hold = steps_per_hold;
     spec.integrator = integrator;
     let gains = GainOverrides::default();
     let mut acc = 0.0;
     for _ in 0..k {
-        let r = run_design::<f64>(black_box(&Design::Law9 { mu: 1.0 }), &gains, &spec)
-            .expect("the paper's run");
+        let design = black_box(&Design::Law9 { mu: 1.0 });
+        let r =
+            run_design_recording::<f64>(design, &gains, &spec, recording).expect("the paper's run");
         acc += r.metrics.map_or(0.0, |m| m.rmse_mm);
     }
     acc
@@ -72,6 +80,8 @@ enum Work {
     Run1,
     /// K 120 s formation runs on the plant's exact flow (`--integrator exact`).
     RunExact,
+    /// The same keeping only the metrics' samples (`asmc run` without `--csv`/`--plots`).
+    RunExactMetrics,
 }
 
 /// The workload of scripts/callgrind.sh (see the file's documentation).
@@ -90,9 +100,10 @@ fn main() {
     let out = match a.work {
         Work::Step => steps(a.k, 1.0),
         Work::Step075 => steps(a.k, 0.75),
-        Work::Run => runs(a.k, None, HoldIntegrator::Rk4),
-        Work::Run1 => runs(a.k, Some(1), HoldIntegrator::Rk4),
-        Work::RunExact => runs(a.k, None, HoldIntegrator::Exact),
+        Work::Run => runs(a.k, None, HoldIntegrator::Rk4, Recording::Trace),
+        Work::Run1 => runs(a.k, Some(1), HoldIntegrator::Rk4, Recording::Trace),
+        Work::RunExact => runs(a.k, None, HoldIntegrator::Exact, Recording::Trace),
+        Work::RunExactMetrics => runs(a.k, None, HoldIntegrator::Exact, Recording::Metrics),
     };
     println!("{out}");
 }

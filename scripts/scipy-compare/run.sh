@@ -7,13 +7,16 @@
 #   scripts/scipy-compare/run.sh [SEED] [REPEAT]     # defaults: seed 1, best of 5
 #
 # Installs numpy and scipy with pip into a virtual environment under the target directory (not
-# run by CI). asmc is timed as a whole process (start-up, JSON output included), best of REPEAT
-# runs; the Python run in process (the interpreter's and scipy's start-up not included), best of
-# REPEAT runs. Both see the same noise: asmc's sequence, written by the `noise_sequence` example.
+# run by CI). asmc is timed as a whole process (exec to exit: start-up, JSON output included),
+# best of REPEAT runs, by two launchers (launch.py: posix_spawn + waitpid, and
+# subprocess.run(capture_output=True)), each also timing /bin/true; the Python run in process
+# (the interpreter's and scipy's start-up not included), best of REPEAT runs. Both see the same
+# noise: asmc's sequence, written by the `noise_sequence` example.
 # Prints, for asmc at 4 RK4 steps per hold (the default), at the coarsest RK4 step whose RMSE is
 # within 0.01 mm of the reference's, and on the plant's exact flow (`--integrator exact`: the
 # unicycles' closed-form flow over each hold, no integrator steps), and for scipy: the RMSE
-# (mm), its distance from the reference's, the time, and scipy's time over asmc's.
+# (mm), its distance from the reference's, the time per launcher, and scipy's time over
+# asmc's.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seed="${1:-1}"
@@ -31,66 +34,71 @@ cargo build --release --quiet --bin asmc --example noise_sequence
 asmc="$target/release/asmc"
 "$target/release/examples/noise_sequence" "$seed" 3601 >"$tmp/noise.txt"
 
-# asmc's run at N RK4 steps per hold (N = exact: on the exact flow): writes $tmp/asmc_N.json,
-# prints the best wall time (s).
+# The launchers that time a whole process, from its start to its exit (scripts/scipy-compare/
+# launch.py): `spawn` is os.posix_spawn + waitpid with stdout to a file (the least the
+# launcher adds), `subprocess` Python's subprocess.run(capture_output=True) (the launcher of
+# the first comparisons, kept so that their figures stay comparable). Both also time /bin/true,
+# the cost of a process that does nothing, printed beside.
+launch() { "$venv/bin/python" scripts/scipy-compare/launch.py "$@"; }
+
+# asmc's run at N RK4 steps per hold (N = exact: on the exact flow): writes $tmp/asmc_N.json
+# and $tmp/time_N.json (the best wall time of REPS runs per launcher, s).
 asmc_run() {
   local n="$1" reps="$2"
-  "$venv/bin/python" - "$asmc" "$seed" "$n" "$reps" "$tmp/asmc_$n.json" <<'PY'
-import subprocess, sys, time
-exe, seed, n, reps, out = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5]
-method = ["--integrator", "exact"] if n == "exact" else ["--steps-per-hold", n]
-cmd = [exe, "run", "--law", "9", "--scenario", "constant", "--actuator", "gain",
-       "--seed", seed, *method, "--format", "json"]
-best = float("inf")
-for _ in range(reps):
-    t0 = time.perf_counter()
-    r = subprocess.run(cmd, check=True, capture_output=True)
-    best = min(best, time.perf_counter() - t0)
-open(out, "wb").write(r.stdout)
-print(best)
-PY
+  local method=(--steps-per-hold "$n")
+  [ "$n" = exact ] && method=(--integrator exact)
+  launch "$reps" "$tmp/asmc_$n.json" "$asmc" run --law 9 --scenario constant --actuator gain \
+    --seed "$seed" "${method[@]}" --format json >"$tmp/time_$n.json"
 }
 
 rmse() { "$venv/bin/python" -c 'import json,sys; print(json.load(open(sys.argv[1]))["rmse_mm"])' "$1"; }
 
-asmc_run 256 1 >/dev/null
+asmc_run 256 1
 ref="$(rmse "$tmp/asmc_256.json")"
-t_default="$(asmc_run 4 "$repeat")"
+asmc_run 4 "$repeat"
 # The coarsest step that keeps the RMSE within 0.01 mm of the reference's.
 coarse=""
 for n in 1 2 3 4; do
-  t="$(asmc_run "$n" "$repeat")"
+  asmc_run "$n" "$repeat"
   if "$venv/bin/python" -c 'import sys; sys.exit(0 if abs(float(sys.argv[1]) - float(sys.argv[2])) <= 0.01 else 1)' \
       "$(rmse "$tmp/asmc_$n.json")" "$ref"; then
     coarse="$n"
-    t_coarse="$t"
     break
   fi
 done
 [ -n "$coarse" ] || { echo "no step of 1-4 per hold is within 0.01 mm of the reference" >&2; exit 1; }
-t_exact="$(asmc_run exact "$repeat")"
+asmc_run exact "$repeat"
+launch "$repeat" "$tmp/true.out" /bin/true >"$tmp/time_true.json"
 "$venv/bin/python" scripts/scipy-compare/formation.py "$tmp/noise.txt" --repeat "$repeat" >"$tmp/scipy.json"
 
-"$venv/bin/python" - "$tmp" "$ref" "$coarse" "$t_default" "$t_coarse" "$t_exact" <<'PY'
+"$venv/bin/python" - "$tmp" "$ref" "$coarse" <<'PY'
 import json, os, platform, sys
-tmp, ref, coarse, t_default, t_coarse, t_exact = sys.argv[1], float(sys.argv[2]), sys.argv[3], float(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6])
-sp = json.load(open(os.path.join(tmp, "scipy.json")))
+tmp, ref, coarse = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+load = lambda name: json.load(open(os.path.join(tmp, name)))
+sp = load("scipy.json")
 if sp["metrics"] is None:
     sys.exit(f"the scipy run lost the feature at t = {sp['feature_lost_at']}")
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.processor())
 print(f"machine: {cpu}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}")
 print(f"reference (asmc, RK4, 256 steps per hold): RMSE {ref:.6f} mm")
+print("asmc is timed as a whole process, best of the runs, by two launchers: posix_spawn + waitpid"
+      " with stdout to a file (spawn), and subprocess.run(capture_output=True) (subprocess)")
+ms = lambda t: f"{1000 * t:.2f} ms"
+true = load("time_true.json")
+print(f"/bin/true: spawn {ms(true['spawn'])}, subprocess {ms(true['subprocess'])}")
 rows = [
-    ("asmc, RK4, 4 steps per hold (default)", json.load(open(os.path.join(tmp, "asmc_4.json")))["rmse_mm"], t_default),
-    (f"asmc, RK4, {coarse} step(s) per hold (coarsest within 0.01 mm)", json.load(open(os.path.join(tmp, f"asmc_{coarse}.json")))["rmse_mm"], t_coarse),
-    ("asmc, exact flow (--integrator exact)", json.load(open(os.path.join(tmp, "asmc_exact.json")))["rmse_mm"], t_exact),
-    ("scipy solve_ivp RK45, rtol 1e-6", sp["metrics"]["rmse_mm"], sp["best_s"]),
+    ("asmc, RK4, 4 steps per hold (default)", "4"),
+    (f"asmc, RK4, {coarse} step(s) per hold (coarsest within 0.01 mm)", coarse),
+    ("asmc, exact flow (--integrator exact)", "exact"),
 ]
-for name, r, t in rows:
-    print(f"{name}: RMSE {r:.6f} mm ({r - ref:+.2e} mm from the reference), {1000 * t:.2f} ms")
-print(f"scipy / asmc (default step): {sp['best_s'] / t_default:.0f}x")
-print(f"scipy / asmc ({coarse} step(s) per hold): {sp['best_s'] / t_coarse:.0f}x")
-print(f"scipy / asmc (exact flow): {sp['best_s'] / t_exact:.0f}x")
-if abs(json.load(open(os.path.join(tmp, "asmc_exact.json")))["rmse_mm"] - ref) > 0.01:
+for name, n in rows:
+    r, t = load(f"asmc_{n}.json")["rmse_mm"], load(f"time_{n}.json")
+    print(f"{name}: RMSE {r:.6f} mm ({r - ref:+.2e} mm from the reference), spawn {ms(t['spawn'])}"
+          f" ({sp['best_s'] / t['spawn']:.0f}x), subprocess {ms(t['subprocess'])}"
+          f" ({sp['best_s'] / t['subprocess']:.0f}x)")
+r = sp["metrics"]["rmse_mm"]
+print(f"scipy solve_ivp RK45, rtol 1e-6, in process: RMSE {r:.6f} mm ({r - ref:+.2e} mm from the"
+      f" reference), {ms(sp['best_s'])}")
+if abs(load("asmc_exact.json")["rmse_mm"] - ref) > 0.01:
     sys.exit("the exact flow's RMSE is not within 0.01 mm of the reference's")
 PY
