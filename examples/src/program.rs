@@ -61,6 +61,16 @@ fn usage(e: impl ToString) -> ProgramError {
     ProgramError::Usage(e.to_string())
 }
 
+/// Writes a program's report on stdout: an error writing it (a full disk, a closed pipe) is an
+/// [`ProgramError::Output`], exit status 1, where `print!` would panic.
+fn report(text: &str) -> Result<(), ProgramError> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(|e| ProgramError::Output(format!("cannot write the report to stdout: {e}")))
+}
+
 /// One run as the `formation` options choose it.
 #[derive(Debug, Clone)]
 pub struct FormationRun {
@@ -156,10 +166,12 @@ pub fn formation(a: &FormationArgs) -> Result<(), ProgramError> {
         }
     }
     match a.format {
-        FormationFormat::Json => println!("{}", formation_json(&r, &o.scenario.name, &o.spec)),
-        FormationFormat::Text => print!("{}", formation_text(&r, &o.scenario.name, &o.spec)),
+        FormationFormat::Json => report(&format!(
+            "{}\n",
+            formation_json(&r, &o.scenario.name, &o.spec)
+        )),
+        FormationFormat::Text => report(&formation_text(&r, &o.scenario.name, &o.spec)),
     }
-    Ok(())
 }
 
 /// The `asmc ibvs` program: one visual-servoing run, its report on stdout (Markdown or
@@ -197,13 +209,12 @@ pub fn ibvs(a: &IbvsArgs) -> Result<(), ProgramError> {
         }
     }
     match a.format {
-        IbvsFormat::Json => println!(
-            "{}",
+        IbvsFormat::Json => report(&format!(
+            "{}\n",
             serde_json::to_string_pretty(&run.report).expect("a report serialises")
-        ),
-        IbvsFormat::Markdown => print!("{}", report_markdown(&run.report)),
+        )),
+        IbvsFormat::Markdown => report(&report_markdown(&run.report)),
     }
-    Ok(())
 }
 
 /// The item if every item is the same.
@@ -337,7 +348,7 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
             out.push_str(&serde_json::to_string(&line).map_err(usage)?);
             out.push('\n');
         }
-        print!("{out}");
+        report(&out)?;
         if policy.shows_notes() {
             eprintln!(
                 "shard {shard}: {selected} of {} runs in {wall:.2} s on {jobs} jobs",
@@ -355,13 +366,15 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
         }
     }
     match a.format {
-        TableFormat::Json => println!("{}", serde_json::to_string_pretty(&rows).map_err(usage)?),
-        TableFormat::Markdown => {
-            println!("{}", markdown(&rows));
-            println!("{head}; wall time {wall:.2} s on {jobs} jobs.");
-        }
+        TableFormat::Json => report(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&rows).map_err(usage)?
+        )),
+        TableFormat::Markdown => report(&format!(
+            "{}\n{head}; wall time {wall:.2} s on {jobs} jobs.\n",
+            markdown(&rows)
+        )),
     }
-    Ok(())
 }
 
 /// `table1 --merge FILE...`: the table from the shards' JSON lines, as the unsharded run prints
@@ -369,14 +382,15 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
 fn table1_merge(a: &Table1Args) -> Result<(), ProgramError> {
     let merged = merge_files(&a.merge).map_err(|e| usage(format!("--merge: {e}")))?;
     match a.format {
-        TableFormat::Json => println!(
-            "{}",
+        TableFormat::Json => report(&format!(
+            "{}\n",
             serde_json::to_string_pretty(&merged.rows).map_err(usage)?
-        ),
-        TableFormat::Markdown => {
-            println!("{}", markdown(&merged.rows));
-            println!("{}; merged from {} shards.", merged.summary, merged.shards);
-        }
+        )),
+        TableFormat::Markdown => report(&format!(
+            "{}\n{}; merged from {} shards.\n",
+            markdown(&merged.rows),
+            merged.summary,
+            merged.shards
+        )),
     }
-    Ok(())
 }

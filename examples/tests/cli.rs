@@ -243,3 +243,27 @@ fn measurement_programs_answer_help() {
         assert_eq!(out.status.code(), Some(2), "{name} --bogus: {out:?}");
     }
 }
+
+/// A report that cannot be written (here a full device) is an output error, exit status 1 with
+/// its cause, not a panic (status 101), in every program that prints one.
+#[test]
+fn a_report_that_cannot_be_written_exits_1_naming_stdout() {
+    let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+        return; // no /dev/full on this system
+    };
+    for args in [
+        &["run", "--t-end", "25", "--format", "json"][..],
+        &["run", "--t-end", "25", "--format", "text"][..],
+        &["table1", "--seeds", "1", "--scenario", "constant", "--quiet"][..],
+        &["ibvs", "--t-end", "1", "--format", "json"][..],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_asmc"))
+            .args(args)
+            .stdout(full.try_clone().unwrap())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("cannot write the report to stdout"), "{args:?}: {err}");
+    }
+}
