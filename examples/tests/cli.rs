@@ -254,7 +254,14 @@ fn a_report_that_cannot_be_written_exits_1_naming_stdout() {
     for args in [
         &["run", "--t-end", "25", "--format", "json"][..],
         &["run", "--t-end", "25", "--format", "text"][..],
-        &["table1", "--seeds", "1", "--scenario", "constant", "--quiet"][..],
+        &[
+            "table1",
+            "--seeds",
+            "1",
+            "--scenario",
+            "constant",
+            "--quiet",
+        ][..],
         &["ibvs", "--t-end", "1", "--format", "json"][..],
     ] {
         let out = Command::new(env!("CARGO_BIN_EXE_asmc"))
@@ -264,6 +271,9 @@ fn a_report_that_cannot_be_written_exits_1_naming_stdout() {
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
-        assert!(err.contains("cannot write the report to stdout"), "{args:?}: {err}");
+        assert!(
+            err.contains("cannot write the report to stdout"),
+            "{args:?}: {err}"
+        );
     }
 }
