@@ -4,9 +4,10 @@
 
 use crate::atomic::{check_output_dir, check_output_file};
 use crate::cli::{FormationArgs, FormationFormat, IbvsArgs, Table1Args, TableFormat};
-use crate::designs::run_design;
+use crate::designs::run_design_recording;
 use crate::output::{formation_json, formation_text, write_trace_csv};
 use crate::progress::{CampaignSize, Progress, StderrPolicy};
+use crate::run::Recording;
 use crate::scenario::{figure_stem, GainsFile, ScenarioFile};
 use crate::shard::{merge_files, ShardLine, ShardSpec};
 use crate::table::{markdown, write_table_figures, Campaign};
@@ -43,16 +44,31 @@ impl ProgramError {
     }
 }
 
-/// The exit status of a program's result, printing its error.
-pub fn exit_code(result: Result<(), ProgramError>, cmd: &mut clap::Command) -> ExitCode {
+/// The exit status of a program's result, printing its error with the usage line of the
+/// command `cmd` builds. The command is built only for an error: building a clap command costs
+/// more than a short run's whole report.
+pub fn exit_code(
+    result: Result<(), ProgramError>,
+    cmd: impl FnOnce() -> clap::Command,
+) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => e.report(cmd),
+        Err(e) => e.report(&mut cmd()),
     }
 }
 
 fn usage(e: impl ToString) -> ProgramError {
     ProgramError::Usage(e.to_string())
+}
+
+/// Writes a program's report on stdout: an error writing it (a full disk, a closed pipe) is an
+/// [`ProgramError::Output`], exit status 1, where `print!` would panic.
+fn report(text: &str) -> Result<(), ProgramError> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(|e| ProgramError::Output(format!("cannot write the report to stdout: {e}")))
 }
 
 /// One run as the `formation` options choose it.
@@ -125,7 +141,13 @@ pub fn formation(a: &FormationArgs) -> Result<(), ProgramError> {
     if let Some(dir) = &a.plots {
         check_output_dir("--plots", dir).map_err(usage)?;
     }
-    let r = run_design::<f64>(&o.design, &o.gains, &o.spec).map_err(usage)?;
+    // The reports print the metrics alone: the trace is kept only for the CSV and the figures.
+    let recording = if a.csv.is_some() || a.plots.is_some() {
+        Recording::Trace
+    } else {
+        Recording::Metrics
+    };
+    let r = run_design_recording::<f64>(&o.design, &o.gains, &o.spec, recording).map_err(usage)?;
     if let Some(path) = &a.csv {
         write_trace_csv(Path::new(path), &r.trace)
             .map_err(|e| ProgramError::Output(format!("cannot write {path}: {e}")))?;
@@ -144,10 +166,12 @@ pub fn formation(a: &FormationArgs) -> Result<(), ProgramError> {
         }
     }
     match a.format {
-        FormationFormat::Json => println!("{}", formation_json(&r, &o.scenario.name, &o.spec)),
-        FormationFormat::Text => print!("{}", formation_text(&r, &o.scenario.name, &o.spec)),
+        FormationFormat::Json => report(&format!(
+            "{}\n",
+            formation_json(&r, &o.scenario.name, &o.spec)
+        )),
+        FormationFormat::Text => report(&formation_text(&r, &o.scenario.name, &o.spec)),
     }
-    Ok(())
 }
 
 /// The `asmc ibvs` program: one visual-servoing run, its report on stdout (Markdown or
@@ -185,13 +209,12 @@ pub fn ibvs(a: &IbvsArgs) -> Result<(), ProgramError> {
         }
     }
     match a.format {
-        IbvsFormat::Json => println!(
-            "{}",
+        IbvsFormat::Json => report(&format!(
+            "{}\n",
             serde_json::to_string_pretty(&run.report).expect("a report serialises")
-        ),
-        IbvsFormat::Markdown => print!("{}", report_markdown(&run.report)),
+        )),
+        IbvsFormat::Markdown => report(&report_markdown(&run.report)),
     }
-    Ok(())
 }
 
 /// The item if every item is the same.
@@ -325,7 +348,7 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
             out.push_str(&serde_json::to_string(&line).map_err(usage)?);
             out.push('\n');
         }
-        print!("{out}");
+        report(&out)?;
         if policy.shows_notes() {
             eprintln!(
                 "shard {shard}: {selected} of {} runs in {wall:.2} s on {jobs} jobs",
@@ -343,13 +366,15 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
         }
     }
     match a.format {
-        TableFormat::Json => println!("{}", serde_json::to_string_pretty(&rows).map_err(usage)?),
-        TableFormat::Markdown => {
-            println!("{}", markdown(&rows));
-            println!("{head}; wall time {wall:.2} s on {jobs} jobs.");
-        }
+        TableFormat::Json => report(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&rows).map_err(usage)?
+        )),
+        TableFormat::Markdown => report(&format!(
+            "{}\n{head}; wall time {wall:.2} s on {jobs} jobs.\n",
+            markdown(&rows)
+        )),
     }
-    Ok(())
 }
 
 /// `table1 --merge FILE...`: the table from the shards' JSON lines, as the unsharded run prints
@@ -357,14 +382,15 @@ pub fn table1(a: &Table1Args) -> Result<(), ProgramError> {
 fn table1_merge(a: &Table1Args) -> Result<(), ProgramError> {
     let merged = merge_files(&a.merge).map_err(|e| usage(format!("--merge: {e}")))?;
     match a.format {
-        TableFormat::Json => println!(
-            "{}",
+        TableFormat::Json => report(&format!(
+            "{}\n",
             serde_json::to_string_pretty(&merged.rows).map_err(usage)?
-        ),
-        TableFormat::Markdown => {
-            println!("{}", markdown(&merged.rows));
-            println!("{}; merged from {} shards.", merged.summary, merged.shards);
-        }
+        )),
+        TableFormat::Markdown => report(&format!(
+            "{}\n{}; merged from {} shards.\n",
+            markdown(&merged.rows),
+            merged.summary,
+            merged.shards
+        )),
     }
-    Ok(())
 }
