@@ -445,13 +445,12 @@ pub fn landing_program(a: &crate::cli::LandingArgs) -> Result<(), crate::program
         }
     }
     match a.format {
-        IbvsFormat::Json => println!(
-            "{}",
+        IbvsFormat::Json => crate::program::report(&format!(
+            "{}\n",
             serde_json::to_string_pretty(&run.report).expect("a report serialises")
-        ),
-        IbvsFormat::Markdown => print!("{}", report_markdown(&run.report, &params)),
+        )),
+        IbvsFormat::Markdown => crate::program::report(&report_markdown(&run.report, &params)),
     }
-    Ok(())
 }
 
 /// `asmc landing --controller lin2022`: the baseline's run, its CSV, its report.
@@ -483,11 +482,10 @@ fn lin2022_program(
         }
     }
     match a.format {
-        IbvsFormat::Json => println!(
-            "{}",
+        IbvsFormat::Json => crate::program::report(&format!(
+            "{}\n",
             serde_json::to_string_pretty(&run.report).expect("a report serialises")
-        ),
-        IbvsFormat::Markdown => print!("{}", lin2022_markdown(&run.report, params)),
+        )),
+        IbvsFormat::Markdown => crate::program::report(&lin2022_markdown(&run.report, params)),
     }
-    Ok(())
 }

@@ -243,8 +243,12 @@ pub fn plant_program(a: &PlantArgs) -> Result<(), ProgramError> {
         .map_err(|e| ProgramError::Output(e.to_string()))?;
     eprintln!("{}", plant_link_summary(&remote.report()));
     match a.run.format {
-        FormationFormat::Json => println!("{}", formation_json(&r, &o.scenario.name, &o.spec)),
-        FormationFormat::Text => print!("{}", formation_text(&r, &o.scenario.name, &o.spec)),
+        FormationFormat::Json => crate::program::report(&format!(
+            "{}\n",
+            formation_json(&r, &o.scenario.name, &o.spec)
+        )),
+        FormationFormat::Text => {
+            crate::program::report(&formation_text(&r, &o.scenario.name, &o.spec))
+        }
     }
-    Ok(())
 }

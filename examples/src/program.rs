@@ -62,8 +62,9 @@ fn usage(e: impl ToString) -> ProgramError {
 }
 
 /// Writes a program's report on stdout: an error writing it (a full disk, a closed pipe) is an
-/// [`ProgramError::Output`], exit status 1, where `print!` would panic.
-fn report(text: &str) -> Result<(), ProgramError> {
+/// [`ProgramError::Output`], exit status 1, where `print!` would panic. Every program's report
+/// goes through it.
+pub(crate) fn report(text: &str) -> Result<(), ProgramError> {
     use std::io::Write as _;
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes())

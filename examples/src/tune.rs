@@ -625,8 +625,7 @@ pub fn tune(a: &TuneArgs) -> Result<(), ProgramError> {
             }
         }
     }
-    print!("{markdown}");
-    Ok(())
+    crate::program::report(&markdown)
 }
 
 /// An attack that advances the progress bar after each case.
