@@ -150,7 +150,14 @@ proptest! {
         let reference = y64.norm();
         let n = f64::from(norm(&y32));
         let eps = f64::from(f32::EPSILON);
-        prop_assert!((n - reference).abs() <= 2.0 * eps * reference, "{} vs {}", n, reference);
+        // Where the norm is itself subnormal in f32, its precision is absolute: the nearest f32
+        // can be 1e-46 from an exact 1.305e-43 (a draw of `PROPTEST_CASES=20000`), 1.4e-4
+        // relative. So: 2 eps relative, plus one subnormal step (`f32::from_bits(1)`).
+        let step = f64::from(f32::from_bits(1));
+        prop_assert!(
+            (n - reference).abs() <= 2.0 * eps * reference + step,
+            "{} vs {}", n, reference
+        );
         let u = unit(&y32).map(f64::from);
         prop_assert!((u - y64 / reference).amax() <= 2.0 * eps, "{} vs {}", u, y64 / reference);
     }
