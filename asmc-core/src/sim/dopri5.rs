@@ -211,12 +211,13 @@ where
     }
 }
 
-/// Whether the step `hs` from `y` is below the state's resolution: its increment `hs k1`
-/// is within `100 eps (atol + |y|)` in every component (as an RMS norm scaled like
-/// [`Tableau::error_norm`]'s, at most 1), so that no shorter step can resolve more of it.
-fn below_resolution<T: Real, S: StateSpace<T>>(y: &S, k1: &S, hs: T, s: &Settings<T>) -> bool {
-    let mut inc = y.axpy(-T::one(), y);
-    inc.axpy_assign(hs, k1);
+/// Whether the stage state `ys` is within the state's resolution of the step's start `y`:
+/// `ys - y` within `100 eps (atol + |y|)` (an RMS norm scaled like [`Tableau::error_norm`]'s, at
+/// most 1), so that no shorter step can move its stages less. Measured on the failing stage's
+/// own state, not on `h k1`: a state at rest (`k1 = 0`) has a zero `h k1` at every step length,
+/// though its later stages move.
+fn within_resolution<T: Real, S: StateSpace<T>>(y: &S, ys: &S, s: &Settings<T>) -> bool {
+    let inc = ys.axpy(-T::one(), y);
     let fine = c::<T>(100.0) * T::default_epsilon();
     let mut acc = (T::zero(), 0usize);
     y.accumulate_error(&inc, y, fine * s.atol, fine, &mut acc);
@@ -249,10 +250,11 @@ pub(super) enum Attempt<T, S, E> {
 ///
 /// A trial stage that cannot be evaluated (a stage state, or the solution, outside the domain)
 /// rejects the step and shortens it fourfold; the event is located in the step instead when
-/// the step is below `4 h_min`, or below the state's resolution ([`below_resolution`]): a
-/// path that grazes a wall within an ulp fails its stages there at every step length, and
-/// shortening only alternated accepted and rejected steps of ~1e-11 s until the work budget
-/// ran out. A step that fails its error test is rejected and shortened by [`shrink_factor`];
+/// the step is below `4 h_min`, or when the failing stage's state lies within the state's
+/// resolution of `y` ([`within_resolution`]): a path that grazes a wall within an ulp fails
+/// its stages there at every step length, and shortening only alternated accepted and
+/// rejected steps of ~1e-11 s until the work budget ran out. A stage far from `y` (a long
+/// first step from rest overshooting a wall the path never reaches) shortens the step. A step that fails its error test is rejected and shortened by [`shrink_factor`];
 /// below `h_min` it is taken anyway (forced).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn attempt<T, S, E, F, K>(
@@ -287,12 +289,25 @@ where
         return Attempt::Halt(halt);
     }
     let t_new = if last { t_limit } else { t + hs };
-    let tr = match tab.trial(f, t, y, k1, hs, t_new) {
+    // Whether the stage that could not be evaluated lay within the state's resolution of `y`.
+    let mut failed_within_resolution = false;
+    let trial = {
+        let mut staged = |ts: T, ys: &S| {
+            let r = f(ts, ys);
+            if r.is_err() {
+                failed_within_resolution = within_resolution(y, ys, set);
+            }
+            r
+        };
+        tab.trial(&mut staged, t, y, k1, hs, t_new)
+    };
+    let tr = match trial {
         Ok(r) => r,
         // A stage outside the domain: shorten the step, unless it is already the smallest or
-        // below the state's resolution, where the event is located in it.
+        // the failing stage lay within the state's resolution of `y`, where the event is
+        // located in it.
         Err(e) => {
-            if !(hs * c::<T>(0.25) < h_min) && !below_resolution(y, k1, hs, set) {
+            if !(hs * c::<T>(0.25) < h_min) && !failed_within_resolution {
                 stats.rejected += 1;
                 *h = hs * c::<T>(0.25);
                 return Attempt::Rejected;
