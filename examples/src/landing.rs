@@ -316,11 +316,10 @@ pub fn csv_text(run: &LandingRun) -> String {
 }
 
 /// The first line of a report: the controller, the start and the pad's velocity, and whether
-/// they are the lab's first configuration.
+/// every setting is the lab's first configuration's.
 pub fn run_heading(controller: &str, p: &LandingParams) -> String {
-    let lab = LandingParams::lab();
     let (x, v) = (p.initial_position, p.target.velocity);
-    let which = if x == lab.initial_position && v == lab.target.velocity {
+    let which = if *p == LandingParams::lab() {
         " (the lab's first configuration)"
     } else {
         ""

@@ -90,8 +90,9 @@ fn the_lab_update_reproduces_the_labs_own_run() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
     /// Starts 6-7 m above the pad within 2.5 m horizontally, or 4-7 m above it within 1.5 m,
-    /// pad velocities within 0.5 m/s per axis: PLASMC lands inside both funnels (measured
-    /// margins: visibility ratio at most 0.62, flow 0.43 over 400 random starts). Lower and
+    /// pad velocities within 0.5 m/s per axis: PLASMC lands inside both funnels (the ratios
+    /// reached 0.62 and 0.43 over 400 random starts, the flow's 0.475 at the second range's
+    /// corners, 4 m up, 1.5 m out, the pad moving away). Lower and
     /// farther out it does not always: the earlier range, 4-7 m up within 2.5 m, failed at
     /// `(-2.37, 0, -4)`, and from `(-3, 1, -6)` too the visibility error leaves its funnel
     /// (`examples/tests/landing_limits.rs`; README).
@@ -239,6 +240,11 @@ fn the_report_heading_names_the_runs_start_and_pad_velocity() {
             "--target-velocity=0,-0.25,0"
         ]),
         "PLASMC landing from (1.5, 0, -6) m, the pad moving at (0, -0.25, 0) m/s"
+    );
+    // Another setting than the start and the pad's velocity is not the lab's configuration.
+    assert_eq!(
+        first_line(&["--quiet", "--integrator", "rk4"]),
+        "PLASMC landing from (-2, -2, -5) m, the pad moving at (0.5, 0.5, 0) m/s"
     );
     assert_eq!(
         first_line(&["--quiet", "--controller", "lin2022", "--target-velocity=0,0,0"]),
