@@ -283,7 +283,7 @@ pub enum Recording {
     Metrics,
 }
 
-/// What the metrics read of one sample ([`metrics`]).
+/// What the metrics read of one sample ([`metrics()`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MetricSample {
     /// Time (s).
