@@ -254,8 +254,9 @@ pub(super) enum Attempt<T, S, E> {
 /// resolution of `y` ([`within_resolution`]): a path that grazes a wall within an ulp fails
 /// its stages there at every step length, and shortening only alternated accepted and
 /// rejected steps of ~1e-11 s until the work budget ran out. A stage far from `y` (a long
-/// first step from rest overshooting a wall the path never reaches) shortens the step. A step that fails its error test is rejected and shortened by [`shrink_factor`];
-/// below `h_min` it is taken anyway (forced).
+/// first step from rest overshooting a wall the path never reaches) shortens the step. A
+/// step that fails its error test is rejected and shortened by [`shrink_factor`]; below
+/// `h_min` it is taken anyway (forced).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn attempt<T, S, E, F, K>(
     tab: &Tableau<T>,
