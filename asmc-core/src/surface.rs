@@ -105,17 +105,33 @@ impl<T: Real, const N: usize> PiSurface<T, N> {
         if mu == T::one() {
             return *chi;
         }
-        let half = c::<T>(0.5);
-        if mu == half || mu == c::<T>(0.75) {
-            let n = norm(chi);
-            if n == T::zero() {
-                return SVector::zeros();
-            }
-            let root = n.sqrt();
-            let d = if mu == half { root } else { root.sqrt() };
-            return chi.map(|v| v / d);
+        if let Some((p, _)) = self.chi_pow_by_roots(chi) {
+            return p;
         }
         sig_pow(chi, mu)
+    }
+
+    /// At `mu = 1/2` and `3/4`: `[chi]^mu = chi / d` with `d = ||chi||^(1 - mu)` by square
+    /// roots, and `d^2` as the roots give it (`||chi||`, or `sqrt(||chi||)`; `0` at `chi = 0`,
+    /// where `[chi]^mu = 0`). `None` at other exponents.
+    #[inline(always)]
+    fn chi_pow_by_roots(&self, chi: &SVector<T, N>) -> Option<(SVector<T, N>, T)> {
+        let mu = self.mu;
+        let half = c::<T>(0.5);
+        if mu != half && mu != c::<T>(0.75) {
+            return None;
+        }
+        let n = norm(chi);
+        if n == T::zero() {
+            return Some((SVector::zeros(), T::zero()));
+        }
+        let root = n.sqrt();
+        let (d, d_sq) = if mu == half {
+            (root, n)
+        } else {
+            (root.sqrt(), root)
+        };
+        Some((chi.map(|v| v / d), d_sq))
     }
 }
 
@@ -194,25 +210,13 @@ impl<T: Real, const N: usize> SlidingSurface<T, N> for PiSurface<T, N> {
         chi: &SVector<T, N>,
         _integral: &Self::State,
     ) -> (SVector<T, N>, Self::State, T) {
-        let mu = self.mu;
-        let half = c::<T>(0.5);
-        if mu == half || mu == c::<T>(0.75) {
-            let n = norm(chi);
-            if n == T::zero() {
-                return (SVector::zeros(), SVector::zeros(), T::zero());
-            }
-            let root = n.sqrt();
-            let w = self.omega.component_mul(chi).norm_squared();
-            let (d, w_scaled) = if mu == half {
-                (root, w / n)
-            } else {
-                (root.sqrt(), w / root)
-            };
-            // As `chi_pow` forms it, bit for bit.
-            let rate = chi.map(|v| v / d);
+        if let Some((rate, d_sq)) = self.chi_pow_by_roots(chi) {
             let drift = self.omega.component_mul(&rate);
-            let sq = if crate::signals::plain_sum_of_squares(w) {
-                w_scaled
+            let w = self.omega.component_mul(chi).norm_squared();
+            let sq = if d_sq == T::zero() {
+                T::zero()
+            } else if crate::signals::plain_sum_of_squares(w) {
+                w / d_sq
             } else {
                 drift.norm_squared()
             };
