@@ -224,29 +224,22 @@ fn within_resolution<T: Real, S: StateSpace<T>>(y: &S, ys: &S, s: &Settings<T>) 
     acc.0 <= c::<T>(acc.1 as f64)
 }
 
-/// What one controlled attempt from `(t, y)` gave.
-pub(super) enum Attempt<T, S, E> {
-    /// Rejected (its error test failed, or an inner stage could not be evaluated): `h` is
-    /// updated; attempt again.
-    Rejected,
-    /// Accepted: the trial, its length `hs` and end `t_new` (`last`: the end is `t_limit`), its
-    /// error norm `en`, and whether it `passed` the error test (`false`: forced at the smallest
-    /// step, counted in [`StepStats::forced`]). `h` is the caller's to update.
-    Accepted {
-        tr: Trial<S>,
-        hs: T,
-        t_new: T,
-        last: bool,
-        en: T,
-        passed: bool,
-    },
-    /// The loop stops: the work budget, a step that cannot advance time, or a located event.
-    Halt(Halt<T, S, E>),
+/// An accepted step: the trial, its length `hs` and end `t_new` (`last`: the end is
+/// `t_limit`), its error norm `en`, and whether it `passed` the error test (`false`: forced at
+/// the smallest step, counted in [`StepStats::forced`]). `h` is the caller's to update.
+pub(super) struct Accepted<T, S> {
+    pub tr: Trial<S>,
+    pub hs: T,
+    pub t_new: T,
+    pub last: bool,
+    pub en: T,
+    pub passed: bool,
 }
 
-/// One attempt of the adaptive loop from `(t, y)` with first stage `k1` and step `h`, not
-/// beyond `t_limit`: the step-size control that the segment loop ([`integrate_carrying`]) and
-/// the dense step ([`dense::step`]) share.
+/// The attempts of the adaptive loop from `(t, y)` with first stage `k1` and step `h`, not
+/// beyond `t_limit`, until one is accepted or the loop stops (the work budget, a step that
+/// cannot advance time, or a located event): the step-size control that the segment loop
+/// ([`integrate_carrying`]) and the dense step ([`dense::step`]) share.
 ///
 /// A trial stage that cannot be evaluated (a stage state, or the solution, outside the domain)
 /// rejects the step and shortens it fourfold; the event is located in the step instead when
@@ -271,7 +264,7 @@ pub(super) fn attempt<T, S, E, F, K>(
     stats: &mut StepStats,
     f: &mut F,
     check: &mut K,
-) -> Attempt<T, S, E>
+) -> Result<Accepted<T, S>, Halt<T, S, E>>
 where
     T: Real,
     S: StateSpace<T>,
@@ -279,68 +272,70 @@ where
     F: FnMut(T, &S) -> Result<S, E>,
     K: FnMut(T, &S) -> Result<(), E>,
 {
-    if let Some(halt) = budget_stop(seg, stats, t, y) {
-        return Attempt::Halt(halt);
-    }
-    let remaining = t_limit - t;
-    *h = h.min(set.max_step);
-    let last = *h >= remaining;
-    let hs = if last { remaining } else { *h };
-    if let Some(halt) = stalled(t, hs, y) {
-        return Attempt::Halt(halt);
-    }
-    let t_new = if last { t_limit } else { t + hs };
-    // Whether the stage that could not be evaluated lay within the state's resolution of `y`.
-    let mut failed_within_resolution = false;
-    let trial = {
-        let mut staged = |ts: T, ys: &S| {
-            let r = f(ts, ys);
-            if r.is_err() {
-                failed_within_resolution = within_resolution(y, ys, set);
-            }
-            r
+    loop {
+        if let Some(halt) = budget_stop(seg, stats, t, y) {
+            return Err(halt);
+        }
+        let remaining = t_limit - t;
+        *h = h.min(set.max_step);
+        let last = *h >= remaining;
+        let hs = if last { remaining } else { *h };
+        if let Some(halt) = stalled(t, hs, y) {
+            return Err(halt);
+        }
+        let t_new = if last { t_limit } else { t + hs };
+        // Whether the stage that could not be evaluated lay within the state's resolution of `y`.
+        let mut failed_within_resolution = false;
+        let trial = {
+            let mut staged = |ts: T, ys: &S| {
+                let r = f(ts, ys);
+                if r.is_err() {
+                    failed_within_resolution = within_resolution(y, ys, set);
+                }
+                r
+            };
+            tab.trial(&mut staged, t, y, k1, hs, t_new)
         };
-        tab.trial(&mut staged, t, y, k1, hs, t_new)
-    };
-    let tr = match trial {
-        Ok(r) => r,
-        // A stage outside the domain: shorten the step, unless it is already the smallest or
-        // the failing stage lay within the state's resolution of `y`, where the event is
-        // located in it.
-        Err(e) => {
-            if !(hs * c::<T>(0.25) < h_min) && !failed_within_resolution {
-                stats.rejected += 1;
-                *h = hs * c::<T>(0.25);
-                return Attempt::Rejected;
+        let tr = match trial {
+            Ok(r) => r,
+            // A stage outside the domain: shorten the step, unless it is already the smallest or
+            // the failing stage lay within the state's resolution of `y`, where the event is
+            // located in it.
+            Err(e) => {
+                if !(hs * c::<T>(0.25) < h_min) && !failed_within_resolution {
+                    stats.rejected += 1;
+                    *h = hs * c::<T>(0.25);
+                    continue;
+                }
+                let probe = |ts: T, ys: &S, s: T| probe_step(tab, f, check, ts, ys, s);
+                return Err(locate(seg.event_tol, t, y.clone(), hs, (e, None), probe));
             }
-            let probe = |ts: T, ys: &S, s: T| probe_step(tab, f, check, ts, ys, s);
-            return Attempt::Halt(locate(seg.event_tol, t, y.clone(), hs, (e, None), probe));
+        };
+        let en = tab.error_norm(y, k1, &tr, hs, set);
+        let finite = crate::real::is_finite(en);
+        let passed = finite && en <= T::one();
+        if !passed {
+            stats.rejected += 1;
+            *h = hs * shrink_factor(en, finite);
+            if !(*h < h_min) {
+                continue;
+            }
+            // Cannot meet the tolerance: take the step anyway and let the caller's checks
+            // (finiteness, constraints) judge the result.
+            stats.forced += 1;
+            stats
+                .first_forced_at
+                .get_or_insert_with(|| crate::real::to_f64(t));
         }
-    };
-    let en = tab.error_norm(y, k1, &tr, hs, set);
-    let finite = crate::real::is_finite(en);
-    let passed = finite && en <= T::one();
-    if !passed {
-        stats.rejected += 1;
-        *h = hs * shrink_factor(en, finite);
-        if !(*h < h_min) {
-            return Attempt::Rejected;
-        }
-        // Cannot meet the tolerance: take the step anyway and let the caller's checks
-        // (finiteness, constraints) judge the result.
-        stats.forced += 1;
-        stats
-            .first_forced_at
-            .get_or_insert_with(|| crate::real::to_f64(t));
-    }
-    stats.accepted += 1;
-    Attempt::Accepted {
-        tr,
-        hs,
-        t_new,
-        last,
-        en,
-        passed,
+        stats.accepted += 1;
+        return Ok(Accepted {
+            tr,
+            hs,
+            t_new,
+            last,
+            en,
+            passed,
+        });
     }
 }
 
@@ -423,20 +418,16 @@ where
         if t1 - t <= h_min {
             break;
         }
-        let (tr, hs, t_new, last, en, passed) = match attempt(
+        let Accepted {
+            tr,
+            hs,
+            t_new,
+            last,
+            en,
+            passed,
+        } = attempt(
             &tab, seg, &set, t, &y, &k1, &mut h, t1, h_min, stats, f, check,
-        ) {
-            Attempt::Rejected => continue,
-            Attempt::Halt(halt) => return Err(halt),
-            Attempt::Accepted {
-                tr,
-                hs,
-                t_new,
-                last,
-                en,
-                passed,
-            } => (tr, hs, t_new, last, en, passed),
-        };
+        )?;
         let mut y_next = tr.y_new;
         let changed = match after(t_new, &mut y_next) {
             Ok(changed) => changed,

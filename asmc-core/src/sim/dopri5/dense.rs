@@ -14,7 +14,7 @@
 //! `d6 = -1453857185/822651844`, `d7 = 69997945/29380423` (`d2 = 0`). It is exact at the step's
 //! ends (`y0` and `y1` themselves are returned there) and its slope there is `k1` and `k7`.
 
-use super::{attempt, grow_factor, Attempt, Settings, Tableau};
+use super::{attempt, grow_factor, Accepted, Settings, Tableau};
 use crate::real::{c, Real};
 use crate::sim::integrate::{IntegrationLimit, Segment, StepStats};
 use crate::sim::locate::Halt;
@@ -103,39 +103,32 @@ where
     K: FnMut(T, &S) -> Result<(), E>,
 {
     let tab = Tableau::<T>::new();
-    loop {
-        let (tr, hs, t_new, last, en, passed) =
-            match attempt(&tab, seg, set, t, y, k1, h, t_limit, h_min, stats, f, check) {
-                Attempt::Rejected => continue,
-                Attempt::Halt(halt) => return Err(halt),
-                Attempt::Accepted {
-                    tr,
-                    hs,
-                    t_new,
-                    last,
-                    en,
-                    passed,
-                } => (tr, hs, t_new, last, en, passed),
-            };
-        // The end point was checked by the last stage, `k7 = f(t_new, y_new)`, which evaluates
-        // the plant's output, the monitor and the law there (a law without transitions has
-        // nothing else to take).
-        *h = if !passed {
-            h_min * c::<T>(10.0)
-        } else if last {
-            h.max(hs)
-        } else {
-            hs * grow_factor(en)
-        };
-        return Ok(DenseStep {
-            t0: t,
-            h: hs,
-            t1: t_new,
-            y0: y.clone(),
-            y1: tr.y_new,
-            k: [k1.clone(), tr.k3, tr.k4, tr.k5, tr.k6, tr.k7],
-        });
-    }
+    let Accepted {
+        tr,
+        hs,
+        t_new,
+        last,
+        en,
+        passed,
+    } = attempt(&tab, seg, set, t, y, k1, h, t_limit, h_min, stats, f, check)?;
+    // The end point was checked by the last stage, `k7 = f(t_new, y_new)`, which evaluates
+    // the plant's output, the monitor and the law there (a law without transitions has
+    // nothing else to take).
+    *h = if !passed {
+        h_min * c::<T>(10.0)
+    } else if last {
+        h.max(hs)
+    } else {
+        hs * grow_factor(en)
+    };
+    Ok(DenseStep {
+        t0: t,
+        h: hs,
+        t1: t_new,
+        y0: y.clone(),
+        y1: tr.y_new,
+        k: [k1.clone(), tr.k3, tr.k4, tr.k5, tr.k6, tr.k7],
+    })
 }
 
 #[cfg(test)]
