@@ -90,10 +90,16 @@ fn sampled_in_pieces<C: FeedbackController<f64, 2>>(
         SampledSimulator::new(p, ctrl, PerfectSensor, Recorder::default(), x0, cfg).unwrap();
     for &t in targets {
         let status = sim.advance_to(t).unwrap();
-        // Rests at the last sample instant at or before the target, that sample pending.
+        // Rests at the last sample instant at or before the target, that sample pending; "at
+        // or before" with the grid's tolerance of 1e-6 samples per sample from `t0`
+        // (`SampledSimulator::advance_to`): a target of 1.96666635 at 30 Hz reaches 59 / 30,
+        // 3e-7 s after it (a fresh draw).
         if status == Status::Reached {
             let k = sim.sample_index();
-            assert!(sim.time() <= t + 1e-9 && t < sim.time() + 1.0 / cfg.fs + 1e-9);
+            let n = (t - cfg.t0) * cfg.fs;
+            let past = (sim.time() - t) * cfg.fs;
+            assert!(past <= 1e-6 * n.max(1.0) + 1e-9, "{t}: at {}", sim.time());
+            assert!(t < sim.time() + 1.0 / cfg.fs + 1e-9);
             assert_eq!(sim.samples(), k);
             assert!(sim.outcome().is_none());
         }
@@ -136,7 +142,11 @@ fn continuous_in_pieces<C: FeedbackController<f64, 2>>(
     let mut sim = ContinuousSimulator::new(p, ctrl, Recorder::default(), x0, cfg).unwrap();
     for &t in targets {
         if sim.advance_to(t).unwrap() == Status::Reached {
-            assert!(sim.time() <= t + 1e-9 && t < sim.time() + cfg.record_dt + 1e-9);
+            // "At or before" with the record grid's tolerance, as in `sampled_in_pieces`.
+            let n = (t - cfg.t0) / cfg.record_dt;
+            let past = (sim.time() - t) / cfg.record_dt;
+            assert!(past <= 1e-6 * n.max(1.0) + 1e-9, "{t}: at {}", sim.time());
+            assert!(t < sim.time() + cfg.record_dt + 1e-9);
             assert_eq!(sim.samples(), sim.record_index());
         }
     }
