@@ -7,14 +7,19 @@
 #   scripts/scipy-compare/run.sh [SEED] [REPEAT]     # defaults: seed 1, best of 5
 #
 # Installs numpy and scipy with pip into a virtual environment under the target directory (not
-# run by CI). asmc is timed as a whole process (exec to exit: start-up, JSON output included),
+# run by CI). asmc is built twice: as `cargo build --release` builds it (dynamically linked
+# against glibc, libm and libgcc_s) and as a static-pie executable (`-C
+# target-feature=+crt-static` on the final link only, in its own target directory
+# $target/static-pie: no dynamic loader and no shared libraries to map at start-up, address-
+# space randomisation kept). Both print the same bytes (checked). asmc is timed as a whole process (exec to exit: start-up, JSON output included),
 # best of REPEAT runs, by two launchers (launch.py: posix_spawn + waitpid, and
 # subprocess.run(capture_output=True)), each also timing /bin/true; the Python run in process
 # (the interpreter's and scipy's start-up not included), best of REPEAT runs. Both see the same
 # noise: asmc's sequence, written by the `noise_sequence` example.
 # Prints, for asmc at 4 RK4 steps per hold (the default), at the coarsest RK4 step whose RMSE is
 # within 0.01 mm of the reference's, and on the plant's exact flow (`--integrator exact`: the
-# unicycles' closed-form flow over each hold, no integrator steps), and for scipy: the RMSE
+# unicycles' closed-form flow over each hold, no integrator steps), the first and the last also
+# for the static-pie build, and for scipy: the RMSE
 # (mm), its distance from the reference's, the time per launcher, and scipy's time over
 # asmc's.
 set -euo pipefail
@@ -32,6 +37,16 @@ if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c 'import numpy, scipy' 
 fi
 cargo build --release --quiet --bin asmc --example noise_sequence
 asmc="$target/release/asmc"
+# The static-pie build. `cargo rustc` passes the flag to the final crate only: build scripts
+# and proc macros (which RUSTFLAGS would also reach, and which cannot be static) are untouched.
+CARGO_TARGET_DIR="$target/static-pie" cargo rustc --release --quiet -p asmc-examples --bin asmc \
+  -- -C target-feature=+crt-static
+asmc_static="$target/static-pie/release/asmc"
+# Static: no program interpreter (dynamic loader) requested. PIE: a position-independent image.
+if readelf -lW "$asmc_static" | grep -q 'INTERP' || ! readelf -hW "$asmc_static" | grep -q 'DYN'; then
+  echo "$asmc_static is not a static-pie executable" >&2
+  exit 1
+fi
 "$target/release/examples/noise_sequence" "$seed" 3601 >"$tmp/noise.txt"
 
 # The launchers that time a whole process, from its start to its exit (scripts/scipy-compare/
@@ -43,12 +58,21 @@ launch() { "$venv/bin/python" scripts/scipy-compare/launch.py "$@"; }
 
 # asmc's run at N RK4 steps per hold (N = exact: on the exact flow): writes $tmp/asmc_N.json
 # and $tmp/time_N.json (the best wall time of REPS runs per launcher, s).
+# The same for the static-pie build when REPS is given a third argument `static`: writes
+# $tmp/asmc_N_static.json and $tmp/time_N_static.json, and fails unless its report is the
+# dynamic build's, byte for byte.
 asmc_run() {
-  local n="$1" reps="$2"
+  local n="$1" reps="$2" build="${3:-}"
   local method=(--steps-per-hold "$n")
   [ "$n" = exact ] && method=(--integrator exact)
-  launch "$reps" "$tmp/asmc_$n.json" "$asmc" run --law 9 --scenario constant --actuator gain \
-    --seed "$seed" "${method[@]}" --format json >"$tmp/time_$n.json"
+  local exe="$asmc" tag="$n"
+  [ "$build" = static ] && exe="$asmc_static" tag="${n}_static"
+  launch "$reps" "$tmp/asmc_$tag.json" "$exe" run --law 9 --scenario constant --actuator gain \
+    --seed "$seed" "${method[@]}" --format json >"$tmp/time_$tag.json"
+  if [ "$build" = static ]; then
+    cmp -s "$tmp/asmc_$n.json" "$tmp/asmc_$tag.json" \
+      || { echo "the static-pie build's report differs from the dynamic build's" >&2; exit 1; }
+  fi
 }
 
 rmse() { "$venv/bin/python" -c 'import json,sys; print(json.load(open(sys.argv[1]))["rmse_mm"])' "$1"; }
@@ -56,6 +80,7 @@ rmse() { "$venv/bin/python" -c 'import json,sys; print(json.load(open(sys.argv[1
 asmc_run 256 1
 ref="$(rmse "$tmp/asmc_256.json")"
 asmc_run 4 "$repeat"
+asmc_run 4 "$repeat" static
 # The coarsest step that keeps the RMSE within 0.01 mm of the reference's.
 coarse=""
 for n in 1 2 3 4; do
@@ -68,6 +93,7 @@ for n in 1 2 3 4; do
 done
 [ -n "$coarse" ] || { echo "no step of 1-4 per hold is within 0.01 mm of the reference" >&2; exit 1; }
 asmc_run exact "$repeat"
+asmc_run exact "$repeat" static
 launch "$repeat" "$tmp/true.out" /bin/true >"$tmp/time_true.json"
 "$venv/bin/python" scripts/scipy-compare/formation.py "$tmp/noise.txt" --repeat "$repeat" >"$tmp/scipy.json"
 
@@ -88,8 +114,10 @@ true = load("time_true.json")
 print(f"/bin/true: spawn {ms(true['spawn'])}, subprocess {ms(true['subprocess'])}")
 rows = [
     ("asmc, RK4, 4 steps per hold (default)", "4"),
+    ("asmc, RK4, 4 steps per hold, static-pie build", "4_static"),
     (f"asmc, RK4, {coarse} step(s) per hold (coarsest within 0.01 mm)", coarse),
     ("asmc, exact flow (--integrator exact)", "exact"),
+    ("asmc, exact flow, static-pie build", "exact_static"),
 ]
 for name, n in rows:
     r, t = load(f"asmc_{n}.json")["rmse_mm"], load(f"time_{n}.json")
