@@ -8,7 +8,8 @@
 # metrics' samples, as `asmc run` keeps them). Each figure is (count with K repetitions - count
 # with none) / K, so process start-up is not counted. Then the whole `asmc run` process of the
 # scipy comparison (exact flow, JSON report), from its first instruction (the dynamic loader's)
-# to its exit, and what it adds to the run in process (loader, start-up, arguments, report).
+# to its exit, and what it adds to the run in process (loader, start-up, arguments, report),
+# for the ordinary build and for the static-pie build of scripts/scipy-compare/run.sh.
 #   scripts/callgrind.sh            # prints instructions per step and per run
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,6 +17,10 @@ command -v valgrind >/dev/null || { echo "valgrind not found (apt-get install va
 cargo build --release --quiet --example instructions --bin asmc
 exe="${CARGO_TARGET_DIR:-target}/release/examples/instructions"
 asmc="${CARGO_TARGET_DIR:-target}/release/asmc"
+# The static-pie build of scripts/scipy-compare/run.sh (its own target directory).
+CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-target}/static-pie" cargo rustc --release --quiet \
+  -p asmc-examples --bin asmc -- -C target-feature=+crt-static
+asmc_static="${CARGO_TARGET_DIR:-target}/static-pie/release/asmc"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 
@@ -43,7 +48,9 @@ run="$(per run 1)"
 run1="$(per run1 1)"
 run_exact="$(per run-exact 1)"
 run_exact_metrics="$(per run-exact-metrics 1)"
-whole="$(count_of "$asmc" run --law 9 --scenario constant --actuator gain --integrator exact --format json)"
+whole_args=(run --law 9 --scenario constant --actuator gain --integrator exact --format json)
+whole="$(count_of "$asmc" "${whole_args[@]}")"
+whole_static="$(count_of "$asmc_static" "${whole_args[@]}")"
 echo "law (9) control step, N = 2, f64, mu = 1: $step instructions"
 echo "law (9) control step, N = 2, f64, mu = 0.75: $step075 instructions"
 echo "120 s formation run, law (9), constant leader, gain actuator, noise on: $run instructions"
@@ -51,3 +58,4 @@ echo "the same run with 1 RK4 step per hold (--steps-per-hold 1): $run1 instruct
 echo "the same run on the exact flow (--integrator exact): $run_exact instructions"
 echo "the same keeping only the metrics' samples (as asmc run does): $run_exact_metrics instructions"
 echo "the whole process asmc run --law 9 --scenario constant --actuator gain --integrator exact --format json: $whole instructions ($((whole - run_exact_metrics)) more than its run)"
+echo "the same process, static-pie build: $whole_static instructions ($((whole_static - run_exact_metrics)) more than its run)"
