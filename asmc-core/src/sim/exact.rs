@@ -26,7 +26,12 @@ fn refused<T: Real>(t: T, e: NoExactFlow) -> Stop {
 /// locating a stop event inside the piece in which it happens; returns what `check` returned
 /// at `tb` (the output there, for the next sample), `None` for an empty segment. On `Err`, the [`Halt`] holds
 /// the state and time where the run stops (the located point), and `y` is not meaningful.
-#[allow(clippy::too_many_arguments)]
+///
+/// Inlined into the sampled loop's exact-flow hold: what a hold without a stop does (the
+/// event query, the budget, one flow, one check) is a few instructions around the plant's
+/// calls, and what a stop needs (the halted state's copy, the location with its probes) is
+/// out of line in [`budget_exhausted`], [`refused_at`] and [`locate_in_piece`].
+#[inline]
 pub(crate) fn flow_with_events<T, const N: usize, P, K, X>(
     plant: &P,
     seg: &Segment<'_, T>,
@@ -55,6 +60,7 @@ where
 }
 
 /// One piece `[t0, t1]` without events: `y` moved to `t1`, checked there (`check`'s value).
+#[inline]
 fn flow_segment<T, const N: usize, P, K, X>(
     plant: &P,
     seg: &Segment<'_, T>,
@@ -72,31 +78,70 @@ where
     if !(t1 > t0) {
         return Ok(None);
     }
-    if let Some(halt) = budget_stop(seg, stats, t0, y) {
-        return Err(halt);
+    if stats.attempted() >= seg.max_steps {
+        return Err(budget_exhausted(seg, stats, t0, y));
     }
     if let Err(e) = plant.exact_flow(t0, t1, y) {
-        return Err(Halt {
-            reason: refused(t0, e),
-            t: t0,
-            state: y.clone(),
-        });
+        return Err(refused_at(t0, e, y));
     }
     stats.accepted += 1;
-    let e = match check(t1, y) {
-        Ok(x) => return Ok(Some(x)),
-        Err(e) => e,
-    };
+    match check(t1, y) {
+        Ok(x) => Ok(Some(x)),
+        Err(e) => Err(locate_in_piece(plant, seg, t0, t1, y, e, check)),
+    }
+}
+
+/// The work budget's stop at `t` ([`budget_stop`], whose condition the caller has seen).
+#[cold]
+#[inline(never)]
+fn budget_exhausted<T: Real, S: Clone>(
+    seg: &Segment<'_, T>,
+    stats: &StepStats,
+    t: T,
+    y: &S,
+) -> Halt<T, S, Stop> {
+    budget_stop(seg, stats, t, y).expect("the caller saw the budget used up")
+}
+
+/// The stop for a flow the plant refused at `t` (`y` left as it was).
+#[cold]
+#[inline(never)]
+fn refused_at<T: Real, S: Clone>(t: T, e: NoExactFlow, y: &S) -> Halt<T, S, Stop> {
+    Halt {
+        reason: refused(t, e),
+        t,
+        state: y.clone(),
+    }
+}
+
+/// The piece `[t0, t1]` whose end `y` failed `check` with `e`: the event located inside it by
+/// bisection on the flow.
+#[cold]
+#[inline(never)]
+fn locate_in_piece<T, const N: usize, P, K, X>(
+    plant: &P,
+    seg: &Segment<'_, T>,
+    t0: T,
+    t1: T,
+    y: &P::State,
+    e: Stop,
+    check: &mut K,
+) -> Halt<T, P::State, Stop>
+where
+    T: Real,
+    P: Plant<T, N>,
+    K: FnMut(T, &P::State) -> Result<X, Stop>,
+{
     let failed = (e, Some(y.clone()));
     // Back to the segment's start by the inverse flow (no copy of the state is kept for the
     // rare segment in which an event happens).
     let mut start = y.clone();
     if let Err(e) = plant.exact_flow(t1, t0, &mut start) {
-        return Err(Halt {
+        return Halt {
             reason: refused(t1, e),
             t: t1,
             state: start,
-        });
+        };
     }
     let probe = |ts: T, ys: &P::State, s: T| -> Probe<P::State, Stop> {
         let mut y_end = ys.clone();
@@ -108,5 +153,5 @@ where
             Err(e) => Err((e, Some(y_end))),
         }
     };
-    Err(locate(seg.event_tol, t0, start, t1 - t0, failed, probe))
+    locate(seg.event_tol, t0, start, t1 - t0, failed, probe)
 }

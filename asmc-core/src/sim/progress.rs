@@ -118,16 +118,18 @@ pub(crate) trait GridLoop<T: Real> {
     fn instant(&mut self) -> Option<Result<(), (Stop, T)>>;
     /// Ends the run with `stop` seen at `t`, telling the observer.
     fn end(&mut self, stop: Stop, t: T) -> Outcome;
-}
-
-/// One grid instant, unless the run has ended; the outcome once it has.
-fn step<T: Real, L: GridLoop<T>>(l: &mut L) -> Option<Outcome> {
-    if l.progress().outcome.is_none() {
-        if let Some(Err((stop, t))) = l.instant() {
-            l.end(stop, t);
+    /// Processes the pending grid instant as [`instant`](Self::instant) does and, when the
+    /// run stops there, ends it ([`end`](Self::end)); nothing once the run has ended. The
+    /// default composes the two; a simulator may override it to end the run where the stop is
+    /// found, so that the stop is not carried through a return value at every instant.
+    #[inline]
+    fn advance_one(&mut self) {
+        if self.progress().outcome.is_none() {
+            if let Some(Err((stop, t))) = self.instant() {
+                self.end(stop, t);
+            }
         }
     }
-    l.progress().outcome
 }
 
 /// Advances to the last grid instant at or before `t` (to the end if `t >= t_end`), stopping
@@ -135,7 +137,7 @@ fn step<T: Real, L: GridLoop<T>>(l: &mut L) -> Option<Outcome> {
 pub(crate) fn advance_to<T: Real, L: GridLoop<T>>(l: &mut L, t: T) -> Result<Status, ParamError> {
     let (k_target, to_end) = l.progress().target(t)?;
     while l.progress().outcome.is_none() && (l.progress().k < k_target || to_end) {
-        step(l);
+        l.advance_one();
     }
     Ok(l.progress().status())
 }
@@ -143,8 +145,9 @@ pub(crate) fn advance_to<T: Real, L: GridLoop<T>>(l: &mut L, t: T) -> Result<Sta
 /// Runs to the end and returns the outcome.
 pub(crate) fn finish<T: Real, L: GridLoop<T>>(l: &mut L) -> Outcome {
     loop {
-        if let Some(outcome) = step(l) {
-            return outcome;
+        if let Some(outcome) = &l.progress().outcome {
+            return *outcome;
         }
+        l.advance_one();
     }
 }

@@ -185,36 +185,41 @@ where
         progress::finish(self)
     }
 
-    /// Takes sample `k` and, unless it is the last, integrates its hold interval to `t_{k+1}`.
-    /// `Err((stop, t))` when the run ends here.
-    fn sample_and_hold(&mut self, cs: &mut C::State) -> Result<(), (Stop, T)> {
-        let plant = self.plant;
-        let ctrl = self.ctrl;
-        let monitor = &self.cfg.monitor;
-        let period = self.progress.dt;
-        let k = self.progress.k;
-        let t = self.progress.grid_time(k);
+    /// Takes the pending sample `k` at `t`: the output (already checked at the end of an
+    /// exact-flow hold), the measurement, the controller, the observer. Returns the command to
+    /// hold and the controller's state after the hold (forward Euler's next state, or the
+    /// evaluation's state to integrate from); `Err((stop, t))` when the run ends here (at the
+    /// last sample, [`Stop::Completed`]).
+    ///
+    /// Inlined into both hold paths, so that the evaluation is observed where the controller
+    /// wrote it and only the command and the state are carried on.
+    #[inline(always)]
+    fn sample(&mut self, k: usize, t: T, cs: &C::State) -> Result<Held<T, N, C::State>, (Stop, T)> {
         let x = match self.checked_output.take() {
             Some(x) => x,
-            None => output_checked(plant, monitor, t, &self.plant_state).map_err(|s| (s, t))?,
+            None => output_checked(self.plant, &self.cfg.monitor, t, &self.plant_state)
+                .map_err(|s| (s, t))?,
         };
         let meas = match self.first_measurement.take() {
             Some(m) => m,
             None => self.sensor.measure(t, &x),
         };
         let res = match self.cfg.update {
-            ControllerUpdate::ForwardEuler => ctrl.step(t, &meas, cs, period),
+            ControllerUpdate::ForwardEuler => self.ctrl.step(t, &meas, cs, self.progress.dt),
             ControllerUpdate::IntegratedOverHold => {
-                ctrl.evaluate(t, &meas, cs).map(|ev| (ev, ev.state))
+                self.ctrl.evaluate(t, &meas, cs).map(|ev| (ev, ev.state))
             }
         };
-        let (ev, next_cs) = res.map_err(|e| (Stop::Controller(e), t))?;
+        let (ev, next_cs) = match &res {
+            Ok(r) => r,
+            Err(e) => return Err((Stop::Controller(*e), t)),
+        };
         let flow = self.observer.observe(&Sample {
             t,
             plant: &self.plant_state,
             x,
             measured: meas,
-            eval: &ev,
+            eval: ev,
         });
         self.progress.samples += 1;
         self.progress.clamps.note(to_f64(t), ev.signals.clamped);
@@ -224,12 +229,41 @@ where
         if k == self.progress.last {
             return Err((Stop::Completed, t));
         }
+        Ok(Held {
+            u: ev.u,
+            next_cs: *next_cs,
+        })
+    }
+
+    /// Takes sample `k` and, unless it is the last, moves the plant over its hold interval to
+    /// `t_{k+1}` by the plant's exact flow ([`Integrator::ExactFlow`]; forward Euler, which
+    /// [`SampledConfig::check`] requires with it). `Err((stop, t))` when the run ends here.
+    ///
+    /// The exact flow's own path, apart from [`sample_and_hold`](Self::sample_and_hold)'s
+    /// integrators: a hold is the sample, the latch, one flow and one check of the output (the
+    /// next sample's), with the stops' work out of line ([`exact::flow_with_events`]).
+    #[inline]
+    fn sample_and_flow(&mut self, cs: &mut C::State) -> Result<(), (Stop, T)> {
+        let k = self.progress.k;
+        let t = self.progress.grid_time(k);
+        let held = self.sample(k, t, cs)?;
         let t_next = self.progress.grid_time(k + 1);
-        if self.cfg.integrator == Integrator::ExactFlow {
-            // ForwardEuler (SampledConfig::check refuses the exact flow with the other update).
-            return self.flow_hold(t, t_next, &ev.u, next_cs, cs);
-        }
-        let ps = plant.apply_command(t, &self.plant_state, &ev.u);
+        self.flow_hold(t, t_next, &held.u, held.next_cs, cs)
+    }
+
+    /// Takes sample `k` and, unless it is the last, integrates its hold interval to `t_{k+1}`
+    /// with RK4 or Dopri5 (and the controller's state with it for
+    /// [`ControllerUpdate::IntegratedOverHold`]). `Err((stop, t))` when the run ends here.
+    #[inline(never)]
+    fn sample_and_hold(&mut self, cs: &mut C::State) -> Result<(), (Stop, T)> {
+        let plant = self.plant;
+        let ctrl = self.ctrl;
+        let k = self.progress.k;
+        let t = self.progress.grid_time(k);
+        let Held { u, next_cs } = self.sample(k, t, cs)?;
+        let t_next = self.progress.grid_time(k + 1);
+        let monitor = &self.cfg.monitor;
+        let ps = plant.apply_command(t, &self.plant_state, &u);
         let (h, stats) = (&mut self.progress.h, &mut self.progress.stats);
         let seg = Segment {
             method: &self.cfg.integrator,
@@ -298,6 +332,7 @@ where
 
     /// The hold `[t, t_next]` on the plant's exact flow ([`Integrator::ExactFlow`]): the command
     /// `u` latched and the plant state moved in place, the controller's state then `next_cs`.
+    #[inline]
     fn flow_hold(
         &mut self,
         t: T,
@@ -342,6 +377,13 @@ where
     fn stopped(&mut self, stop: Stop, t: T) -> (Stop, T) {
         self.progress.t = t;
         (stop, t)
+    }
+
+    /// Ends the run with `stop` seen at `t` ([`GridLoop::end`]), out of the instants' loop.
+    #[cold]
+    #[inline(never)]
+    fn end_at(&mut self, stop: Stop, t: T) {
+        GridLoop::end(self, stop, t);
     }
 
     /// The current time: the sample instant `t_k` whose sample is pending (after the run has
@@ -412,9 +454,14 @@ where
     fn progress(&self) -> &Progress<T> {
         &self.progress
     }
+    #[inline]
     fn instant(&mut self) -> Option<Result<(), (Stop, T)>> {
         let mut cs = self.ctrl_state?;
-        let r = self.sample_and_hold(&mut cs);
+        let r = if self.cfg.integrator == Integrator::ExactFlow {
+            self.sample_and_flow(&mut cs)
+        } else {
+            self.sample_and_hold(&mut cs)
+        };
         self.ctrl_state = Some(cs);
         Some(r)
     }
@@ -423,6 +470,24 @@ where
         self.observer.finish(&outcome);
         outcome
     }
+    /// [`instant`](GridLoop::instant) with the run ended where it stops, out of line
+    /// ([`end_at`](Self::end_at)).
+    #[inline]
+    fn advance_one(&mut self) {
+        if self.progress.outcome.is_some() {
+            return;
+        }
+        if let Some(Err((stop, t))) = self.instant() {
+            self.end_at(stop, t);
+        }
+    }
+}
+
+/// What a sample hands to its hold: the command `u` and the controller's state after the hold
+/// (see [`SampledSimulator::sample`]).
+struct Held<T: Real, const N: usize, CS> {
+    u: SVector<T, N>,
+    next_cs: CS,
 }
 
 /// A borrowed sensor, so that [`run_sampled`] can lend its `&mut` sensor to the simulator.
