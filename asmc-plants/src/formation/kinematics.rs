@@ -149,11 +149,18 @@ impl<T: Real> RelativePose<T> {
     /// `z_i` on the leader, or `None` when the point is not in front of the camera
     /// (`x_ij <= 0`, or a non-finite pose).
     pub fn image_point(&self, z_i: T) -> Option<Vector2<T>> {
-        if self.x > T::zero() && is_finite(self.x) && is_finite(self.y) {
-            Some(Vector2::new(self.y / self.x, z_i / self.x))
+        if is_finite(self.x) && is_finite(self.y) {
+            self.image_point_of_finite(z_i)
         } else {
             None
         }
+    }
+
+    /// [`image_point`](Self::image_point) of a pose already known to be finite (the plant's
+    /// output checks that first, for its own reason): `None` when `x_ij <= 0`.
+    #[inline]
+    pub fn image_point_of_finite(&self, z_i: T) -> Option<Vector2<T>> {
+        (self.x > T::zero()).then(|| Vector2::new(self.y / self.x, z_i / self.x))
     }
 }
 

@@ -212,9 +212,11 @@ impl<T: Real> Plant<T, 2> for FormationPlant<T> {
                 reason: "relative pose is not finite",
             });
         }
-        let pi = rel.image_point(self.params.camera.z_i).ok_or(OutputLost {
-            reason: "feature behind the camera (x_ij <= 0)",
-        })?;
+        let pi = rel
+            .image_point_of_finite(self.params.camera.z_i)
+            .ok_or(OutputLost {
+                reason: "feature behind the camera (x_ij <= 0)",
+            })?;
         let x = pi - self.params.camera.pi_d;
         if self.params.lose_outside_box && self.params.camera.box_violation(&x).is_some() {
             return Err(OutputLost {

@@ -2,7 +2,6 @@
 //! delay line and the leader's phase (discrete). `Copy`, heap-free.
 
 use super::kinematics::Pose;
-use asmc_core::real::is_finite;
 use asmc_core::{Real, StateSpace};
 use nalgebra::Vector2;
 
@@ -194,19 +193,19 @@ impl<T: Real> StateSpace<T> for FormationState<T> {
         parts(self).accumulate_error(&parts(err), &parts(other), atol, rtol, acc);
     }
 
+    /// Every continuous part finite, with one comparison: `v - v` is `+0` for a finite `v` and
+    /// NaN for an infinite or NaN one, so the sum of the eight differences is `0` exactly when
+    /// each part is finite (the output check makes this test after every step).
+    #[inline]
     fn is_finite(&self) -> bool {
-        [
-            self.leader.x,
-            self.leader.y,
-            self.leader.theta,
-            self.follower.x,
-            self.follower.y,
-            self.follower.theta,
-            self.velocity[0],
-            self.velocity[1],
-        ]
-        .iter()
-        .all(|v| is_finite(*v))
+        // `v - v` on purpose: zero or NaN, not zero (no fast-math here).
+        #[allow(clippy::eq_op)]
+        let d = |v: T| v - v;
+        let (l, f) = (&self.leader, &self.follower);
+        let sum = (d(l.x) + d(l.y))
+            + (d(l.theta) + d(f.x))
+            + ((d(f.y) + d(f.theta)) + (d(self.velocity[0]) + d(self.velocity[1])));
+        sum == T::zero()
     }
 }
 
@@ -283,6 +282,35 @@ mod tests {
             acc.axpy_assign(h / 3.0, &d);
             prop_assert_eq!(bits(&acc), bits(&chain));
             prop_assert_eq!(acc, chain);
+        }
+    }
+
+    fn special() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            4 => -1e300..1e300f64,
+            1 => Just(f64::NAN),
+            1 => Just(f64::INFINITY),
+            1 => Just(f64::NEG_INFINITY),
+            1 => Just(f64::MAX),
+            1 => Just(-0.0),
+            1 => Just(f64::MIN_POSITIVE / 4.0),
+        ]
+    }
+
+    proptest! {
+        /// `is_finite` by the sum of differences is "every continuous part is finite", for any
+        /// mix of finite values (the largest, subnormals, `-0`), NaN and infinities; the
+        /// discrete parts (a queued command that is not finite) are not its business.
+        #[test]
+        fn is_finite_is_every_continuous_part_finite(
+            c in prop::array::uniform8(special()),
+            queued in 0usize..3,
+        ) {
+            let mut s = state(&c, 0, false);
+            for k in 0..queued {
+                s.queue.push(k as f64, Vector2::new(f64::NAN, f64::INFINITY));
+            }
+            prop_assert_eq!(s.is_finite(), c.iter().all(|v| v.is_finite()));
         }
     }
 
