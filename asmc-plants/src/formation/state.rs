@@ -3,6 +3,7 @@
 
 use super::kinematics::Pose;
 use asmc_core::{Real, StateSpace};
+use core::hint::black_box;
 use nalgebra::Vector2;
 
 /// Capacity of the input-delay line: the number of commands that can be in flight at once.
@@ -202,9 +203,13 @@ impl<T: Real> StateSpace<T> for FormationState<T> {
         #[allow(clippy::eq_op)]
         let d = |v: T| v - v;
         let (l, f) = (&self.leader, &self.follower);
-        let sum = (d(l.x) + d(l.y))
-            + (d(l.theta) + d(f.x))
-            + ((d(f.y) + d(f.theta)) + (d(self.velocity[0]) + d(self.velocity[1])));
+        // The headings read alone (`black_box`): the flow has just stored each of them apart
+        // from its position pair, and a vector load pairing a heading with a neighbour waits
+        // for both stores to retire (store forwarding fails): with such loads the exact-flow
+        // run took ~15 % longer for fewer instructions.
+        let (lt, ft) = (black_box(l.theta), black_box(f.theta));
+        let sum = ((d(l.x) + d(l.y)) + (d(f.x) + d(f.y)))
+            + ((d(lt) + d(ft)) + (d(self.velocity[0]) + d(self.velocity[1])));
         sum == T::zero()
     }
 }
