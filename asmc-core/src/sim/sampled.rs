@@ -90,8 +90,12 @@ where
     /// The measurement taken at `t0` to initialise the controller, used by sample 0.
     first_measurement: Option<SVector<T, N>>,
     /// The checked output at the pending sample's instant, when the hold that ended there
-    /// already computed it (the exact flow checks the output at the hold's end).
-    checked_output: Option<SVector<T, N>>,
+    /// already computed it (the exact flow checks the output at the hold's end): valid when
+    /// `has_checked_output`. Two fields rather than an `Option`, so that the vector is stored
+    /// and read back whole (an `Option`'s copies read its tag and its first component as one
+    /// vector, which waits for the two stores that wrote them: a failed store forwarding).
+    checked_output: SVector<T, N>,
+    has_checked_output: bool,
 }
 
 impl<'a, T, const N: usize, P, C, Se, O> SampledSimulator<'a, T, N, P, C, Se, O>
@@ -145,7 +149,8 @@ where
             plant_state: x0,
             ctrl_state: None,
             first_measurement: None,
-            checked_output: None,
+            checked_output: SVector::zeros(),
+            has_checked_output: false,
         };
         let t = cfg.t0;
         sim.observer.start(t, &sim.plant_state);
@@ -195,10 +200,12 @@ where
     /// wrote it and only the command and the state are carried on.
     #[inline(always)]
     fn sample(&mut self, k: usize, t: T, cs: &C::State) -> Result<Held<T, N, C::State>, (Stop, T)> {
-        let x = match self.checked_output.take() {
-            Some(x) => x,
-            None => output_checked(self.plant, &self.cfg.monitor, t, &self.plant_state)
-                .map_err(|s| (s, t))?,
+        let x = if self.has_checked_output {
+            self.has_checked_output = false;
+            self.checked_output
+        } else {
+            output_checked(self.plant, &self.cfg.monitor, t, &self.plant_state)
+                .map_err(|s| (s, t))?
         };
         let meas = match self.first_measurement.take() {
             Some(m) => m,
@@ -360,7 +367,11 @@ where
             &mut check,
         ) {
             // The output at `t_next`, checked there: the next sample's, not computed again.
-            Ok(x) => self.checked_output = x,
+            Ok(Some(x)) => {
+                self.checked_output = x;
+                self.has_checked_output = true;
+            }
+            Ok(None) => {}
             Err(halt) => {
                 self.plant_state = halt.state;
                 return Err(self.stopped(halt.reason, halt.t));
