@@ -95,38 +95,57 @@ where
 /// Inverts the regressor `Phi` at time `t`, refusing a singular or ill-conditioned one: the
 /// reciprocal condition estimate `1/(||Phi||_F ||Phi^{-1}||_F)` must be at least `rcond_min`.
 /// Allocation-free; the one place every law inverts `Phi`.
-#[inline]
+///
+/// Always inlined (the refusal is out of line): called once per control step, and out of line
+/// `Phi` and its inverse went through memory.
+#[inline(always)]
 pub fn invert_regressor<T: Real, const N: usize>(
     t: T,
     phi: &SMatrix<T, N, N>,
     rcond_min: T,
 ) -> Result<SMatrix<T, N, N>, crate::ControlError> {
-    use crate::real::to_f64;
-    let singular = |rcond: T| crate::ControlError::SingularRegressor {
-        t: to_f64(t),
-        det: to_f64(crate::real::determinant(phi)),
-        rcond: to_f64(rcond),
-        rcond_min: to_f64(rcond_min),
-    };
     let (inv, rcond) = if N == 2 {
-        inverse_2x2(phi).ok_or_else(|| singular(T::zero()))?
+        match inverse_2x2(phi) {
+            Some(at) => at,
+            None => return Err(singular_regressor(t, phi, T::zero(), rcond_min)),
+        }
     } else {
-        let inv = phi.try_inverse().ok_or_else(|| singular(T::zero()))?;
+        let Some(inv) = phi.try_inverse() else {
+            return Err(singular_regressor(t, phi, T::zero(), rcond_min));
+        };
         let rcond = T::one() / (phi.norm() * inv.norm());
         (inv, rcond)
     };
     // `!(>=)` also rejects a NaN condition estimate.
     if !(rcond >= rcond_min) {
-        return Err(singular(rcond));
+        return Err(singular_regressor(t, phi, rcond, rcond_min));
     }
     Ok(inv)
+}
+
+/// The refusal of [`invert_regressor`], with the determinant for the message.
+#[cold]
+#[inline(never)]
+fn singular_regressor<T: Real, const N: usize>(
+    t: T,
+    phi: &SMatrix<T, N, N>,
+    rcond: T,
+    rcond_min: T,
+) -> crate::ControlError {
+    use crate::real::to_f64;
+    crate::ControlError::SingularRegressor {
+        t: to_f64(t),
+        det: to_f64(crate::real::determinant(phi)),
+        rcond: to_f64(rcond),
+        rcond_min: to_f64(rcond_min),
+    }
 }
 
 /// The closed-form inverse of a 2 x 2 `Phi = [[a, b], [c, d]]`, `adj(Phi) / det` with
 /// `adj = [[d, -b], [-c, a]]`, and the reciprocal condition estimate of [`invert_regressor`]
 /// without square roots: `||adj||_F = ||Phi||_F`, so `1/(||Phi||_F ||Phi^{-1}||_F) =
 /// |det| / ||Phi||_F^2`. `None` for `det = 0` (as `try_inverse`). Only called with `N = 2`.
-#[inline]
+#[inline(always)]
 fn inverse_2x2<T: Real, const N: usize>(phi: &SMatrix<T, N, N>) -> Option<(SMatrix<T, N, N>, T)> {
     let (a, b, c, d) = (phi[(0, 0)], phi[(0, 1)], phi[(1, 0)], phi[(1, 1)]);
     let det = a * d - b * c;

@@ -32,8 +32,9 @@ pub(crate) fn plain_sum_of_squares<T: Real>(sq: T) -> bool {
 /// nalgebra's `norm()` squares the components, which underflows to `0` for `||y|| < 1e-19` in
 /// `f32`; the scaled form keeps `y / ||y||` finite for every non-zero `y`. Where the squares
 /// neither overflow nor underflow (almost always) the plain `sqrt(y^T y)` is that norm, and it
-/// is used: the scaled form costs a division.
-#[inline]
+/// is used: the scaled form costs a division. Always inlined: a call of its own costs more
+/// than the square root.
+#[inline(always)]
 pub fn norm<T: Real, const N: usize>(y: &SVector<T, N>) -> T {
     if let Some(sq) = plain_norm_squared(y) {
         return sq.sqrt();
@@ -101,7 +102,7 @@ pub fn sig_pow<T: Real, const N: usize>(y: &SVector<T, N>, r: T) -> SVector<T, N
 ///
 /// Continuous across `||y|| = eps`, where both branches equal `y/eps`. `eps > 0` is the
 /// caller's invariant (checked when a law is constructed).
-#[inline]
+#[inline(always)]
 pub fn sat<T: Real, const N: usize>(y: &SVector<T, N>, eps: T) -> SVector<T, N> {
     let n = norm(y);
     if n < eps {

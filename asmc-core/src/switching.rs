@@ -118,8 +118,10 @@ impl<T: Real> From<Saturation<T>> for SaturationSpec<T> {
     }
 }
 
+// Always inlined, as are the other parts the control step calls (out of line, `e` and
+// `sat(e/eps)` went through memory on the step's longest chain).
 impl<T: Real, const N: usize> Switching<T, N> for Saturation<T> {
-    #[inline]
+    #[inline(always)]
     fn switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
         sat(e, self.eps)
     }
