@@ -29,4 +29,9 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for IdentityMap {
     fn origin(&self, _t: T) -> SVector<T, N> {
         SVector::zeros()
     }
+    /// The identity does not move (`time_derivative` is the default zero).
+    #[inline]
+    fn is_static(&self) -> bool {
+        true
+    }
 }

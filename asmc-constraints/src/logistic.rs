@@ -263,6 +263,11 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for LogisticBox<T, N> {
     fn origin(&self, _t: T) -> SVector<T, N> {
         self.zeta0
     }
+    /// The box does not move (`time_derivative` is the default zero).
+    #[inline]
+    fn is_static(&self) -> bool {
+        true
+    }
 
     fn bounds(&self, _t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
         Some((self.delta1, self.delta2))

@@ -113,6 +113,16 @@ pub trait ConstraintMap<T: Real, const N: usize> {
         SVector::zeros()
     }
 
+    /// Whether the map does not move: [`time_derivative`](Self::time_derivative) is zero for
+    /// every `zeta` and `t` (rule 4), so the controller skips it rather than add a zero on the
+    /// control step's chain (`j v + 0` is an addition like any other in floating point). The
+    /// default `false` is always safe; a map that keeps the default `time_derivative` may return
+    /// `true` (the logistic box, the identity). A map that moves must return `false`.
+    #[inline]
+    fn is_static(&self) -> bool {
+        false
+    }
+
     /// `zeta0(t)`, the image of `x = 0` (after (5)); `chi = zeta - zeta0`.
     fn origin(&self, t: T) -> SVector<T, N>;
 
@@ -156,6 +166,10 @@ impl<T: Real, const N: usize, M: ConstraintMap<T, N> + ?Sized> ConstraintMap<T, 
     }
     fn time_derivative(&self, zeta: &SVector<T, N>, t: T) -> SVector<T, N> {
         (**self).time_derivative(zeta, t)
+    }
+    #[inline]
+    fn is_static(&self) -> bool {
+        (**self).is_static()
     }
     fn origin(&self, t: T) -> SVector<T, N> {
         (**self).origin(t)

@@ -209,12 +209,18 @@ where
         // The known drift, the model's and the external one, cancelled in x coordinates.
         let known = self.model.known_drift(x, t) + external;
         check_finite(t, &known, "model known drift a_k(x,t)")?;
-        let map_rate = self.map.time_derivative(&zeta, t);
+        // A static map's `partial_t x` is zero: not formed, and not added below.
+        let moving = !self.map.is_static();
+        let map_rate = if moving {
+            self.map.time_derivative(&zeta, t)
+        } else {
+            SVector::zeros()
+        };
         // The factor by which v enters x (below): J, or 1/J with the inverse input map. The
         // gain context carries this one, so that a law scaled by it sees the loop it acts on.
         let j_in = match self.params.input_map {
             InputMap::Jacobian => jac,
-            InputMap::InverseJacobian => jac.map(|j| T::one() / j),
+            InputMap::InverseJacobian => reciprocal(&jac),
         };
         // ||Theta||_F, Theta = [w, I_N], w = a_k + d - partial_t x + j_in drift (GainContext).
         // Formed only for a gain law that reads it (GainLaw::USES_REGRESSOR_NORM).
@@ -271,7 +277,11 @@ where
         // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
         // A known drift is cancelled where it enters, in x coordinates (zero: unchanged).
         // `j_in` is J, or 1/J with the inverse input map: one product either way.
-        let v_x = (j_in.component_mul(&v) + map_rate) - known;
+        let mut v_x = j_in.component_mul(&v);
+        if moving {
+            v_x += map_rate;
+        }
+        let v_x = v_x - known;
         let u = phi_inv * v_x * scale;
         check_finite(t, &u, "control u")?;
 
@@ -635,4 +645,11 @@ where
     fn constraint(&self, t: T) -> Option<(SVector<T, N>, SVector<T, N>)> {
         self.map.bounds(t)
     }
+}
+
+/// `1/J` componentwise, for [`InputMap::InverseJacobian`]. Out of line so that the step over the
+/// default input map does not form it: inlined, LLVM computed both factors and selected one.
+#[inline(never)]
+fn reciprocal<T: Real, const N: usize>(jac: &SVector<T, N>) -> SVector<T, N> {
+    jac.map(|j| T::one() / j)
 }
