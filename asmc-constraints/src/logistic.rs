@@ -167,9 +167,15 @@ impl<T: Real, const N: usize> LogisticBox<T, N> {
 /// the difference of two logarithms, which cannot underflow.
 #[inline]
 fn zeta_from_gaps<T: Real>(lo: T, hi: T) -> T {
+    zeta_from_gaps_and_ratio(lo, hi, lo / hi)
+}
+
+/// [`zeta_from_gaps`] with the ratio `lo / hi` formed by the caller (for all channels at once).
+#[inline(always)]
+fn zeta_from_gaps_and_ratio<T: Real>(lo: T, hi: T, ratio: T) -> T {
     let eps = T::default_epsilon();
     if lo >= hi * eps && hi >= lo * eps {
-        (lo / hi).ln()
+        ratio.ln()
     } else {
         lo.ln() - hi.ln()
     }
@@ -185,11 +191,17 @@ fn zeta_from_gaps<T: Real>(lo: T, hi: T) -> T {
 /// cannot underflow however close `x` is to a wall, and `J` is accurate to a few ulps (the exp
 /// form's `e^{-|zeta|}` carries the rounding of `zeta` instead, a relative `|zeta| eps`). `g`
 /// overflows only where the exp form's does (`J` below `Lambda / MAX`).
-#[inline]
-fn jacobian_and_gain_from_gaps<T: Real>(lo: T, hi: T, lambda: T) -> (T, T) {
-    let (near, far) = if lo <= hi { (lo, hi) } else { (hi, lo) };
-    let jac = near * (far / lambda);
-    (jac, lambda / jac)
+#[inline(always)]
+fn jacobian_and_gain_from_gaps<T: Real, const N: usize>(
+    lo: &SVector<T, N>,
+    hi: &SVector<T, N>,
+    lambda: &SVector<T, N>,
+) -> (SVector<T, N>, SVector<T, N>) {
+    let near = lo.zip_map(hi, |lo, hi| if lo <= hi { lo } else { hi });
+    let far = lo.zip_map(hi, |lo, hi| if lo <= hi { hi } else { lo });
+    let jac = near.component_mul(&far.component_div(lambda));
+    let g = lambda.component_div(&jac);
+    (jac, g)
 }
 
 impl<T: Real, const N: usize> ConstraintMap<T, N> for LogisticBox<T, N> {
@@ -211,14 +223,17 @@ impl<T: Real, const N: usize> ConstraintMap<T, N> for LogisticBox<T, N> {
         x: &SVector<T, N>,
         t: T,
     ) -> Result<(SVector<T, N>, SVector<T, N>, SVector<T, N>), ControlError> {
-        let mut zeta = SVector::zeros();
-        let mut jac = SVector::zeros();
-        let mut g = SVector::zeros();
+        // Every channel's distances first, then each formula on all channels at once: the
+        // divisions of the channels pair up (packed), instead of one division per channel
+        // and formula. The same operations on each channel as one channel at a time.
+        let mut lo = SVector::<T, N>::zeros();
+        let mut hi = SVector::<T, N>::zeros();
         for k in 0..N {
-            let (lo, hi) = self.gaps(x, t, k)?;
-            zeta[k] = zeta_from_gaps(lo, hi);
-            (jac[k], g[k]) = jacobian_and_gain_from_gaps(lo, hi, self.lambda[k]);
+            (lo[k], hi[k]) = self.gaps(x, t, k)?;
         }
+        let ratio = lo.component_div(&hi);
+        let zeta = SVector::from_fn(|k, _| zeta_from_gaps_and_ratio(lo[k], hi[k], ratio[k]));
+        let (jac, g) = jacobian_and_gain_from_gaps(&lo, &hi, &self.lambda);
         Ok((zeta, jac, g))
     }
 
