@@ -2,7 +2,8 @@
 //! regressor inverse and its square-root-free condition estimate against nalgebra's inverse and
 //! `1 / (||Phi||_F ||Phi^{-1}||_F)`, with the same singularity rule; `[chi]^mu` by square roots
 //! (`mu = 1/2, 3/4`) against `sig_pow`'s `powf`; the PI surface's `||Omega [chi]^mu||^2` from
-//! `||Omega chi||^2` against the squared drift.
+//! `||Omega chi||^2` against the squared drift; the law (9) step's `u`, split into the part
+//! without the gain and the robust term's, against the unsplit formula.
 
 use asmc_core::model::invert_regressor;
 use asmc_core::signals::sig_pow;
@@ -213,5 +214,76 @@ fn sqrt_powers_are_zero_at_zero_and_keep_non_finite_values_visible() {
         assert!(nan.iter().any(|v| v.is_nan()));
         let inf = s.state_derivative(&Vector3::new(f64::INFINITY, 0.0, 1.0), &Vector3::zeros());
         assert!(inf.iter().any(|v| !v.is_finite()));
+    }
+}
+
+/// The law (9) step's `u`, formed as `u_rest - (k r) b` (the controller splits off the robust
+/// term so that the gain waits for nothing but a product), against the unsplit formula
+/// `u = beta_lo^{-1} Phi^{-1} (J v)` from the step's own `v`, and that `v` against
+/// `-Gamma e - K sat(e/eps) - Omega [chi]^mu` from the library's `sat` and drift. Bound, per
+/// component: `16 eps` of the terms' magnitude `beta_lo^{-1} |Phi^{-1}| |J| (|Gamma e| +
+/// |K sat| + |drift|)` (each side rounds about five times per term: the difference is a few
+/// ulps of the largest term, however the terms cancel); `v` within `4 eps` of its terms.
+mod affine_split {
+    use asmc_constraints::LogisticBox;
+    use asmc_core::model::invert_regressor;
+    use asmc_core::signals::sat;
+    use asmc_core::switching::Gain;
+    use asmc_core::{
+        leakage_law, ConstraintMap, FeedbackController, FnModel, LeakageLawParams, PiSurface,
+        SlidingSurface,
+    };
+    use nalgebra::{Matrix2, Vector2};
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn step_u_matches_the_unsplit_formula(
+            lo in prop::array::uniform2(-2f64..-0.05),
+            hi in prop::array::uniform2(0.05f64..2.0),
+            at in prop::array::uniform2(0.001f64..0.999),
+            m in prop::array::uniform4(-3f64..3.0),
+            integral in prop::array::uniform2(-3f64..3.0),
+            kbar in 0.0f64..50.0,
+            alpha in 0.0f64..20.0,
+            beta_lo in 0.05f64..5.0,
+            eps in prop::sample::select(vec![1e-3, 0.1, 1.0, 10.0]),
+            mu in prop::sample::select(vec![1.0, 0.75, 0.5, 0.6]),
+        ) {
+            let phi = Matrix2::new(m[0] + 4.0, m[1], m[2], m[3] - 4.0);
+            let model = FnModel::new(move |_x: &Vector2<f64>| phi, move |_x: &Vector2<f64>| alpha, beta_lo).unwrap();
+            let (lo, hi) = (Vector2::from(lo), Vector2::from(hi));
+            let bx = LogisticBox::new(lo, hi).unwrap();
+            let x = Vector2::new(lo[0] + at[0] * (hi[0] - lo[0]), lo[1] + at[1] * (hi[1] - lo[1]));
+            let mut p = LeakageLawParams::paper().with_mu(mu);
+            p.eps = eps;
+            p.gamma = Matrix2::new(0.7, 0.2, 0.2, 0.3);
+            let law = leakage_law(model, bx, &p).unwrap();
+            let mut st = law.initial_state(0.0, &x).unwrap();
+            st.surface = Vector2::from(integral);
+            st.gain = kbar;
+            let ev = law.evaluate(0.0, &x, &st).unwrap();
+            let s = ev.signals;
+            let Gain::Scalar(k) = s.gain else { panic!("a scalar gain") };
+            // v from its terms.
+            let drift = PiSurface::new(p.omega, mu).unwrap().drift(&s.chi);
+            let linear = -(p.gamma * s.e);
+            let robust = sat(&s.e, eps) * k;
+            let v_plain = linear - robust - drift;
+            let terms = linear.abs() + robust.abs() + drift.abs();
+            for i in 0..2 {
+                prop_assert!((s.v[i] - v_plain[i]).abs() <= 4.0 * f64::EPSILON * terms[i],
+                    "v[{}]: {} vs {}", i, s.v[i], v_plain[i]);
+            }
+            // u from v, unsplit.
+            let (_, jac, _) = bx.to_unconstrained_with_jacobian_and_gain(&x, 0.0).unwrap();
+            let inv = invert_regressor(0.0, &phi, 1e-8).unwrap();
+            let u_plain = inv * jac.component_mul(&s.v) / beta_lo;
+            let size = inv.abs() * jac.abs().component_mul(&terms) / beta_lo;
+            for i in 0..2 {
+                prop_assert!((ev.u[i] - u_plain[i]).abs() <= 16.0 * f64::EPSILON * size[i],
+                    "u[{}]: {} vs {} (terms {})", i, ev.u[i], u_plain[i], size[i]);
+            }
+        }
     }
 }

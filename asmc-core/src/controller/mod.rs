@@ -264,8 +264,12 @@ where
         };
         crate::gain::check_gain(t, &gain)?;
         let e = ctx.e;
-        let robust = self.switching.apply(&gain, &e);
-        let v = self.reference.rate(t, &st.reference) - self.params.gamma * e - robust - drift;
+        // K s(e) = (k r) y (Switching::apply_parts): `u` is affine in the scalar `k r`.
+        let (y, r, k) = self.switching.apply_parts(&gain, &e);
+        let kr = k * r;
+        let robust = y * kr;
+        let linear = self.reference.rate(t, &st.reference) - self.params.gamma * e;
+        let v = linear - robust - drift;
 
         let phi = self.model.regressor(x);
         let phi_inv = invert_regressor(t, &phi, self.params.rcond_min)?;
@@ -277,12 +281,19 @@ where
         // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
         // A known drift is cancelled where it enters, in x coordinates (zero: unchanged).
         // `j_in` is J, or 1/J with the inverse input map: one product either way.
-        let mut v_x = j_in.component_mul(&v);
+        // u = c Phi^{-1} (j_in v + partial_t x - a_k - d), split as u = u_rest - (k r) b with
+        // the robust term's b = c Phi^{-1} (j_in y): both are formed while the gain (its
+        // `||f||`) and `r` (from `||e||`) are, and only `(k r) b` and a subtraction wait for
+        // them. The rounding differs from the unsplit product by a few ulps of the terms'
+        // magnitudes (asmc-core/tests/fast_paths.rs).
+        let mut v_x = j_in.component_mul(&(linear - drift));
         if moving {
             v_x += map_rate;
         }
         let v_x = v_x - known;
-        let u = phi_inv * v_x * scale;
+        let u_rest = phi_inv * v_x * scale;
+        let b = phi_inv * j_in.component_mul(&y) * scale;
+        let u = u_rest - b * kr;
         check_finite(t, &u, "control u")?;
 
         let derivative = ControllerState {
