@@ -169,7 +169,13 @@ pub fn check_finite<T: Real, const N: usize>(
     v: &SVector<T, N>,
     what: &'static str,
 ) -> Result<(), crate::ControlError> {
-    if crate::real::is_finite(t) && v.iter().all(|c| crate::real::is_finite(*c)) {
+    // `a - a` is 0 exactly for a finite `a` and NaN for an infinite or NaN one: summed, one
+    // test for `t` and every component (a test and a branch per value otherwise).
+    let mut z = t - t;
+    for c in v.iter() {
+        z += *c - *c;
+    }
+    if z == T::zero() {
         Ok(())
     } else {
         Err(crate::ControlError::NonFinite {
