@@ -164,6 +164,7 @@ fn inverse_2x2<T: Real, const N: usize>(phi: &SMatrix<T, N, N>) -> Option<(SMatr
 /// `Ok` if `t` and every component of `v` are finite, else [`crate::ControlError::NonFinite`]
 /// naming `what`.
 #[inline]
+#[allow(clippy::eq_op)] // `a - a` is the finiteness test, not a zero
 pub fn check_finite<T: Real, const N: usize>(
     t: T,
     v: &SVector<T, N>,
