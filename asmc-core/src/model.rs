@@ -164,19 +164,12 @@ fn inverse_2x2<T: Real, const N: usize>(phi: &SMatrix<T, N, N>) -> Option<(SMatr
 /// `Ok` if `t` and every component of `v` are finite, else [`crate::ControlError::NonFinite`]
 /// naming `what`.
 #[inline]
-#[allow(clippy::eq_op)] // `a - a` is the finiteness test, not a zero
 pub fn check_finite<T: Real, const N: usize>(
     t: T,
     v: &SVector<T, N>,
     what: &'static str,
 ) -> Result<(), crate::ControlError> {
-    // `a - a` is 0 exactly for a finite `a` and NaN for an infinite or NaN one: summed, one
-    // test for `t` and every component (a test and a branch per value otherwise).
-    let mut z = t - t;
-    for c in v.iter() {
-        z += *c - *c;
-    }
-    if z == T::zero() {
+    if crate::real::is_finite(t) && v.iter().all(|c| crate::real::is_finite(*c)) {
         Ok(())
     } else {
         Err(crate::ControlError::NonFinite {
