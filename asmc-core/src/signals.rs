@@ -110,7 +110,7 @@ pub fn sat<T: Real, const N: usize>(y: &SVector<T, N>, eps: T) -> SVector<T, N> 
 
 /// The divisor `d` of the saturation (10), `sat(y/eps) = y / d`: `d = eps` if `||y|| < eps`,
 /// else `d = ||y||` (`[y]^0` from the norm at hand; `d >= eps > 0`, or NaN, which propagates
-/// as in [`unit`]).
+/// as in [`unit`](fn@unit)).
 #[inline(always)]
 pub fn sat_divisor<T: Real, const N: usize>(y: &SVector<T, N>, eps: T) -> T {
     let n = norm(y);
