@@ -101,23 +101,15 @@ pub fn sig_pow<T: Real, const N: usize>(y: &SVector<T, N>, r: T) -> SVector<T, N
 /// The saturation (10): `sat(y/eps) = y/eps` if `||y|| < eps`, else `[y]^0`.
 ///
 /// Continuous across `||y|| = eps`, where both branches equal `y/eps`. `eps > 0` is the
-/// caller's invariant (checked when a law is constructed). Formed as `y / d` with
-/// [`sat_divisor`]'s `d`.
+/// caller's invariant (checked when a law is constructed).
 #[inline(always)]
 pub fn sat<T: Real, const N: usize>(y: &SVector<T, N>, eps: T) -> SVector<T, N> {
-    y / sat_divisor(y, eps)
-}
-
-/// The divisor `d` of the saturation (10), `sat(y/eps) = y / d`: `d = eps` if `||y|| < eps`,
-/// else `d = ||y||` (`[y]^0` from the norm at hand; `d >= eps > 0`, or NaN, which propagates
-/// as in [`unit`](fn@unit)).
-#[inline(always)]
-pub fn sat_divisor<T: Real, const N: usize>(y: &SVector<T, N>, eps: T) -> T {
     let n = norm(y);
     if n < eps {
-        eps
+        y / eps
     } else {
-        n
+        // [y]^0 from the norm at hand (n >= eps > 0, or NaN, which propagates as in `unit`).
+        y / n
     }
 }
 

@@ -3,7 +3,7 @@
 
 use crate::error::ParamError;
 use crate::real::Real;
-use crate::signals::{norm, sat, sat_divisor, sign, unit};
+use crate::signals::{norm, sat, sign, unit};
 use crate::validate;
 use nalgebra::SVector;
 #[cfg(feature = "serde")]
@@ -40,41 +40,29 @@ pub trait Switching<T: Real, const N: usize> {
     /// `||e|| s(e)`, formed without dividing by `||e||`.
     fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N>;
 
-    /// `s(e)` as a scaled direction `(y, r)`: `s(e) = r y` with a scalar `r` (`> 0`, or NaN
-    /// with a NaN `e`), to rounding: `r y` and [`switch`](Switching::switch) may differ by an
-    /// ulp or two per component. The default is `(switch(e), 1)`, exact; the saturation (10)
-    /// returns `(e, 1 / max(||e||, eps))`, so that a law can carry `y` through its linear maps
-    /// before `||e||` is known ([`Switching::apply_parts`]).
+    /// `K s(e)` split as `(y, k)` with `K s(e) = k y` ([`Switching::apply`]): for a scalar
+    /// gain `K`, `y = s(e)` and `k = K`; for `K = k ||e||`, `y = ||e|| s(e)`; for a gain per
+    /// channel, `y = K s(e)` and `k = 1`. `y` depends on `e` alone, so a law linear in the
+    /// robust term (the composed controller's `u`) applies its linear maps to `y` while the
+    /// gain is still being formed and scales by `k` last. `k y` is [`apply`](Switching::apply)
+    /// bit for bit, and `|y|` is bounded as `s(e)` is (no product of the gain with `1/eps`
+    /// that could overflow where `K s(e)` does not).
     #[inline(always)]
-    fn switch_scaled(&self, e: &SVector<T, N>) -> (SVector<T, N>, T) {
-        (self.switch(e), T::one())
-    }
-
-    /// `K s(e)` split as `(y, r, k)` with `K s(e) = (k r) y` ([`Switching::apply`]): for a
-    /// scalar gain `K` and the switching's `s(e) = r y` ([`Switching::switch_scaled`]) `k = K`;
-    /// for `K = k ||e||`, `y = ||e|| s(e)`, `r = 1`; for a gain per channel `y = K s(e)`,
-    /// `r = k = 1`. A law linear in the robust term (the composed controller's `u`) applies
-    /// its linear maps to `y` alone and scales by `k r` last, so that neither the gain nor
-    /// `||e||` waits for them.
-    #[inline(always)]
-    fn apply_parts(&self, gain: &Gain<T, N>, e: &SVector<T, N>) -> (SVector<T, N>, T, T) {
+    fn apply_parts(&self, gain: &Gain<T, N>, e: &SVector<T, N>) -> (SVector<T, N>, T) {
         match gain {
-            Gain::Scalar(k) => {
-                let (y, r) = self.switch_scaled(e);
-                (y, r, *k)
-            }
-            Gain::PerChannel(k) => (self.switch(e).component_mul(k), T::one(), T::one()),
-            Gain::NormProportional(k) => (self.norm_times_switch(e), T::one(), *k),
+            Gain::Scalar(k) => (self.switch(e), *k),
+            Gain::PerChannel(k) => (self.switch(e).component_mul(k), T::one()),
+            Gain::NormProportional(k) => (self.norm_times_switch(e), *k),
         }
     }
 
-    /// `K s(e)` for any form of the gain: the robust term of a law, `(k r) y` from
-    /// [`Switching::apply_parts`] (with `r = 1`: `K s(e)`, `k ||e|| s(e)` or `K_a s_a(e)` as
-    /// they are; for the saturation with a scalar gain, `(K / max(||e||, eps)) e`).
+    /// `K s(e)` for any form of the gain: the robust term of a law, `k y` from
+    /// [`Switching::apply_parts`] (`K s(e)`, `k ||e|| s(e)` or `K_a s_a(e)`; the product by
+    /// `k = 1` of a gain per channel is exact).
     #[inline(always)]
     fn apply(&self, gain: &Gain<T, N>, e: &SVector<T, N>) -> SVector<T, N> {
-        let (y, r, k) = self.apply_parts(gain, e);
-        y * (k * r)
+        let (y, k) = self.apply_parts(gain, e);
+        y * k
     }
 }
 
@@ -151,11 +139,6 @@ impl<T: Real, const N: usize> Switching<T, N> for Saturation<T> {
     #[inline(always)]
     fn switch(&self, e: &SVector<T, N>) -> SVector<T, N> {
         sat(e, self.eps)
-    }
-    /// `sat(e/eps) = e / max(||e||, eps)` as `(e, 1 / max(||e||, eps))`.
-    #[inline(always)]
-    fn switch_scaled(&self, e: &SVector<T, N>) -> (SVector<T, N>, T) {
-        (*e, T::one() / sat_divisor(e, self.eps))
     }
     #[inline]
     fn norm_times_switch(&self, e: &SVector<T, N>) -> SVector<T, N> {

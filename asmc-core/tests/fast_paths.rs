@@ -217,7 +217,7 @@ fn sqrt_powers_are_zero_at_zero_and_keep_non_finite_values_visible() {
     }
 }
 
-/// The law (9) step's `u`, formed as `u_rest - (k r) b` (the controller splits off the robust
+/// The law (9) step's `u`, formed as `u_rest - k b` (the controller splits off the robust
 /// term so that the gain waits for nothing but a product), against the unsplit formula
 /// `u = beta_lo^{-1} Phi^{-1} (J v)` from the step's own `v`, and that `v` against
 /// `-Gamma e - K sat(e/eps) - Omega [chi]^mu` from the library's `sat` and drift. Bound, per
@@ -285,5 +285,33 @@ mod affine_split {
                     "u[{}]: {} vs {} (terms {})", i, ev.u[i], u_plain[i], size[i]);
             }
         }
+    }
+
+    /// The split keeps `K sat(e/eps)` as a product of the gain with the bounded `sat(e/eps)`:
+    /// with `eps = 1e-300` and an error below it, `K / eps` overflows (a split through
+    /// `K * (1 / max(||e||, eps))` made `u` infinite and NaN there, and the step refused it),
+    /// while `K sat(e/eps)` and `u` are finite.
+    #[test]
+    fn a_tiny_eps_below_the_error_keeps_u_finite() {
+        let phi = Matrix2::new(4.0, 0.5, -0.3, -4.0);
+        let model =
+            FnModel::new(move |_x: &Vector2<f64>| phi, |_x: &Vector2<f64>| 0.0, 1.0).unwrap();
+        let bx = LogisticBox::new(Vector2::new(-1.0, -1.0), Vector2::new(1.0, 1.0)).unwrap();
+        let mut p = LeakageLawParams::paper();
+        p.eps = 1e-300;
+        let gain = 1e10;
+        let law = leakage_law(model, bx, &p).unwrap();
+        // At x = 0, chi = 0; the error e = chi + Omega * integral is the integral's, below eps.
+        let x = Vector2::zeros();
+        let mut st = law.initial_state(0.0, &x).unwrap();
+        st.surface = Vector2::new(1e-301 / p.omega[0], 0.0);
+        st.gain = gain;
+        let ev = law.evaluate(0.0, &x, &st).expect("a finite step");
+        let s = ev.signals;
+        assert!(s.e.norm() < p.eps && s.e[0] != 0.0, "e = {:?}", s.e);
+        assert!(gain / p.eps == f64::INFINITY, "K / eps overflows");
+        let robust = sat(&s.e, p.eps) * gain;
+        assert!(robust.iter().all(|r| r.is_finite()) && robust[0] != 0.0);
+        assert!(ev.u.iter().all(|u| u.is_finite()), "u = {:?}", ev.u);
     }
 }

@@ -264,10 +264,9 @@ where
         };
         crate::gain::check_gain(t, &gain)?;
         let e = ctx.e;
-        // K s(e) = (k r) y (Switching::apply_parts): `u` is affine in the scalar `k r`.
-        let (y, r, k) = self.switching.apply_parts(&gain, &e);
-        let kr = k * r;
-        let robust = y * kr;
+        // K s(e) = k y (Switching::apply_parts): `u` is affine in the scalar gain `k`.
+        let (y, k) = self.switching.apply_parts(&gain, &e);
+        let robust = y * k;
         let linear = self.reference.rate(t, &st.reference) - self.params.gamma * e;
         let v = linear - robust - drift;
 
@@ -281,10 +280,9 @@ where
         // motion forward so that v acts on zeta as it does for a static map (zero otherwise).
         // A known drift is cancelled where it enters, in x coordinates (zero: unchanged).
         // `j_in` is J, or 1/J with the inverse input map: one product either way.
-        // u = c Phi^{-1} (j_in v + partial_t x - a_k - d), split as u = u_rest - (k r) b with
-        // the robust term's b = c Phi^{-1} (j_in y): both are formed while the gain (its
-        // `||f||`) and `r` (from `||e||`) are, and only `(k r) b` and a subtraction wait for
-        // them. The rounding differs from the unsplit product by a few ulps of the terms'
+        // u = c Phi^{-1} (j_in v + partial_t x - a_k - d), split as u = u_rest - k b with the
+        // robust term's b = c Phi^{-1} (j_in y): both are formed while the gain (its `||f||`)
+        // is, and only `k b` and a subtraction wait for it. The rounding differs from the unsplit product by a few ulps of the terms'
         // magnitudes (asmc-core/tests/fast_paths.rs).
         let mut v_x = j_in.component_mul(&(linear - drift));
         if moving {
@@ -293,7 +291,7 @@ where
         let v_x = v_x - known;
         let u_rest = phi_inv * v_x * scale;
         let b = phi_inv * j_in.component_mul(&y) * scale;
-        let u = u_rest - b * kr;
+        let u = u_rest - b * k;
         check_finite(t, &u, "control u")?;
 
         let derivative = ControllerState {
