@@ -17,10 +17,9 @@ command -v valgrind >/dev/null || { echo "valgrind not found (apt-get install va
 cargo build --release --quiet --example instructions --bin asmc
 exe="${CARGO_TARGET_DIR:-target}/release/examples/instructions"
 asmc="${CARGO_TARGET_DIR:-target}/release/asmc"
-# The static-pie build of scripts/scipy-compare/run.sh (its own target directory).
-CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-target}/static-pie" cargo rustc --release --quiet \
-  -p asmc-examples --bin asmc -- -C target-feature=+crt-static
-asmc_static="${CARGO_TARGET_DIR:-target}/static-pie/release/asmc"
+# The static-pie build of scripts/scipy-compare/run.sh (its own target directory: a second
+# build of the dependencies on a fresh checkout).
+asmc_static="$(bash scripts/build-static-pie.sh)"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 

@@ -1,8 +1,8 @@
 //! `ConstraintMap::is_static`, which lets the controller skip `partial_t x`: the maps that say
 //! they are static (the logistic box, the identity) have a zero time derivative at every `zeta`
-//! and `t`; a map that moves (the funnel) does not say so.
+//! and `t`; a map that moves (the funnels) does not say so.
 
-use asmc_constraints::{FunnelMap, IdentityMap, LogisticBox};
+use asmc_constraints::{ChannelFunnel, FunnelMap, IdentityMap, LogisticBox};
 use asmc_core::ConstraintMap;
 use nalgebra::Vector2;
 use proptest::prelude::*;
@@ -35,4 +35,19 @@ fn a_moving_map_is_not_static() {
         f.time_derivative(&Vector2::new(0.3, -0.2), 1.0),
         Vector2::zeros()
     );
+}
+
+/// The per-channel funnel moves too (a constant wall in one channel, `gamma = 0`, does not make
+/// the map static): it does not claim to be static.
+#[test]
+fn a_per_channel_funnel_is_not_static() {
+    let f = ChannelFunnel::log_barrier(
+        Vector2::new(1.0, 2.0),
+        Vector2::new(0.1, 2.0),
+        Vector2::new(0.5, 0.0),
+    )
+    .unwrap();
+    assert!(!ConstraintMap::<f64, 2>::is_static(&f));
+    let rate = f.time_derivative(&Vector2::new(0.3, -0.2), 1.0);
+    assert_ne!(rate[0], 0.0);
 }

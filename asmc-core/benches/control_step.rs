@@ -1,6 +1,10 @@
 //! One control step of law (9), N = 2, on the paper's box with a formation-like regressor: f64
 //! with `mu = 1` and `mu = 0.75`, and f32 (std's float functions; the no_std build's libm step
-//! is measured by `nostd-check/benches/step.rs`).
+//! is measured by `nostd-check/benches/step.rs`). Each f64 step also `_chained`: the next step's
+//! measurement depends on this step's command (`x + 0 * u`, the same value, which the compiler
+//! cannot fold for floats), so that consecutive steps cannot overlap and the figure is the
+//! step's latency, as a controller that takes one step per sample sees it; the plain figures
+//! let consecutive independent steps overlap in the core (throughput).
 
 use asmc_constraints::LogisticBox;
 use asmc_core::{leakage_law, FeedbackController, FnModel, LeakageLawParams};
@@ -39,6 +43,17 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 law.step(black_box(1.0), black_box(&x), black_box(&st), 1.0 / 30.0)
                     .unwrap()
+            })
+        });
+        c.bench_function(&format!("{name}_chained"), |b| {
+            let mut u0 = 0.0;
+            b.iter(|| {
+                let xk = Vector2::new(x[0] + u0 * 0.0, x[1]);
+                let (ev, _) = law
+                    .step(1.0, black_box(&xk), black_box(&st), 1.0 / 30.0)
+                    .unwrap();
+                u0 = ev.u[0];
+                u0
             })
         });
     }

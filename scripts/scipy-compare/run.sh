@@ -8,10 +8,10 @@
 #
 # Installs numpy and scipy with pip into a virtual environment under the target directory (not
 # run by CI). asmc is built twice: as `cargo build --release` builds it (dynamically linked
-# against glibc, libm and libgcc_s) and as a static-pie executable (`-C
-# target-feature=+crt-static` on the final link only, in its own target directory
-# $target/static-pie: no dynamic loader and no shared libraries to map at start-up, address-
-# space randomisation kept). Both print the same bytes (checked). asmc is timed as a whole process (exec to exit: start-up, JSON output included),
+# against glibc, libm and libgcc_s) and as a static-pie executable (scripts/build-static-pie.sh:
+# no dynamic loader and no shared libraries to map at start-up, address-space randomisation
+# kept). Both print the same bytes (checked). asmc is timed as a whole process (exec to exit:
+# start-up, JSON output included),
 # best of REPEAT runs, by two launchers (launch.py: posix_spawn + waitpid, and
 # subprocess.run(capture_output=True)), each also timing /bin/true; the Python run in process
 # (the interpreter's and scipy's start-up not included), best of REPEAT runs. Both see the same
@@ -37,16 +37,8 @@ if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c 'import numpy, scipy' 
 fi
 cargo build --release --quiet --bin asmc --example noise_sequence
 asmc="$target/release/asmc"
-# The static-pie build. `cargo rustc` passes the flag to the final crate only: build scripts
-# and proc macros (which RUSTFLAGS would also reach, and which cannot be static) are untouched.
-CARGO_TARGET_DIR="$target/static-pie" cargo rustc --release --quiet -p asmc-examples --bin asmc \
-  -- -C target-feature=+crt-static
-asmc_static="$target/static-pie/release/asmc"
-# Static: no program interpreter (dynamic loader) requested. PIE: a position-independent image.
-if readelf -lW "$asmc_static" | grep -q 'INTERP' || ! readelf -hW "$asmc_static" | grep -q 'DYN'; then
-  echo "$asmc_static is not a static-pie executable" >&2
-  exit 1
-fi
+# The static-pie build (scripts/build-static-pie.sh; checked to be one).
+asmc_static="$(bash scripts/build-static-pie.sh)"
 "$target/release/examples/noise_sequence" "$seed" 3601 >"$tmp/noise.txt"
 
 # The launchers that time a whole process, from its start to its exit (scripts/scipy-compare/

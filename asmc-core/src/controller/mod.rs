@@ -282,8 +282,8 @@ where
         // `j_in` is J, or 1/J with the inverse input map: one product either way.
         // u = c Phi^{-1} (j_in v + partial_t x - a_k - d), split as u = u_rest - k b with the
         // robust term's b = c Phi^{-1} (j_in y): both are formed while the gain (its `||f||`)
-        // is, and only `k b` and a subtraction wait for it. The rounding differs from the unsplit product by a few ulps of the terms'
-        // magnitudes (asmc-core/tests/fast_paths.rs).
+        // is, and only `k b` and a subtraction wait for it. The rounding differs from the
+        // unsplit product by a few ulps of the terms' magnitudes (asmc-core/tests/fast_paths.rs).
         let mut v_x = j_in.component_mul(&(linear - drift));
         if moving {
             v_x += map_rate;

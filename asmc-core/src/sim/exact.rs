@@ -6,7 +6,7 @@
 //! inside one hold is not seen; a crossing found at a segment's end is located by bisection on
 //! the flow itself (exact at any time inside it).
 
-use super::integrate::{budget_stop, IntegrationLimit, Segment, StepStats};
+use super::integrate::{budget_halt, IntegrationLimit, Segment, StepStats};
 use super::locate::{locate, Halt, Probe};
 use super::stop::Stop;
 use crate::plant::{NoExactFlow, Plant};
@@ -79,7 +79,7 @@ where
         return Ok(None);
     }
     if stats.attempted() >= seg.max_steps {
-        return Err(budget_exhausted(seg, stats, t0, y));
+        return Err(budget_exhausted(stats, t0, y));
     }
     if let Err(e) = plant.exact_flow(t0, t1, y) {
         return Err(refused_at(t0, e, y));
@@ -91,16 +91,11 @@ where
     }
 }
 
-/// The work budget's stop at `t` ([`budget_stop`], whose condition the caller has seen).
+/// The work budget's stop at `t` (the caller has seen the budget used up).
 #[cold]
 #[inline(never)]
-fn budget_exhausted<T: Real, S: Clone>(
-    seg: &Segment<'_, T>,
-    stats: &StepStats,
-    t: T,
-    y: &S,
-) -> Halt<T, S, Stop> {
-    budget_stop(seg, stats, t, y).expect("the caller saw the budget used up")
+fn budget_exhausted<T: Real, S: Clone>(stats: &StepStats, t: T, y: &S) -> Halt<T, S, Stop> {
+    budget_halt(stats, t, y)
 }
 
 /// The stop for a flow the plant refused at `t` (`y` left as it was).

@@ -265,7 +265,17 @@ pub(crate) fn budget_stop<T: Real, S, E: From<IntegrationLimit>>(
 where
     S: Clone,
 {
-    (stats.attempted() >= seg.max_steps).then(|| Halt {
+    (stats.attempted() >= seg.max_steps).then(|| budget_halt(stats, t, y))
+}
+
+/// The work budget's stop at `t`, for a caller that has seen the budget used up
+/// ([`budget_stop`]'s condition).
+pub(crate) fn budget_halt<T: Real, S: Clone, E: From<IntegrationLimit>>(
+    stats: &StepStats,
+    t: T,
+    y: &S,
+) -> Halt<T, S, E> {
+    Halt {
         reason: IntegrationLimit::WorkBudgetExhausted {
             t: to_f64(t),
             steps: stats.attempted(),
@@ -273,7 +283,7 @@ where
         .into(),
         t,
         state: y.clone(),
-    })
+    }
 }
 
 /// The stop for a step `h` that does not advance time from `t`, if it does not.

@@ -120,8 +120,8 @@ pub(crate) trait GridLoop<T: Real> {
     fn end(&mut self, stop: Stop, t: T) -> Outcome;
     /// Processes the pending grid instant as [`instant`](Self::instant) does and, when the
     /// run stops there, ends it ([`end`](Self::end)); nothing once the run has ended. The
-    /// default composes the two; a simulator may override it to end the run where the stop is
-    /// found, so that the stop is not carried through a return value at every instant.
+    /// default composes the two; a simulator may override it, for example to end the run out
+    /// of line (cold), apart from the instant's common path.
     #[inline]
     fn advance_one(&mut self) {
         if self.progress().outcome.is_none() {

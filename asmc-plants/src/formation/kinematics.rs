@@ -159,7 +159,7 @@ impl<T: Real> RelativePose<T> {
     /// [`image_point`](Self::image_point) of a pose already known to be finite (the plant's
     /// output checks that first, for its own reason): `None` when `x_ij <= 0`.
     #[inline]
-    pub fn image_point_of_finite(&self, z_i: T) -> Option<Vector2<T>> {
+    pub(crate) fn image_point_of_finite(&self, z_i: T) -> Option<Vector2<T>> {
         (self.x > T::zero()).then(|| Vector2::new(self.y / self.x, z_i / self.x))
     }
 }

@@ -206,7 +206,9 @@ impl<T: Real> StateSpace<T> for FormationState<T> {
         // The headings read alone (`black_box`): the flow has just stored each of them apart
         // from its position pair, and a vector load pairing a heading with a neighbour waits
         // for both stores to retire (store forwarding fails): with such loads the exact-flow
-        // run took ~15 % longer for fewer instructions.
+        // run took ~15 % longer for fewer instructions. `black_box` is a best-effort hint
+        // (std documents it for benchmarks): the result does not depend on it, only the
+        // timing, and a compiler that loads differently may undo the gain.
         let (lt, ft) = (black_box(l.theta), black_box(f.theta));
         let sum = ((d(l.x) + d(l.y)) + (d(f.x) + d(f.y)))
             + ((d(lt) + d(ft)) + (d(self.velocity[0]) + d(self.velocity[1])));
