@@ -50,7 +50,7 @@ launch() { "$venv/bin/python" scripts/scipy-compare/launch.py "$@"; }
 
 # asmc's run at N RK4 steps per hold (N = exact: on the exact flow): writes $tmp/asmc_N.json
 # and $tmp/time_N.json (the best wall time of REPS runs per launcher, s).
-# The same for the static-pie build when REPS is given a third argument `static`: writes
+# With a third argument `static`, the same for the static-pie build: writes
 # $tmp/asmc_N_static.json and $tmp/time_N_static.json, and fails unless its report is the
 # dynamic build's, byte for byte.
 asmc_run() {
