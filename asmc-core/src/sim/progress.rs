@@ -118,18 +118,25 @@ pub(crate) trait GridLoop<T: Real> {
     fn instant(&mut self) -> Option<Result<(), (Stop, T)>>;
     /// Ends the run with `stop` seen at `t`, telling the observer.
     fn end(&mut self, stop: Stop, t: T) -> Outcome;
-    /// Processes the pending grid instant as [`instant`](Self::instant) does and, when the
-    /// run stops there, ends it ([`end`](Self::end)); nothing once the run has ended. The
-    /// default composes the two; a simulator may override it, for example to end the run out
-    /// of line (cold), apart from the instant's common path.
-    #[inline]
-    fn advance_one(&mut self) {
-        if self.progress().outcome.is_none() {
-            if let Some(Err((stop, t))) = self.instant() {
-                self.end(stop, t);
-            }
+}
+
+/// Processes the pending grid instant ([`GridLoop::instant`]) and, when the run stops there,
+/// ends it ([`GridLoop::end`], out of line: a run ends once, and the instants' loop stays
+/// small); nothing once the run has ended.
+#[inline]
+fn advance_one<T: Real, L: GridLoop<T>>(l: &mut L) {
+    if l.progress().outcome.is_none() {
+        if let Some(Err((stop, t))) = l.instant() {
+            end_at(l, stop, t);
         }
     }
+}
+
+/// [`GridLoop::end`], cold.
+#[cold]
+#[inline(never)]
+fn end_at<T: Real, L: GridLoop<T>>(l: &mut L, stop: Stop, t: T) {
+    l.end(stop, t);
 }
 
 /// Advances to the last grid instant at or before `t` (to the end if `t >= t_end`), stopping
@@ -137,7 +144,7 @@ pub(crate) trait GridLoop<T: Real> {
 pub(crate) fn advance_to<T: Real, L: GridLoop<T>>(l: &mut L, t: T) -> Result<Status, ParamError> {
     let (k_target, to_end) = l.progress().target(t)?;
     while l.progress().outcome.is_none() && (l.progress().k < k_target || to_end) {
-        l.advance_one();
+        advance_one(l);
     }
     Ok(l.progress().status())
 }
@@ -148,6 +155,6 @@ pub(crate) fn finish<T: Real, L: GridLoop<T>>(l: &mut L) -> Outcome {
         if let Some(outcome) = &l.progress().outcome {
             return *outcome;
         }
-        l.advance_one();
+        advance_one(l);
     }
 }

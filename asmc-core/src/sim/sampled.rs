@@ -390,13 +390,6 @@ where
         (stop, t)
     }
 
-    /// Ends the run with `stop` seen at `t` ([`GridLoop::end`]), out of the instants' loop.
-    #[cold]
-    #[inline(never)]
-    fn end_at(&mut self, stop: Stop, t: T) {
-        GridLoop::end(self, stop, t);
-    }
-
     /// The current time: the sample instant `t_k` whose sample is pending (after the run has
     /// ended, the time where it stopped: a stop event inside a hold is located there).
     pub fn time(&self) -> T {
@@ -480,17 +473,6 @@ where
         let outcome = self.progress.end(stop, t);
         self.observer.finish(&outcome);
         outcome
-    }
-    /// [`instant`](GridLoop::instant) with the run ended where it stops, out of line
-    /// ([`end_at`](Self::end_at)).
-    #[inline]
-    fn advance_one(&mut self) {
-        if self.progress.outcome.is_some() {
-            return;
-        }
-        if let Some(Err((stop, t))) = self.instant() {
-            self.end_at(stop, t);
-        }
     }
 }
 
